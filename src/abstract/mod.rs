@@ -1,0 +1,2 @@
+//! The Skills-to-Symbols abstraction: experience → partitions → preconditions and effects →
+//! factors → symbols → operators → a checked PPDDL domain.

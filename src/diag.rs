@@ -1,0 +1,402 @@
+//! Diagnostics shared by every front end (the `.tw` world language and PPDDL).
+//!
+//! Takes: the source files a pass read (a [`SourceMap`]) and the [`Diagnostic`]s it found.
+//! Gives: human text rendered with codespan-reporting, or one JSON object per diagnostic.
+//! The passes never print; the CLI renders. Message style (after Cedar's rules): lower case,
+//! no final period, the user's own text in backticks, details in labels and help.
+
+use codespan_reporting::diagnostic as cs;
+use codespan_reporting::files::SimpleFiles;
+use codespan_reporting::term;
+use std::ops::Range;
+
+/// Index of a file in a [`SourceMap`].
+pub type FileId = usize;
+
+/// The files a run has read, by id. Diagnostics point into it.
+#[derive(Debug, Default, Clone)]
+pub struct SourceMap {
+    files: Vec<SourceFile>,
+}
+
+#[derive(Debug, Clone)]
+pub struct SourceFile {
+    pub name: String,
+    pub text: String,
+}
+
+impl SourceMap {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a file and returns its id.
+    pub fn add(&mut self, name: impl Into<String>, text: impl Into<String>) -> FileId {
+        self.files.push(SourceFile {
+            name: name.into(),
+            text: text.into(),
+        });
+        self.files.len() - 1
+    }
+
+    pub fn get(&self, id: FileId) -> &SourceFile {
+        &self.files[id]
+    }
+
+    pub fn name(&self, id: FileId) -> &str {
+        &self.files[id].name
+    }
+
+    pub fn text(&self, id: FileId) -> &str {
+        &self.files[id].text
+    }
+
+    pub fn len(&self) -> usize {
+        self.files.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.files.is_empty()
+    }
+
+    /// 1-based line and column (in characters) of a byte offset, clamped to the file.
+    pub fn line_col(&self, id: FileId, offset: usize) -> (usize, usize) {
+        let text = self.text(id);
+        let mut offset = offset.min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &text[..offset];
+        let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let col = text[line_start..offset].chars().count() + 1;
+        (line, col)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Level {
+    Error,
+    Warning,
+    Note,
+}
+
+impl Level {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Level::Error => "error",
+            Level::Warning => "warning",
+            Level::Note => "note",
+        }
+    }
+}
+
+/// A place in a file, with what to say about it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Label {
+    pub file: FileId,
+    pub span: Range<usize>,
+    pub message: String,
+    /// The primary label is the fault itself; secondary labels give context.
+    pub primary: bool,
+}
+
+/// One finding of a pass: level, a stable code (`E0101`, `W0003`), a message, where, and help.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Diagnostic {
+    pub level: Level,
+    pub code: String,
+    pub message: String,
+    pub labels: Vec<Label>,
+    pub help: Option<String>,
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    pub fn new(level: Level, code: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            level,
+            code: code.into(),
+            message: message.into(),
+            labels: Vec::new(),
+            help: None,
+            notes: Vec::new(),
+        }
+    }
+
+    pub fn error(code: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::new(Level::Error, code, message)
+    }
+
+    pub fn warning(code: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::new(Level::Warning, code, message)
+    }
+
+    /// Adds the primary label: the fault itself.
+    pub fn at(mut self, file: FileId, span: Range<usize>, message: impl Into<String>) -> Self {
+        self.labels.push(Label {
+            file,
+            span,
+            message: message.into(),
+            primary: true,
+        });
+        self
+    }
+
+    /// Adds a secondary label: context for the fault.
+    pub fn also(mut self, file: FileId, span: Range<usize>, message: impl Into<String>) -> Self {
+        self.labels.push(Label {
+            file,
+            span,
+            message: message.into(),
+            primary: false,
+        });
+        self
+    }
+
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.level == Level::Error
+    }
+
+    /// The first primary label, or the first label of any kind.
+    pub fn primary(&self) -> Option<&Label> {
+        self.labels
+            .iter()
+            .find(|l| l.primary)
+            .or_else(|| self.labels.first())
+    }
+
+    fn to_codespan(&self) -> cs::Diagnostic<FileId> {
+        let severity = match self.level {
+            Level::Error => cs::Severity::Error,
+            Level::Warning => cs::Severity::Warning,
+            Level::Note => cs::Severity::Note,
+        };
+        let labels = self
+            .labels
+            .iter()
+            .map(|l| {
+                let style = if l.primary {
+                    cs::LabelStyle::Primary
+                } else {
+                    cs::LabelStyle::Secondary
+                };
+                cs::Label::new(style, l.file, l.span.clone()).with_message(l.message.clone())
+            })
+            .collect();
+        let mut notes = self.notes.clone();
+        if let Some(help) = &self.help {
+            notes.push(format!("help: {help}"));
+        }
+        cs::Diagnostic::new(severity)
+            .with_code(self.code.clone())
+            .with_message(self.message.clone())
+            .with_labels(labels)
+            .with_notes(notes)
+    }
+}
+
+/// Whether any of the diagnostics is an error.
+pub fn has_errors(diags: &[Diagnostic]) -> bool {
+    diags.iter().any(Diagnostic::is_error)
+}
+
+/// Turns every warning into an error (`--deny-warnings`).
+pub fn deny_warnings(diags: &mut [Diagnostic]) {
+    for d in diags {
+        if d.level == Level::Warning {
+            d.level = Level::Error;
+        }
+    }
+}
+
+fn simple_files(map: &SourceMap) -> SimpleFiles<&str, &str> {
+    let mut files = SimpleFiles::new();
+    for f in &map.files {
+        files.add(f.name.as_str(), f.text.as_str());
+    }
+    files
+}
+
+/// Spans are clamped into their file (and onto char boundaries) so that rendering never fails.
+fn clamp(map: &SourceMap, d: &Diagnostic) -> Diagnostic {
+    let mut d = d.clone();
+    for l in &mut d.labels {
+        let text = map.text(l.file);
+        let fix = |mut o: usize| {
+            o = o.min(text.len());
+            while !text.is_char_boundary(o) {
+                o -= 1;
+            }
+            o
+        };
+        let start = fix(l.span.start);
+        let end = fix(l.span.end.max(start));
+        l.span = start..end;
+    }
+    d
+}
+
+/// Renders diagnostics as plain text (no colour): for snapshots and for pipes.
+pub fn render_plain(map: &SourceMap, diags: &[Diagnostic]) -> String {
+    let files = simple_files(map);
+    let config = term::Config::default();
+    let mut out = String::new();
+    for d in diags {
+        let d = clamp(map, d);
+        if term::emit_to_string(&mut out, &config, &files, &d.to_codespan()).is_err() {
+            out.push_str(&format!(
+                "{}[{}]: {}\n",
+                d.level.as_str(),
+                d.code,
+                d.message
+            ));
+        }
+    }
+    out
+}
+
+/// Writes diagnostics to stderr, in colour when stderr is a terminal.
+pub fn emit_stderr(map: &SourceMap, diags: &[Diagnostic]) {
+    use std::io::IsTerminal;
+    use term::termcolor::{ColorChoice, StandardStream};
+    let choice = if std::io::stderr().is_terminal() {
+        ColorChoice::Auto
+    } else {
+        ColorChoice::Never
+    };
+    let files = simple_files(map);
+    let config = term::Config::default();
+    let mut stream = StandardStream::stderr(choice);
+    for d in diags {
+        let d = clamp(map, d);
+        let _ = term::emit_to_write_style(&mut stream, &config, &files, &d.to_codespan());
+    }
+}
+
+/// One diagnostic as a JSON object: file, line, column, end {line, column}, level, code, message,
+/// help. Lines and columns are 1-based; `end` is exclusive.
+pub fn to_json(map: &SourceMap, d: &Diagnostic) -> serde_json::Value {
+    let mut obj = serde_json::Map::new();
+    match d.primary() {
+        Some(l) => {
+            let (line, column) = map.line_col(l.file, l.span.start);
+            let (end_line, end_column) = map.line_col(l.file, l.span.end);
+            obj.insert("file".into(), map.name(l.file).into());
+            obj.insert("line".into(), line.into());
+            obj.insert("column".into(), column.into());
+            obj.insert(
+                "end".into(),
+                serde_json::json!({"line": end_line, "column": end_column}),
+            );
+        }
+        None => {
+            obj.insert("file".into(), serde_json::Value::Null);
+            obj.insert("line".into(), serde_json::Value::Null);
+            obj.insert("column".into(), serde_json::Value::Null);
+            obj.insert("end".into(), serde_json::Value::Null);
+        }
+    }
+    obj.insert("level".into(), d.level.as_str().into());
+    obj.insert("code".into(), d.code.clone().into());
+    obj.insert("message".into(), d.message.clone().into());
+    obj.insert(
+        "help".into(),
+        d.help
+            .clone()
+            .map_or(serde_json::Value::Null, serde_json::Value::String),
+    );
+    serde_json::Value::Object(obj)
+}
+
+/// The "did you mean" candidate: the nearest name within a small edit distance.
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3).max(1);
+    candidates
+        .into_iter()
+        .filter(|c| *c != name)
+        .map(|c| (edit_distance(name, c), c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(b.1)))
+        .map(|(_, c)| c)
+}
+
+/// Levenshtein distance over chars, case-insensitive.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.to_lowercase().chars().collect();
+    let b: Vec<char> = b.to_lowercase().chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for i in 1..=a.len() {
+        cur[0] = i;
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column_are_one_based_and_count_chars() {
+        let mut map = SourceMap::new();
+        let f = map.add("a.tw", "ab\ncé d\n");
+        assert_eq!(map.line_col(f, 0), (1, 1));
+        assert_eq!(map.line_col(f, 3), (2, 1));
+        // `d` comes after `c`, `é` (2 bytes) and a space
+        assert_eq!(map.line_col(f, 7), (2, 4));
+        assert_eq!(map.line_col(f, 999), (3, 1));
+    }
+
+    #[test]
+    fn renders_file_line_code_and_help() {
+        let mut map = SourceMap::new();
+        let f = map.add("w.tw", "object dor at (1, 2)\n");
+        let d = Diagnostic::error("E0001", "unknown kind `dor`")
+            .at(f, 7..10, "no kind of this name")
+            .with_help("did you mean `door`?");
+        let text = render_plain(&map, std::slice::from_ref(&d));
+        assert!(text.contains("error[E0001]: unknown kind `dor`"), "{text}");
+        assert!(text.contains("w.tw:1:8"), "{text}");
+        assert!(text.contains("help: did you mean `door`?"), "{text}");
+        let json = to_json(&map, &d);
+        assert_eq!(json["line"], 1);
+        assert_eq!(json["column"], 8);
+        assert_eq!(json["end"]["column"], 11);
+        assert_eq!(json["level"], "error");
+    }
+
+    #[test]
+    fn out_of_range_spans_do_not_panic() {
+        let mut map = SourceMap::new();
+        let f = map.add("x", "é");
+        let d = Diagnostic::error("E0", "x").at(f, 1..50, "here");
+        let _ = render_plain(&map, &[d]);
+    }
+
+    #[test]
+    fn did_you_mean_finds_near_names_only() {
+        let names = ["door", "lever", "key"];
+        assert_eq!(did_you_mean("dor", names), Some("door"));
+        assert_eq!(did_you_mean("levr", names), Some("lever"));
+        assert_eq!(did_you_mean("treasure", names), None);
+    }
+}

@@ -1,0 +1,1 @@
+//! Option discovery (the seed paper's Algorithm 1): options o(p, t) found by curiosity.

@@ -1,0 +1,1 @@
+//! Runs lists of options, and policies over learned symbols, in the world itself.

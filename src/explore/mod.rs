@@ -1,0 +1,1 @@
+//! Experience collection with the discovered options: transitions and initiation samples.

@@ -1,0 +1,24 @@
+//! tsc: from a described world to symbolic knowledge an agent can plan with.
+//!
+//! Two wings meet in two places. The world wing: [`world`] (the `.tw` front end and IR) →
+//! [`sim`] → [`discover`] → [`explore`] → [`abstraction`]. The planning wing: [`ppddl`]
+//! (front end, AST, grounding) → [`plan`] (search, policy, validation). `abstraction` emits
+//! into the `ppddl` AST; [`execute`] joins `plan` and `sim` to run options in the world.
+//! Below both, [`diag`]; above both, the CLI ([`cli`]). The library does no I/O of its own
+//! beyond what the CLI asks of it.
+
+pub mod diag;
+pub mod rng;
+
+#[path = "abstract/mod.rs"]
+pub mod abstraction;
+pub mod discover;
+pub mod execute;
+pub mod explore;
+pub mod sim;
+pub mod world;
+
+pub mod plan;
+pub mod ppddl;
+
+pub mod cli;

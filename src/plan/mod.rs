@@ -1,0 +1,2 @@
+//! The bundled probabilistic planner (heuristics over the all-outcomes determinisation,
+//! LRTDP and others) and the plan validator.

@@ -1,0 +1,38 @@
+//! The contract between a world's semantics and the passes that act in it (discovery,
+//! exploration, execution): primitives with their availability and effects, an observed
+//! state vector, a goal. `sim` implements it for `.tw` worlds; tests implement it for toys.
+
+use crate::rng::Rng;
+
+/// A set of primitives as a bit mask: bit `i` set means primitive `i` (at most 64).
+pub type PrimSet = u64;
+
+/// What the passes need to know of a primitive besides its effect.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PrimitiveInfo {
+    pub name: String,
+    /// Index of the reverse primitive (go_left ↔ go_right), if any.
+    pub reverse: Option<usize>,
+    /// A primitive that acts once: an option running it lasts one step.
+    pub once: bool,
+}
+
+/// A world an agent can act in.
+pub trait Env {
+    /// The full simulator state (more than the learner observes).
+    type State: Clone + PartialEq + std::fmt::Debug;
+
+    fn primitives(&self) -> &[PrimitiveInfo];
+    /// Names of the observed state vector, in its declared order.
+    fn variables(&self) -> &[String];
+    /// A start state, drawn with the world's start noise.
+    fn reset(&self, rng: &mut Rng) -> Self::State;
+    /// The primitives available in `s`.
+    fn available(&self, s: &Self::State) -> PrimSet;
+    /// Runs primitive `p` for one step (the caller checks availability).
+    fn step(&self, s: &mut Self::State, p: usize, rng: &mut Rng);
+    /// Writes the observed state vector of `s` into `out` (cleared first).
+    fn observe(&self, s: &Self::State, out: &mut Vec<f64>);
+    /// Whether the world's goal holds in `s`.
+    fn goal(&self, s: &Self::State) -> bool;
+}
