@@ -35,4 +35,8 @@ pub trait Env {
     fn observe(&self, s: &Self::State, out: &mut Vec<f64>);
     /// Whether the world's goal holds in `s`.
     fn goal(&self, s: &Self::State) -> bool;
+    /// The world's goal expression evaluated on an observed state vector alone: `None` when
+    /// the goal depends on something the vector does not show. The abstraction pass uses it
+    /// to find the goal symbols from the world's own goal.
+    fn goal_of_observation(&self, obs: &[f64]) -> Option<bool>;
 }
