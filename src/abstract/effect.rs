@@ -1,0 +1,265 @@
+//! Stage 3: effect distributions as kernel density estimates.
+//!
+//! Takes the next states of one outcome, restricted to the variables it changes; gives a
+//! [`Density`]: a Gaussian product-kernel estimate (one bandwidth, the variables are all
+//! scaled to [0, 1] by the world) whose bandwidth is chosen by k-fold cross-validated
+//! log-likelihood, as in Skills to Symbols (JAIR 2018) and its reference implementation
+//! (grid 0.001 … 0.099, 3 folds). Here the grid is log-spaced over the same range and the
+//! search runs on at most [`DensityParams::max_cv_points`] points. A product-kernel estimate
+//! marginalises exactly by dropping columns, so projecting an effect onto a factor
+//! ([`Density::project`]) needs no resampling.
+
+use crate::rng::{self, Rng};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct DensityParams {
+    pub bandwidths: Vec<f64>,
+    pub folds: usize,
+    pub max_cv_points: usize,
+    /// Points kept in a density (a uniform subsample beyond this).
+    pub max_points: usize,
+}
+
+impl Default for DensityParams {
+    fn default() -> Self {
+        // 0.001 … 0.099, 16 values evenly spaced in log.
+        let (lo, hi): (f64, f64) = (0.001, 0.099);
+        let n = 16;
+        let bandwidths = (0..n)
+            .map(|i| (lo.ln() + (hi.ln() - lo.ln()) * i as f64 / (n - 1) as f64).exp())
+            .collect();
+        DensityParams {
+            bandwidths,
+            folds: 3,
+            max_cv_points: 300,
+            max_points: 400,
+        }
+    }
+}
+
+/// A Gaussian product-kernel density over some state variables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Density {
+    /// The state variables, in increasing order.
+    pub variables: Vec<usize>,
+    /// The kernel centres, row-major, one value per variable.
+    pub points: Vec<f64>,
+    pub bandwidth: f64,
+}
+
+fn log_sum_exp(xs: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = xs.collect();
+    let m = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if m == f64::NEG_INFINITY {
+        return m;
+    }
+    m + v.iter().map(|x| (x - m).exp()).sum::<f64>().ln()
+}
+
+impl Density {
+    /// Fits to `rows` (each the values of `variables`), the bandwidth by cross-validation.
+    pub fn fit(
+        variables: Vec<usize>,
+        rows: &[Vec<f64>],
+        params: &DensityParams,
+        rng: &mut Rng,
+    ) -> Density {
+        let d = variables.len();
+        let keep = super::precondition::choose(rows.len(), params.max_points, rng);
+        let mut points = Vec::with_capacity(keep.len() * d);
+        for &i in &keep {
+            points.extend_from_slice(&rows[i][..d]);
+        }
+        let bandwidth = select_bandwidth(&points, d, params, rng);
+        Density {
+            variables,
+            points,
+            bandwidth,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        if self.variables.is_empty() {
+            0
+        } else {
+            self.points.len() / self.variables.len()
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn row(&self, i: usize) -> &[f64] {
+        let d = self.variables.len();
+        &self.points[i * d..(i + 1) * d]
+    }
+
+    /// Log density at `x` (values of [`Density::variables`] in order).
+    pub fn log_density(&self, x: &[f64]) -> f64 {
+        let d = self.variables.len();
+        let h = self.bandwidth;
+        let norm = -(self.len() as f64).ln() - d as f64 * (h * (std::f64::consts::TAU).sqrt()).ln();
+        let inv = 1.0 / (2.0 * h * h);
+        norm + log_sum_exp((0..self.len()).map(|i| -super::svm::sq_dist(self.row(i), x) * inv))
+    }
+
+    /// Draws one point: a kernel centre plus Gaussian noise of the bandwidth.
+    pub fn sample(&self, rng: &mut Rng, out: &mut [f64]) {
+        let i = rng::below(rng, self.len() as u64) as usize;
+        for (k, v) in self.row(i).iter().enumerate() {
+            out[k] = rng::normal(rng, *v, self.bandwidth);
+        }
+    }
+
+    /// The marginal over `vars` (a subset of this density's variables).
+    pub fn project(&self, vars: &[usize]) -> Density {
+        let cols: Vec<usize> = vars
+            .iter()
+            .map(|v| {
+                self.variables
+                    .iter()
+                    .position(|u| u == v)
+                    .expect("projection onto a variable the density lacks")
+            })
+            .collect();
+        let mut points = Vec::with_capacity(self.len() * cols.len());
+        for i in 0..self.len() {
+            let r = self.row(i);
+            points.extend(cols.iter().map(|&c| r[c]));
+        }
+        Density {
+            variables: vars.to_vec(),
+            points,
+            bandwidth: self.bandwidth,
+        }
+    }
+
+    /// Per variable: (mean, min, max) of the kernel centres.
+    pub fn summary(&self) -> Vec<(f64, f64, f64)> {
+        let d = self.variables.len();
+        (0..d)
+            .map(|k| {
+                let mut s = 0.0;
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for i in 0..self.len() {
+                    let v = self.row(i)[k];
+                    s += v;
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+                (s / self.len().max(1) as f64, lo, hi)
+            })
+            .collect()
+    }
+
+    /// Whether `x` lies in the box of the centres widened by `k` bandwidths.
+    pub fn covers(&self, x: &[f64], k: f64) -> bool {
+        self.summary()
+            .iter()
+            .zip(x)
+            .all(|(&(_, lo, hi), &v)| v >= lo - k * self.bandwidth && v <= hi + k * self.bandwidth)
+    }
+}
+
+/// The bandwidth of the grid with the best held-out log-likelihood.
+fn select_bandwidth(points: &[f64], d: usize, params: &DensityParams, rng: &mut Rng) -> f64 {
+    let n = if d == 0 { 0 } else { points.len() / d };
+    if n < 2 * params.folds || params.bandwidths.len() == 1 {
+        return params.bandwidths[0];
+    }
+    let idx = super::precondition::choose(n, params.max_cv_points, rng);
+    let m = idx.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    for i in (1..m).rev() {
+        let j = rng::below(rng, (i + 1) as u64) as usize;
+        order.swap(i, j);
+    }
+    let mut fold = vec![0; m];
+    for (r, &o) in order.iter().enumerate() {
+        fold[o] = r % params.folds;
+    }
+    // Pairwise squared distances once.
+    let row = |i: usize| &points[idx[i] * d..(idx[i] + 1) * d];
+    let mut dist = vec![0.0; m * m];
+    for i in 0..m {
+        for j in 0..i {
+            let v = super::svm::sq_dist(row(i), row(j));
+            dist[i * m + j] = v;
+            dist[j * m + i] = v;
+        }
+    }
+    let mut best = (f64::NEG_INFINITY, params.bandwidths[0]);
+    for &h in &params.bandwidths {
+        let inv = 1.0 / (2.0 * h * h);
+        let mut total = 0.0;
+        for f in 0..params.folds {
+            let train: Vec<usize> = (0..m).filter(|&j| fold[j] != f).collect();
+            let norm =
+                -(train.len() as f64).ln() - d as f64 * (h * (std::f64::consts::TAU).sqrt()).ln();
+            for i in (0..m).filter(|&i| fold[i] == f) {
+                total += norm + log_sum_exp(train.iter().map(|&j| -dist[i * m + j] * inv));
+            }
+        }
+        if total > best.0 + 1e-9 {
+            best = (total, h);
+        }
+    }
+    best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bandwidth_tracks_the_spread() {
+        let mut r = rng::seeded(3);
+        let wide: Vec<Vec<f64>> = (0..300)
+            .map(|_| vec![rng::normal(&mut r, 0.5, 0.05)])
+            .collect();
+        let narrow: Vec<Vec<f64>> = (0..300)
+            .map(|_| vec![rng::normal(&mut r, 0.5, 0.004)])
+            .collect();
+        let p = DensityParams::default();
+        let a = Density::fit(vec![0], &wide, &p, &mut r);
+        let b = Density::fit(vec![0], &narrow, &p, &mut r);
+        // Silverman's rule for n = 300: 1.06 σ n^(-1/5) ≈ 0.34 σ.
+        assert!(a.bandwidth > 0.008 && a.bandwidth < 0.04, "{}", a.bandwidth);
+        assert!(b.bandwidth < 0.004, "{}", b.bandwidth);
+        assert!(a.log_density(&[0.5]) > a.log_density(&[0.7]));
+    }
+
+    #[test]
+    fn density_integrates_to_one() {
+        let mut r = rng::seeded(4);
+        let rows: Vec<Vec<f64>> = (0..100)
+            .map(|_| vec![rng::unit(&mut r) * 0.3 + 0.2])
+            .collect();
+        let d = Density::fit(vec![2], &rows, &DensityParams::default(), &mut r);
+        let steps = 20_000;
+        let mass: f64 = (0..steps)
+            .map(|i| {
+                d.log_density(&[-0.5 + 2.0 * i as f64 / steps as f64]).exp() * 2.0 / steps as f64
+            })
+            .sum();
+        assert!((mass - 1.0).abs() < 1e-3, "{mass}");
+    }
+
+    #[test]
+    fn projection_keeps_the_columns() {
+        let rows = vec![vec![0.1, 0.9], vec![0.2, 0.8], vec![0.3, 0.7]];
+        let d = Density {
+            variables: vec![1, 4],
+            points: rows.concat(),
+            bandwidth: 0.01,
+        };
+        let p = d.project(&[4]);
+        assert_eq!(p.variables, vec![4]);
+        assert_eq!(p.points, vec![0.9, 0.8, 0.7]);
+        let mut out = [0.0];
+        p.sample(&mut rng::seeded(1), &mut out);
+        assert!(p.covers(&out, 5.0));
+        assert!(!p.covers(&[0.1], 5.0));
+    }
+}

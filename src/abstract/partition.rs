@@ -1,0 +1,409 @@
+//! Stage 1: partition each option's transitions by effect.
+//!
+//! Takes the transitions of an [`Experience`]; gives [`Partition`]s, each one option with one
+//! initiation set and one or more outcomes (the abstract-subgoal property of Skills to
+//! Symbols, JAIR 2018, §4). Per option, transitions are grouped by exact mask, the masked next
+//! states of each group are clustered with DBSCAN (linfa-clustering; eps 0.05, 5 points, noise
+//! dropped, as in the reference implementation) and clusters whose start states overlap are
+//! merged into one probabilistic partition, an outcome's probability being its share of the
+//! partition's transitions.
+//!
+//! The overlap test differs from the reference's (DBSCAN on the union of the two start sets
+//! finding no more clusters than either alone), which merges two start regions that merely
+//! touch — the two sides of a floor where one option stops at different places. Here two
+//! start sets overlap when at least [`PartitionParams::overlap_fraction`] of the smaller one's
+//! points have a point of the other within a radius: the larger of
+//! [`PartitionParams::overlap_radius`] and the 90th percentile of the larger set's own
+//! nearest-neighbour distances (so sparse sets are judged at their own density).
+//! Transitions that change nothing are clustered by start state; such a cluster merged into a
+//! partition is its no-change outcome, and one left alone is an inert partition
+//! ([`Partitioning::inert`]): no operator, but its start states are negatives.
+
+use crate::explore::Experience;
+use crate::rng::Rng;
+use linfa::traits::Transformer;
+use linfa_clustering::Dbscan;
+use ndarray::Array2;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartitionParams {
+    pub eps: f64,
+    pub min_samples: usize,
+    pub overlap_radius: f64,
+    pub overlap_fraction: f64,
+    /// Points of each start set used by the overlap test (a uniform subsample beyond).
+    pub max_overlap_points: usize,
+}
+
+impl Default for PartitionParams {
+    fn default() -> Self {
+        PartitionParams {
+            eps: 0.05,
+            min_samples: 5,
+            overlap_radius: 0.01,
+            overlap_fraction: 0.5,
+            max_overlap_points: 300,
+        }
+    }
+}
+
+/// One effect of a partition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The variables it changes, in increasing order.
+    pub mask: Vec<usize>,
+    /// Indices into [`Experience::transitions`].
+    pub transitions: Vec<usize>,
+    pub probability: f64,
+}
+
+/// An option restricted to one initiation set, with its outcomes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Partition {
+    pub option: usize,
+    /// Its rank among the option's partitions.
+    pub index: usize,
+    pub outcomes: Vec<Outcome>,
+}
+
+impl Partition {
+    /// All its transitions, in increasing order.
+    pub fn transitions(&self) -> Vec<usize> {
+        let mut t: Vec<usize> = self
+            .outcomes
+            .iter()
+            .flat_map(|o| o.transitions.iter().copied())
+            .collect();
+        t.sort_unstable();
+        t
+    }
+
+    pub fn len(&self) -> usize {
+        self.outcomes.iter().map(|o| o.transitions.len()).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Partitioning {
+    pub partitions: Vec<Partition>,
+    /// Partitions whose every outcome changes nothing: no operator, but their start states
+    /// are negatives for the option's other partitions.
+    pub inert: Vec<Partition>,
+    /// Per option: transitions DBSCAN called noise.
+    pub noise: Vec<Vec<usize>>,
+}
+
+/// A candidate effect: transitions with one mask whose next states form one cluster.
+struct Cluster {
+    mask: Vec<usize>,
+    transitions: Vec<usize>,
+}
+
+/// DBSCAN labels of `rows` (each `dim` values): `None` for noise.
+pub fn dbscan(rows: &[&[f64]], dim: usize, eps: f64, min_samples: usize) -> Vec<Option<usize>> {
+    if dim == 0 {
+        return vec![Some(0); rows.len()];
+    }
+    let mut a = Array2::<f64>::zeros((rows.len(), dim));
+    for (i, r) in rows.iter().enumerate() {
+        for k in 0..dim {
+            a[[i, k]] = r[k];
+        }
+    }
+    // The parameters are invalid only when eps ≤ 0 or min_samples < 2: then every point is
+    // its own cluster of one, that is noise.
+    match Dbscan::params(min_samples).tolerance(eps).transform(&a) {
+        Ok(labels) => labels.to_vec(),
+        Err(_) => vec![None; rows.len()],
+    }
+}
+
+pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> Partitioning {
+    let nopt = exp.options.len();
+    let mut partitions = Vec::new();
+    let mut inert = Vec::new();
+    let mut noise = vec![Vec::new(); nopt];
+    for (o, no) in noise.iter_mut().enumerate() {
+        let un = &mut Vec::new();
+        // Group by mask, in a deterministic order.
+        let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
+        for (i, t) in exp
+            .transitions
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.option == o)
+        {
+            let mask: Vec<usize> = t
+                .mask
+                .iter()
+                .enumerate()
+                .filter(|(_, &m)| m)
+                .map(|(v, _)| v)
+                .collect();
+            if mask.is_empty() {
+                un.push(i);
+            } else {
+                groups.entry(mask).or_default().push(i);
+            }
+        }
+        let mut clusters = Vec::new();
+        // Transitions that changed nothing: one cluster per region of start states, so that a
+        // region where the option sometimes does nothing gets a no-change outcome.
+        if !un.is_empty() {
+            let refs: Vec<&[f64]> = un
+                .iter()
+                .map(|&i| exp.transitions[i].state.as_slice())
+                .collect();
+            let dim = refs[0].len();
+            for transitions in cluster_members(un, &refs, dim, params, no) {
+                clusters.push(Cluster {
+                    mask: Vec::new(),
+                    transitions,
+                });
+            }
+        }
+        for (mask, members) in groups {
+            let rows: Vec<Vec<f64>> = members
+                .iter()
+                .map(|&i| {
+                    mask.iter()
+                        .map(|&v| exp.transitions[i].next_state[v])
+                        .collect()
+                })
+                .collect();
+            let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+            for transitions in cluster_members(&members, &refs, mask.len(), params, no) {
+                clusters.push(Cluster {
+                    mask: mask.clone(),
+                    transitions,
+                });
+            }
+        }
+        // Merge clusters whose start states overlap (union–find).
+        let starts: Vec<Vec<&[f64]>> = clusters
+            .iter()
+            .map(|c| {
+                let pick = super::precondition::choose(
+                    c.transitions.len(),
+                    params.max_overlap_points,
+                    rng,
+                );
+                pick.iter()
+                    .map(|&k| exp.transitions[c.transitions[k]].state.as_slice())
+                    .collect()
+            })
+            .collect();
+        let mut parent: Vec<usize> = (0..clusters.len()).collect();
+        fn root(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        for a in 0..clusters.len() {
+            for b in a + 1..clusters.len() {
+                if root(&mut parent, a) != root(&mut parent, b)
+                    && overlap(&starts[a], &starts[b], params)
+                {
+                    let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+                    parent[ra.max(rb)] = ra.min(rb);
+                }
+            }
+        }
+        let mut merged: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+        for c in 0..clusters.len() {
+            let r = root(&mut parent, c);
+            merged.entry(r).or_default().push(c);
+        }
+        let mut index = 0;
+        for members in merged.values() {
+            let total: usize = members.iter().map(|&c| clusters[c].transitions.len()).sum();
+            let outcomes = members
+                .iter()
+                .map(|&c| Outcome {
+                    mask: clusters[c].mask.clone(),
+                    transitions: clusters[c].transitions.clone(),
+                    probability: clusters[c].transitions.len() as f64 / total as f64,
+                })
+                .collect();
+            let p = Partition {
+                option: o,
+                index,
+                outcomes,
+            };
+            if p.outcomes.iter().all(|c| c.mask.is_empty()) {
+                inert.push(p);
+            } else {
+                index += 1;
+                partitions.push(p);
+            }
+        }
+    }
+    Partitioning {
+        partitions,
+        inert,
+        noise,
+    }
+}
+
+/// DBSCAN on `rows` (one per member): the members of each cluster; noise goes to `noise`.
+fn cluster_members(
+    members: &[usize],
+    rows: &[&[f64]],
+    dim: usize,
+    params: &PartitionParams,
+    noise: &mut Vec<usize>,
+) -> Vec<Vec<usize>> {
+    let labels = dbscan(rows, dim, params.eps, params.min_samples);
+    let k = labels.iter().flatten().max().map_or(0, |m| m + 1);
+    let mut by: Vec<Vec<usize>> = vec![Vec::new(); k];
+    for (&i, l) in members.iter().zip(&labels) {
+        match l {
+            Some(c) => by[*c].push(i),
+            None => noise.push(i),
+        }
+    }
+    by.retain(|t| !t.is_empty());
+    by
+}
+
+/// Whether two start sets overlap (see the module docs).
+fn overlap(a: &[&[f64]], b: &[&[f64]], params: &PartitionParams) -> bool {
+    let (small, large) = if a.len() <= b.len() { (a, b) } else { (b, a) };
+    if small.is_empty() {
+        return false;
+    }
+    let nn = |p: &[f64], set: &[&[f64]], skip: Option<usize>| -> f64 {
+        set.iter()
+            .enumerate()
+            .filter(|(i, _)| Some(*i) != skip)
+            .map(|(_, q)| super::svm::sq_dist(p, q))
+            .fold(f64::INFINITY, f64::min)
+            .sqrt()
+    };
+    let mut own: Vec<f64> = (0..large.len())
+        .map(|i| nn(large[i], large, Some(i)))
+        .filter(|d| d.is_finite())
+        .collect();
+    own.sort_by(f64::total_cmp);
+    let q90 = if own.is_empty() {
+        0.0
+    } else {
+        own[(own.len() * 9 / 10).min(own.len() - 1)]
+    };
+    let r = params.overlap_radius.max(q90);
+    let hits = small.iter().filter(|p| nn(p, large, None) <= r).count();
+    hits as f64 >= params.overlap_fraction * small.len() as f64
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::explore::Transition;
+    use crate::rng;
+
+    /// A line world: variable 0 the position, variable 1 a lever (0 or 1).
+    /// Option 0 "right": from x < 0.5 it stops at 0.5, from x > 0.5 at 0.9 (deterministic).
+    /// Option 1 "pull": at x ≈ 0.9 the lever flips with probability 0.8.
+    pub fn line_world(n: usize, seed: u64) -> Experience {
+        let mut r = rng::seeded(seed);
+        let mut transitions = Vec::new();
+        for i in 0..n {
+            let lever = if rng::chance(&mut r, 0.5) { 1.0 } else { 0.0 };
+            let (o, state, next) = if i % 2 == 0 {
+                let x = rng::uniform(&mut r, 0.05, 0.85);
+                let stop = if x < 0.5 { 0.5 } else { 0.9 } + rng::uniform(&mut r, -0.005, 0.005);
+                (0, vec![x, lever], vec![stop, lever])
+            } else {
+                let x = 0.9 + rng::uniform(&mut r, -0.005, 0.005);
+                let flip = rng::chance(&mut r, 0.8);
+                (
+                    1,
+                    vec![x, lever],
+                    vec![x, if flip { 1.0 - lever } else { lever }],
+                )
+            };
+            let mask = state.iter().zip(&next).map(|(a, b)| a != b).collect();
+            transitions.push(Transition {
+                episode: 0,
+                step: i as u32,
+                state,
+                option: o,
+                reward: -1.0,
+                next_state: next,
+                mask,
+                goal: false,
+                next_can_start: 0,
+            });
+        }
+        Experience {
+            world: "line".into(),
+            seed,
+            variables: vec!["x".into(), "lever".into()],
+            options: vec!["(right, {})".into(), "(pull, {})".into()],
+            transitions,
+            initiation: Vec::new(),
+            starts: vec![vec![0.1, 0.0]],
+        }
+    }
+
+    #[test]
+    fn splits_by_effect_and_merges_stochastic_outcomes() {
+        let exp = line_world(2000, 1);
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(2));
+        let right: Vec<&Partition> = p.partitions.iter().filter(|p| p.option == 0).collect();
+        let pull: Vec<&Partition> = p.partitions.iter().filter(|p| p.option == 1).collect();
+        // Two deterministic partitions for "right": its start regions touch but do not overlap.
+        assert_eq!(right.len(), 2);
+        assert!(right.iter().all(|p| p.outcomes.len() == 1));
+        // "pull": lever 0→1 or 1→0 with 0.8, else no change. The flips' start sets differ in
+        // the lever, so two partitions, each with a flip and a no-change outcome.
+        assert_eq!(pull.len(), 2, "{pull:?}");
+        assert!(p.inert.is_empty());
+        for q in &pull {
+            assert_eq!(q.outcomes.len(), 2);
+            let flip = q.outcomes.iter().find(|o| o.mask == vec![1]).unwrap();
+            assert!(
+                (flip.probability - 0.8).abs() < 0.05,
+                "{}",
+                flip.probability
+            );
+            assert!(q.outcomes.iter().any(|o| o.mask.is_empty()));
+        }
+    }
+
+    #[test]
+    fn overlapping_starts_make_one_probabilistic_partition() {
+        // Same start region, two different end points with probabilities 0.7 / 0.3.
+        let mut r = rng::seeded(5);
+        let mut exp = line_world(0, 0);
+        for i in 0..1000 {
+            let x = rng::uniform(&mut r, 0.1, 0.2);
+            let next = if rng::chance(&mut r, 0.7) { 0.6 } else { 0.3 };
+            exp.transitions.push(Transition {
+                episode: 0,
+                step: i,
+                state: vec![x, 0.0],
+                option: 0,
+                reward: -1.0,
+                next_state: vec![next, 0.0],
+                mask: vec![true, false],
+                goal: false,
+                next_can_start: 0,
+            });
+        }
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(2));
+        assert_eq!(p.partitions.len(), 1);
+        let q = &p.partitions[0];
+        assert_eq!(q.outcomes.len(), 2);
+        let probs: Vec<f64> = q.outcomes.iter().map(|o| o.probability).collect();
+        assert!((probs.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        let big = probs.iter().copied().fold(0.0, f64::max);
+        assert!((big - 0.7).abs() < 0.05, "{probs:?}");
+    }
+}

@@ -1,0 +1,463 @@
+//! A binary RBF-kernel support vector machine with Platt-scaled probabilities.
+//!
+//! Takes labelled points (rows of equal length) and per-class weights; gives a classifier
+//! whose `probability` is P(positive | x). The solver is SMO with the second-order working
+//! set selection of Fan, Chen and Lin ("Working set selection using second order
+//! information for training SVM", JMLR 6, 2005), the algorithm behind libsvm, on a
+//! precomputed kernel matrix (the training sets here are at most a few thousand points).
+//! Probabilities follow Platt (1999) with the numerically careful Newton method of Lin, Lin
+//! and Weng ("A note on Platt's probabilistic outputs for support vector machines", 2007),
+//! fitted on held-out decision values as libsvm does, not on the training set itself.
+
+/// Solver settings of one fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SvmParams {
+    /// Box constraint.
+    pub c: f64,
+    /// RBF width: K(x, x') = exp(-gamma ‖x − x'‖²).
+    pub gamma: f64,
+    /// Weight of the positive class's box constraint (balanced weights: n / (2 n₊)).
+    pub weight_pos: f64,
+    /// Weight of the negative class's box constraint.
+    pub weight_neg: f64,
+    /// Stopping tolerance on the maximal KKT violation (libsvm's default 1e-3).
+    pub eps: f64,
+}
+
+impl SvmParams {
+    pub fn new(c: f64, gamma: f64) -> Self {
+        SvmParams {
+            c,
+            gamma,
+            weight_pos: 1.0,
+            weight_neg: 1.0,
+            eps: 1e-3,
+        }
+    }
+
+    /// Class weights inversely proportional to class frequencies (scikit-learn's "balanced").
+    pub fn balanced(mut self, labels: &[bool]) -> Self {
+        let n = labels.len() as f64;
+        let pos = labels.iter().filter(|&&y| y).count() as f64;
+        let neg = n - pos;
+        if pos > 0.0 && neg > 0.0 {
+            self.weight_pos = n / (2.0 * pos);
+            self.weight_neg = n / (2.0 * neg);
+        }
+        self
+    }
+}
+
+/// The decision function f(x) = Σ coef_i K(sv_i, x) − rho of a fitted machine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Svm {
+    pub gamma: f64,
+    /// Support vectors, row-major, `dim` values each.
+    pub support: Vec<f64>,
+    pub dim: usize,
+    /// α_i y_i of each support vector.
+    pub coef: Vec<f64>,
+    pub rho: f64,
+}
+
+/// Squared Euclidean distance.
+#[inline]
+pub fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// The full kernel matrix of `points` (n rows of `dim`), row-major.
+pub fn kernel_matrix(points: &[f64], dim: usize, gamma: f64) -> Vec<f64> {
+    let n = if dim == 0 { 0 } else { points.len() / dim };
+    let mut k = vec![0.0; n * n];
+    for i in 0..n {
+        k[i * n + i] = 1.0;
+        let a = &points[i * dim..(i + 1) * dim];
+        for j in 0..i {
+            let v = (-gamma * sq_dist(a, &points[j * dim..(j + 1) * dim])).exp();
+            k[i * n + j] = v;
+            k[j * n + i] = v;
+        }
+    }
+    k
+}
+
+/// Fits on a precomputed kernel matrix `k` (n × n) over the rows `rows` of it; returns
+/// (α_i y_i for each of `rows`, rho).
+pub fn solve(
+    k: &[f64],
+    n_all: usize,
+    rows: &[usize],
+    labels: &[bool],
+    p: &SvmParams,
+) -> (Vec<f64>, f64) {
+    let n = rows.len();
+    debug_assert_eq!(labels.len(), n);
+    let y: Vec<f64> = labels.iter().map(|&l| if l { 1.0 } else { -1.0 }).collect();
+    let cap: Vec<f64> = labels
+        .iter()
+        .map(|&l| p.c * if l { p.weight_pos } else { p.weight_neg })
+        .collect();
+    let kk = |a: usize, b: usize| k[rows[a] * n_all + rows[b]];
+    let mut alpha = vec![0.0; n];
+    let mut grad = vec![-1.0; n];
+    const TAU: f64 = 1e-12;
+    let max_iter = (100 * n).max(10_000);
+    let is_up = |a: f64, c: f64, yt: f64| (yt > 0.0 && a < c) || (yt < 0.0 && a > 0.0);
+    let is_low = |a: f64, c: f64, yt: f64| (yt > 0.0 && a > 0.0) || (yt < 0.0 && a < c);
+    for _ in 0..max_iter {
+        // Select i: maximal violating in I_up.
+        let mut gmax = f64::NEG_INFINITY;
+        let mut i = usize::MAX;
+        for t in 0..n {
+            if is_up(alpha[t], cap[t], y[t]) {
+                let v = -y[t] * grad[t];
+                if v > gmax {
+                    gmax = v;
+                    i = t;
+                }
+            }
+        }
+        if i == usize::MAX {
+            break;
+        }
+        // Select j by second-order gain in I_low.
+        let mut gmin = f64::INFINITY;
+        let mut j = usize::MAX;
+        let mut best = f64::INFINITY;
+        for t in 0..n {
+            if is_low(alpha[t], cap[t], y[t]) {
+                let v = -y[t] * grad[t];
+                if v < gmin {
+                    gmin = v;
+                }
+                let b = gmax - v;
+                if b > 0.0 {
+                    let mut a = kk(i, i) + kk(t, t) - 2.0 * kk(i, t);
+                    if a <= 0.0 {
+                        a = TAU;
+                    }
+                    let obj = -(b * b) / a;
+                    if obj < best {
+                        best = obj;
+                        j = t;
+                    }
+                }
+            }
+        }
+        if gmax - gmin < p.eps || j == usize::MAX {
+            break;
+        }
+        let (ci, cj) = (cap[i], cap[j]);
+        let (old_i, old_j) = (alpha[i], alpha[j]);
+        let qij = y[i] * y[j] * kk(i, j);
+        if y[i] != y[j] {
+            let mut quad = kk(i, i) + kk(j, j) + 2.0 * qij;
+            if quad <= 0.0 {
+                quad = TAU;
+            }
+            let delta = (-grad[i] - grad[j]) / quad;
+            let diff = alpha[i] - alpha[j];
+            alpha[i] += delta;
+            alpha[j] += delta;
+            if diff > 0.0 {
+                if alpha[j] < 0.0 {
+                    alpha[j] = 0.0;
+                    alpha[i] = diff;
+                }
+            } else if alpha[i] < 0.0 {
+                alpha[i] = 0.0;
+                alpha[j] = -diff;
+            }
+            if diff > ci - cj {
+                if alpha[i] > ci {
+                    alpha[i] = ci;
+                    alpha[j] = ci - diff;
+                }
+            } else if alpha[j] > cj {
+                alpha[j] = cj;
+                alpha[i] = cj + diff;
+            }
+        } else {
+            let mut quad = kk(i, i) + kk(j, j) - 2.0 * qij;
+            if quad <= 0.0 {
+                quad = TAU;
+            }
+            let delta = (grad[i] - grad[j]) / quad;
+            let sum = alpha[i] + alpha[j];
+            alpha[i] -= delta;
+            alpha[j] += delta;
+            if sum > ci {
+                if alpha[i] > ci {
+                    alpha[i] = ci;
+                    alpha[j] = sum - ci;
+                }
+            } else if alpha[j] < 0.0 {
+                alpha[j] = 0.0;
+                alpha[i] = sum;
+            }
+            if sum > cj {
+                if alpha[j] > cj {
+                    alpha[j] = cj;
+                    alpha[i] = sum - cj;
+                }
+            } else if alpha[i] < 0.0 {
+                alpha[i] = 0.0;
+                alpha[j] = sum;
+            }
+        }
+        let di = alpha[i] - old_i;
+        let dj = alpha[j] - old_j;
+        if di == 0.0 && dj == 0.0 {
+            break;
+        }
+        let (ri, rj) = (rows[i] * n_all, rows[j] * n_all);
+        for t in 0..n {
+            let rt = rows[t];
+            grad[t] += y[t] * (y[i] * k[ri + rt] * di + y[j] * k[rj + rt] * dj);
+        }
+    }
+    // rho: mean of y G over free variables, else the middle of the feasible interval.
+    let (mut ub, mut lb) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut nfree, mut sfree) = (0usize, 0.0);
+    for t in 0..n {
+        let yg = y[t] * grad[t];
+        if alpha[t] >= cap[t] {
+            if y[t] < 0.0 {
+                ub = ub.min(yg);
+            } else {
+                lb = lb.max(yg);
+            }
+        } else if alpha[t] <= 0.0 {
+            if y[t] > 0.0 {
+                ub = ub.min(yg);
+            } else {
+                lb = lb.max(yg);
+            }
+        } else {
+            nfree += 1;
+            sfree += yg;
+        }
+    }
+    let rho = if nfree > 0 {
+        sfree / nfree as f64
+    } else if ub.is_finite() && lb.is_finite() {
+        (ub + lb) / 2.0
+    } else {
+        0.0
+    };
+    let coef = alpha.iter().zip(&y).map(|(a, yy)| a * yy).collect();
+    (coef, rho)
+}
+
+impl Svm {
+    /// Fits on `points` (rows of `dim` values) with `labels`.
+    pub fn fit(points: &[f64], dim: usize, labels: &[bool], p: &SvmParams) -> Svm {
+        let n = labels.len();
+        let k = kernel_matrix(points, dim, p.gamma);
+        let rows: Vec<usize> = (0..n).collect();
+        let (coef, rho) = solve(&k, n, &rows, labels, p);
+        Svm::from_solution(points, dim, &rows, &coef, rho, p.gamma)
+    }
+
+    /// Keeps the support vectors (non-zero coefficients) of a solution over `rows` of `points`.
+    pub fn from_solution(
+        points: &[f64],
+        dim: usize,
+        rows: &[usize],
+        coef: &[f64],
+        rho: f64,
+        gamma: f64,
+    ) -> Svm {
+        let mut support = Vec::new();
+        let mut c = Vec::new();
+        for (t, &r) in rows.iter().enumerate() {
+            if coef[t] != 0.0 {
+                support.extend_from_slice(&points[r * dim..(r + 1) * dim]);
+                c.push(coef[t]);
+            }
+        }
+        Svm {
+            gamma,
+            support,
+            dim,
+            coef: c,
+            rho,
+        }
+    }
+
+    /// The decision value at `x` (positive: inside).
+    pub fn decision(&self, x: &[f64]) -> f64 {
+        let mut s = -self.rho;
+        for (t, c) in self.coef.iter().enumerate() {
+            let sv = &self.support[t * self.dim..(t + 1) * self.dim];
+            s += c * (-self.gamma * sq_dist(sv, x)).exp();
+        }
+        s
+    }
+
+    pub fn num_support(&self) -> usize {
+        self.coef.len()
+    }
+}
+
+/// A sigmoid P(+ | f) = 1 / (1 + exp(a f + b)) over decision values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Platt {
+    pub a: f64,
+    pub b: f64,
+}
+
+impl Platt {
+    /// Fits the sigmoid to decision values and their labels (Lin, Lin and Weng's Newton
+    /// method with backtracking, and Platt's smoothed targets).
+    pub fn fit(dec: &[f64], labels: &[bool]) -> Platt {
+        let prior1 = labels.iter().filter(|&&l| l).count() as f64;
+        let prior0 = labels.len() as f64 - prior1;
+        let hi = (prior1 + 1.0) / (prior1 + 2.0);
+        let lo = 1.0 / (prior0 + 2.0);
+        let t: Vec<f64> = labels.iter().map(|&l| if l { hi } else { lo }).collect();
+        let objective = |a: f64, b: f64| -> f64 {
+            let mut f = 0.0;
+            for (d, ti) in dec.iter().zip(&t) {
+                let z = d * a + b;
+                f += if z >= 0.0 {
+                    ti * z + (-z).exp().ln_1p()
+                } else {
+                    (ti - 1.0) * z + z.exp().ln_1p()
+                };
+            }
+            f
+        };
+        let (mut a, mut b) = (0.0, ((prior0 + 1.0) / (prior1 + 1.0)).ln());
+        let mut fval = objective(a, b);
+        for _ in 0..100 {
+            let (mut h11, mut h22, mut h21, mut g1, mut g2) = (1e-12, 1e-12, 0.0, 0.0, 0.0);
+            for (d, ti) in dec.iter().zip(&t) {
+                let z = d * a + b;
+                let (p, q) = if z >= 0.0 {
+                    let e = (-z).exp();
+                    (e / (1.0 + e), 1.0 / (1.0 + e))
+                } else {
+                    let e = z.exp();
+                    (1.0 / (1.0 + e), e / (1.0 + e))
+                };
+                let d2 = p * q;
+                h11 += d * d * d2;
+                h22 += d2;
+                h21 += d * d2;
+                let d1 = ti - p;
+                g1 += d * d1;
+                g2 += d1;
+            }
+            if g1.abs() < 1e-5 && g2.abs() < 1e-5 {
+                break;
+            }
+            let det = h11 * h22 - h21 * h21;
+            let da = -(h22 * g1 - h21 * g2) / det;
+            let db = -(-h21 * g1 + h11 * g2) / det;
+            let gd = g1 * da + g2 * db;
+            let mut step = 1.0;
+            while step >= 1e-10 {
+                let (na, nb) = (a + step * da, b + step * db);
+                let nf = objective(na, nb);
+                if nf < fval + 1e-4 * step * gd {
+                    a = na;
+                    b = nb;
+                    fval = nf;
+                    break;
+                }
+                step /= 2.0;
+            }
+            if step < 1e-10 {
+                break;
+            }
+        }
+        Platt { a, b }
+    }
+
+    pub fn probability(&self, dec: f64) -> f64 {
+        let z = dec * self.a + self.b;
+        if z >= 0.0 {
+            let e = (-z).exp();
+            e / (1.0 + e)
+        } else {
+            1.0 / (1.0 + z.exp())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng;
+
+    fn box_data(n: usize, seed: u64) -> (Vec<f64>, Vec<bool>) {
+        let mut r = rng::seeded(seed);
+        let mut pts = Vec::new();
+        let mut lab = Vec::new();
+        for _ in 0..n {
+            let x = rng::unit(&mut r);
+            let y = rng::unit(&mut r);
+            pts.push(x);
+            pts.push(y);
+            lab.push((0.2..0.5).contains(&x) && (0.3..0.7).contains(&y));
+        }
+        (pts, lab)
+    }
+
+    #[test]
+    fn learns_a_box() {
+        let (pts, lab) = box_data(800, 1);
+        let p = SvmParams::new(4.0, 20.0).balanced(&lab);
+        let m = Svm::fit(&pts, 2, &lab, &p);
+        let (tp, tl) = box_data(2000, 2);
+        let correct = (0..tl.len())
+            .filter(|&i| (m.decision(&tp[2 * i..2 * i + 2]) > 0.0) == tl[i])
+            .count();
+        assert!(correct as f64 / tl.len() as f64 > 0.95, "{correct}");
+        assert!(m.num_support() < 400);
+    }
+
+    #[test]
+    fn kkt_holds_at_the_solution() {
+        let (pts, lab) = box_data(300, 3);
+        let p = SvmParams::new(2.0, 10.0);
+        let k = kernel_matrix(&pts, 2, p.gamma);
+        let rows: Vec<usize> = (0..300).collect();
+        let (coef, rho) = solve(&k, 300, &rows, &lab, &p);
+        // Σ α_i y_i = 0 and 0 ≤ α_i ≤ C.
+        let s: f64 = coef.iter().sum();
+        assert!(s.abs() < 1e-6, "{s}");
+        for (i, c) in coef.iter().enumerate() {
+            let y = if lab[i] { 1.0 } else { -1.0 };
+            let a = c * y;
+            assert!((-1e-9..=2.0 + 1e-9).contains(&a));
+            // Free vectors sit on the margin: y f(x) ≈ 1.
+            if a > 1e-6 && a < 2.0 - 1e-6 {
+                let f: f64 = (0..300).map(|j| coef[j] * k[i * 300 + j]).sum::<f64>() - rho;
+                assert!((y * f - 1.0).abs() < 5e-3, "{}", y * f);
+            }
+        }
+    }
+
+    #[test]
+    fn platt_is_monotone_and_calibrated() {
+        // Decision values: positives around +1, negatives around -1, some overlap.
+        let mut r = rng::seeded(5);
+        let mut dec = Vec::new();
+        let mut lab = Vec::new();
+        for i in 0..2000 {
+            let l = i % 2 == 0;
+            dec.push(rng::normal(&mut r, if l { 1.0 } else { -1.0 }, 1.0));
+            lab.push(l);
+        }
+        let p = Platt::fit(&dec, &lab);
+        assert!(p.a < 0.0);
+        // For two unit-variance normals at ±1 the true posterior is 1/(1+exp(-2f)).
+        for f in [-1.5f64, 0.0, 0.7, 2.0] {
+            let truth = 1.0 / (1.0 + (-2.0 * f).exp());
+            assert!((p.probability(f) - truth).abs() < 0.05, "{f}");
+        }
+    }
+}
