@@ -164,7 +164,7 @@ impl Density {
 
 /// The bandwidth of the grid with the best held-out log-likelihood.
 fn select_bandwidth(points: &[f64], d: usize, params: &DensityParams, rng: &mut Rng) -> f64 {
-    let n = if d == 0 { 0 } else { points.len() / d };
+    let n = points.len().checked_div(d).unwrap_or(0);
     if n < 2 * params.folds || params.bandwidths.len() == 1 {
         return params.bandwidths[0];
     }
@@ -248,7 +248,7 @@ mod tests {
 
     #[test]
     fn projection_keeps_the_columns() {
-        let rows = vec![vec![0.1, 0.9], vec![0.2, 0.8], vec![0.3, 0.7]];
+        let rows = [vec![0.1, 0.9], vec![0.2, 0.8], vec![0.3, 0.7]];
         let d = Density {
             variables: vec![1, 4],
             points: rows.concat(),

@@ -1,7 +1,324 @@
 //! The Skills-to-Symbols abstraction: experience → partitions → preconditions and effects →
-//! factors → symbols → operators → a checked PPDDL domain.
+//! factors → symbols → operators → init and goal → a checked PPDDL domain.
+//!
+//! Takes an [`Experience`] (what `explore` gathered with the discovered options) and the
+//! world's goal evaluated on observations; gives a [`Model`]: every stage's typed result,
+//! from which `emit` builds the PPDDL domain and problem. Follows Konidaris, Kaelbling and
+//! Lozano-Pérez, "From Skills to Symbols" (JAIR 61, 2018) and the defaults of its reference
+//! implementation; each stage's module says where it departs from them and why.
+//! Pure: no I/O, all randomness from the seed (one stream per stage and partition, so the
+//! result does not depend on the number of threads).
 
 pub mod effect;
+pub mod factor;
+pub mod initgoal;
+pub mod operator;
 pub mod partition;
 pub mod precondition;
 pub mod svm;
+pub mod symbol;
+
+use crate::explore::Experience;
+use crate::rng::{self, Rng};
+use effect::{Density, DensityParams};
+use factor::Factor;
+use initgoal::{Goal, GoalParams};
+use operator::{Operator, OperatorParams};
+use partition::{PartitionParams, Partitioning};
+use precondition::{ClassifierParams, Precondition};
+use symbol::{SymbolParams, Symbols};
+
+/// Settings of every stage.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Params {
+    pub partition: PartitionParams,
+    pub classifier: ClassifierParams,
+    pub density: DensityParams,
+    pub symbol: SymbolParams,
+    pub operator: OperatorParams,
+    pub goal: GoalParams,
+    /// Worker threads for the per-partition stages (0: as many as the machine has).
+    pub threads: usize,
+}
+
+/// Wall time of one stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageTime {
+    pub stage: &'static str,
+    pub seconds: f64,
+}
+
+/// Everything the pass learned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    pub variables: Vec<String>,
+    pub options: Vec<String>,
+    pub partitioning: Partitioning,
+    /// Per partition.
+    pub preconditions: Vec<Precondition>,
+    /// Per partition, per outcome: the density of the next state over the outcome's mask
+    /// (`None` for a no-change outcome).
+    pub effects: Vec<Vec<Option<Density>>>,
+    pub factors: Vec<Factor>,
+    pub symbols: Symbols,
+    pub operators: Vec<Operator>,
+    pub init: Vec<usize>,
+    pub goal: Option<Goal>,
+    pub timings: Vec<StageTime>,
+}
+
+/// Reports progress: (stage, done, total).
+pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
+
+/// An independent stream for item `i` of stage `tag`.
+pub fn stream(seed: u64, tag: u64, i: u64) -> Rng {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    rng::seeded(mix(seed ^ mix(tag.wrapping_mul(0x1_0000_0001) ^ mix(i))))
+}
+
+/// Runs `f(i)` for i in 0..n on `threads` threads; results in index order.
+pub fn parallel_map<T: Send>(
+    n: usize,
+    threads: usize,
+    progress: &(dyn Fn(usize) + Sync),
+    f: &(dyn Fn(usize) -> T + Sync),
+) -> Vec<T> {
+    let threads = threads.clamp(1, n.max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<T>>> =
+        (0..n).map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if i >= n {
+                    break;
+                }
+                let r = f(i);
+                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(d);
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .expect("every slot is filled")
+        })
+        .collect()
+}
+
+/// The whole pass.
+pub fn abstract_experience(
+    exp: &Experience,
+    goal_of: &(dyn Fn(&[f64]) -> Option<bool> + Sync),
+    params: &Params,
+    seed: u64,
+    progress: Progress,
+) -> Model {
+    let threads = if params.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        params.threads
+    };
+    let mut timings = Vec::new();
+    let mut clock = std::time::Instant::now();
+    let mut lap = |stage: &'static str, timings: &mut Vec<StageTime>| {
+        let now = std::time::Instant::now();
+        timings.push(StageTime {
+            stage,
+            seconds: (now - clock).as_secs_f64(),
+        });
+        clock = now;
+    };
+
+    // 1. Partitions.
+    let partitioning = partition::partition(exp, &params.partition, &mut stream(seed, 1, 0));
+    let parts = &partitioning.partitions;
+    lap("partition", &mut timings);
+
+    // 2. Preconditions.
+    let preconditions = parallel_map(
+        parts.len(),
+        threads,
+        &|d| progress("preconditions", d, parts.len()),
+        &|p| {
+            let part = &parts[p];
+            let o = part.option;
+            let pos: Vec<&[f64]> = part
+                .transitions()
+                .iter()
+                .map(|&t| exp.transitions[t].state.as_slice())
+                .collect();
+            let mut neg: Vec<&[f64]> = exp
+                .initiation
+                .iter()
+                .filter(|s| (s.can_start >> o) & 1 == 0)
+                .map(|s| s.state.as_slice())
+                .collect();
+            for q in parts.iter().chain(&partitioning.inert).filter(|q| {
+                q.option == o && !(q.index == part.index && q.outcomes == part.outcomes)
+            }) {
+                neg.extend(
+                    q.transitions()
+                        .iter()
+                        .map(|&t| exp.transitions[t].state.as_slice()),
+                );
+            }
+            precondition::learn(
+                &pos,
+                &neg,
+                &params.classifier,
+                &mut stream(seed, 2, p as u64),
+            )
+        },
+    );
+    lap("preconditions", &mut timings);
+
+    // 3. Effects.
+    let effects: Vec<Vec<Option<Density>>> = parallel_map(
+        parts.len(),
+        threads,
+        &|d| progress("effects", d, parts.len()),
+        &|p| {
+            parts[p]
+                .outcomes
+                .iter()
+                .enumerate()
+                .map(|(o, out)| {
+                    if out.mask.is_empty() {
+                        return None;
+                    }
+                    let rows: Vec<Vec<f64>> = out
+                        .transitions
+                        .iter()
+                        .map(|&t| {
+                            out.mask
+                                .iter()
+                                .map(|&v| exp.transitions[t].next_state[v])
+                                .collect()
+                        })
+                        .collect();
+                    Some(Density::fit(
+                        out.mask.clone(),
+                        &rows,
+                        &params.density,
+                        &mut stream(seed, 3, (p * 1000 + o) as u64),
+                    ))
+                })
+                .collect()
+        },
+    );
+    lap("effects", &mut timings);
+
+    // 4. Factors and symbols.
+    let factors = factor::factors(parts, exp.variables.len());
+    let symbols = symbol::symbols(
+        &effects,
+        &factors,
+        &exp.starts,
+        &params.symbol,
+        &params.density,
+        &mut stream(seed, 4, 0),
+    );
+    lap("symbols", &mut timings);
+
+    // 5. Operators.
+    let per_part = parallel_map(
+        parts.len(),
+        threads,
+        &|d| progress("operators", d, parts.len()),
+        &|p| {
+            operator::operators_of(
+                p,
+                &parts[p],
+                &preconditions[p],
+                exp,
+                &factors,
+                &symbols,
+                &params.operator,
+                &mut stream(seed, 5, p as u64),
+            )
+        },
+    );
+    let operators: Vec<Operator> = per_part.into_iter().flatten().collect();
+    lap("operators", &mut timings);
+
+    // 6. Init and goal.
+    let init = initgoal::init(&symbols);
+    let goal = initgoal::goal(
+        exp,
+        &factors,
+        &symbols,
+        goal_of,
+        &params.goal,
+        &mut stream(seed, 6, 0),
+    );
+    lap("init and goal", &mut timings);
+
+    Model {
+        variables: exp.variables.clone(),
+        options: exp.options.clone(),
+        partitioning,
+        preconditions,
+        effects,
+        factors,
+        symbols,
+        operators,
+        init,
+        goal,
+        timings,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_map_keeps_order_and_streams_are_independent() {
+        let r = parallel_map(50, 3, &|_| {}, &|i| i * i);
+        assert_eq!(r, (0..50).map(|i| i * i).collect::<Vec<_>>());
+        let mut a = stream(1, 2, 3);
+        let mut b = stream(1, 2, 4);
+        let mut c = stream(1, 2, 3);
+        let (x, y, z) = (rng::unit(&mut a), rng::unit(&mut b), rng::unit(&mut c));
+        assert_ne!(x, y);
+        assert_eq!(x, z);
+    }
+
+    #[test]
+    fn the_line_world_abstracts_end_to_end() {
+        let exp = partition::tests::line_world(1500, 4);
+        let goal = |s: &[f64]| Some(s[0] > 0.85 && s[1] > 0.5);
+        let m = abstract_experience(&exp, &goal, &Params::default(), 7, &|_, _, _| {});
+        // Factors: x and the lever.
+        assert_eq!(m.factors.len(), 2);
+        // Operators: right from either side, pull from lever up and from lever down.
+        assert!(m.operators.len() >= 4, "{}", m.operators.len());
+        let g = m.goal.as_ref().unwrap();
+        assert_eq!(g.symbols.len(), 2);
+        // The same seed gives the same model (timings aside).
+        let mut n = abstract_experience(
+            &exp,
+            &goal,
+            &Params {
+                threads: 1,
+                ..Params::default()
+            },
+            7,
+            &|_, _, _| {},
+        );
+        n.timings = m.timings.clone();
+        assert_eq!(m, n);
+    }
+}

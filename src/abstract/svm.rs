@@ -68,7 +68,7 @@ pub fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
 
 /// The full kernel matrix of `points` (n rows of `dim`), row-major.
 pub fn kernel_matrix(points: &[f64], dim: usize, gamma: f64) -> Vec<f64> {
-    let n = if dim == 0 { 0 } else { points.len() / dim };
+    let n = points.len().checked_div(dim).unwrap_or(0);
     let mut k = vec![0.0; n * n];
     for i in 0..n {
         k[i * n + i] = 1.0;

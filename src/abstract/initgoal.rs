@@ -1,0 +1,313 @@
+//! Stage 6: the initial state and the goal in symbols.
+//!
+//! Takes the symbols and the world's own goal, evaluated on an observed state vector
+//! (`Env::goal_of_observation`); gives the start symbols (one per factor, from the episodes'
+//! first states, as in the reference) and a [`Goal`]: the conjunction of symbols under which
+//! a drawn state satisfies the world's goal with the highest probability, reduced to the
+//! factors the goal depends on. The reference trains a classifier on the states where the
+//! goal held and takes its best symbol combination; here the world itself says whether a
+//! state is a goal, so the choice is checked rather than learned. Candidate combinations come
+//! from the goal states met in the experience, or, when exploration never reached the goal,
+//! from every combination of symbols (when there are at most [`GoalParams::max_search`]).
+
+use super::factor::Factor;
+use super::symbol::Symbols;
+use crate::explore::Experience;
+use crate::rng::{self, Rng};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GoalParams {
+    pub samples: usize,
+    pub max_search: usize,
+    /// A factor is left out of the goal when drawing it freely costs at most this much
+    /// goal probability.
+    pub drop_tolerance: f64,
+}
+
+impl Default for GoalParams {
+    fn default() -> Self {
+        GoalParams {
+            samples: 50,
+            max_search: 200_000,
+            drop_tolerance: 0.05,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goal {
+    /// The goal's symbols, in increasing order.
+    pub symbols: Vec<usize>,
+    /// P(goal) of a state drawn from the symbols (the other factors drawn freely).
+    pub probability: f64,
+    /// How many goal states the experience held.
+    pub goal_states: usize,
+}
+
+/// The start symbols, one per factor.
+pub fn init(symbols: &Symbols) -> Vec<usize> {
+    let mut s: Vec<usize> = symbols
+        .start
+        .iter()
+        .copied()
+        .filter(|&s| s != usize::MAX)
+        .collect();
+    s.sort_unstable();
+    s
+}
+
+/// The symbol on factor `f` that best explains `state`.
+fn explain(symbols: &Symbols, factors: &[Factor], f: usize, state: &[f64]) -> usize {
+    let x: Vec<f64> = factors[f].variables.iter().map(|&v| state[v]).collect();
+    let mut best = (f64::NEG_INFINITY, symbols.by_factor[f][0]);
+    for &s in &symbols.by_factor[f] {
+        let l = symbols.symbols[s].density.log_density(&x);
+        if l > best.0 {
+            best = (l, s);
+        }
+    }
+    best.1
+}
+
+/// P(goal) with `fixed[f]` = Some(symbol) drawn from that symbol, None drawn from a random
+/// symbol of the factor.
+fn goal_probability(
+    symbols: &Symbols,
+    nvars: usize,
+    fixed: &[Option<usize>],
+    goal_of: &dyn Fn(&[f64]) -> Option<bool>,
+    samples: usize,
+    rng: &mut Rng,
+) -> f64 {
+    let mut state = vec![0.0; nvars];
+    let mut buf = Vec::new();
+    let mut hits = 0;
+    for _ in 0..samples {
+        for (f, fx) in fixed.iter().enumerate() {
+            let pool = &symbols.by_factor[f];
+            let s = match fx {
+                Some(s) => *s,
+                None => pool[rng::below(rng, pool.len() as u64) as usize],
+            };
+            let d = &symbols.symbols[s].density;
+            buf.resize(d.variables.len(), 0.0);
+            d.sample(rng, &mut buf);
+            for (k, &v) in d.variables.iter().enumerate() {
+                state[v] = buf[k];
+            }
+        }
+        hits += (goal_of(&state) == Some(true)) as usize;
+    }
+    hits as f64 / samples.max(1) as f64
+}
+
+/// Finds the goal symbols; `None` when no combination of symbols reaches the goal.
+pub fn goal(
+    exp: &Experience,
+    factors: &[Factor],
+    symbols: &Symbols,
+    goal_of: &dyn Fn(&[f64]) -> Option<bool>,
+    params: &GoalParams,
+    rng: &mut Rng,
+) -> Option<Goal> {
+    let nvars = exp.variables.len();
+    if symbols.by_factor.iter().any(|b| b.is_empty()) {
+        return None;
+    }
+    let goal_states: Vec<&[f64]> = exp
+        .transitions
+        .iter()
+        .filter(|t| t.goal || goal_of(&t.next_state) == Some(true))
+        .map(|t| t.next_state.as_slice())
+        .chain(
+            exp.starts
+                .iter()
+                .filter(|s| goal_of(s) == Some(true))
+                .map(|s| s.as_slice()),
+        )
+        .collect();
+    let mut cands: Vec<Vec<usize>> = goal_states
+        .iter()
+        .map(|s| {
+            (0..factors.len())
+                .map(|f| explain(symbols, factors, f, s))
+                .collect()
+        })
+        .collect();
+    cands.sort();
+    cands.dedup();
+    if cands.is_empty() {
+        // Search every combination, one draw each.
+        let total = symbols
+            .by_factor
+            .iter()
+            .try_fold(1usize, |a, b| a.checked_mul(b.len()));
+        if total.is_none_or(|t| t > params.max_search) {
+            return None;
+        }
+        let mut idx = vec![0usize; factors.len()];
+        loop {
+            let fixed: Vec<Option<usize>> = idx
+                .iter()
+                .enumerate()
+                .map(|(f, &i)| Some(symbols.by_factor[f][i]))
+                .collect();
+            if goal_probability(symbols, nvars, &fixed, goal_of, 1, rng) > 0.0 {
+                cands.push(fixed.iter().map(|s| s.unwrap_or(0)).collect());
+            }
+            let mut k = 0;
+            while k < idx.len() {
+                idx[k] += 1;
+                if idx[k] < symbols.by_factor[k].len() {
+                    break;
+                }
+                idx[k] = 0;
+                k += 1;
+            }
+            if k == idx.len() {
+                break;
+            }
+        }
+    }
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    for c in &cands {
+        let fixed: Vec<Option<usize>> = c.iter().map(|&s| Some(s)).collect();
+        let p = goal_probability(symbols, nvars, &fixed, goal_of, params.samples, rng);
+        if best.as_ref().is_none_or(|(bp, _)| p > *bp) {
+            best = Some((p, c.clone()));
+        }
+    }
+    let (p, combo) = best?;
+    if p == 0.0 {
+        return None;
+    }
+    // Leave out the factors the goal does not depend on.
+    let mut fixed: Vec<Option<usize>> = combo.iter().map(|&s| Some(s)).collect();
+    let mut current = p;
+    for f in 0..factors.len() {
+        let keep = fixed[f];
+        fixed[f] = None;
+        let q = goal_probability(symbols, nvars, &fixed, goal_of, params.samples, rng);
+        if q >= current - params.drop_tolerance {
+            current = q;
+        } else {
+            fixed[f] = keep;
+        }
+    }
+    let mut syms: Vec<usize> = fixed.iter().flatten().copied().collect();
+    syms.sort_unstable();
+    Some(Goal {
+        symbols: syms,
+        probability: current,
+        goal_states: goal_states.len(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::abstraction::effect::Density;
+    use crate::abstraction::symbol::{Origin, Symbol};
+
+    fn point(v: usize, x: f64) -> Density {
+        Density {
+            variables: vec![v],
+            points: vec![x],
+            bandwidth: 0.001,
+        }
+    }
+
+    /// Three factors: position (0.1, 0.5, 0.9), gold (on the floor 0.3, held 0.9), lever (0, 1).
+    /// The goal: gold held and position 0.1; the lever does not matter.
+    fn setup() -> (Experience, Vec<Factor>, Symbols) {
+        let factors: Vec<Factor> = (0..3)
+            .map(|v| Factor {
+                variables: vec![v],
+                changed_by: vec![],
+            })
+            .collect();
+        let sym = |f, x| Symbol {
+            factor: f,
+            density: point(f, x),
+            origins: vec![Origin::Start],
+        };
+        let symbols = Symbols {
+            symbols: vec![
+                sym(0, 0.1),
+                sym(0, 0.5),
+                sym(0, 0.9),
+                sym(1, 0.3),
+                sym(1, 0.9),
+                sym(2, 0.0),
+                sym(2, 1.0),
+            ],
+            effects: vec![],
+            start: vec![1, 3, 5],
+            by_factor: vec![vec![0, 1, 2], vec![3, 4], vec![5, 6]],
+        };
+        let exp = Experience {
+            world: "t".into(),
+            seed: 0,
+            variables: vec!["x".into(), "gold".into(), "lever".into()],
+            options: vec![],
+            transitions: vec![],
+            initiation: vec![],
+            starts: vec![vec![0.5, 0.3, 0.0]],
+        };
+        (exp, factors, symbols)
+    }
+
+    fn world_goal(s: &[f64]) -> Option<bool> {
+        Some(s[0] < 0.2 && s[1] > 0.6)
+    }
+
+    #[test]
+    fn goal_by_search_keeps_only_the_factors_that_matter() {
+        let (exp, factors, symbols) = setup();
+        let g = goal(
+            &exp,
+            &factors,
+            &symbols,
+            &world_goal,
+            &GoalParams::default(),
+            &mut rng::seeded(1),
+        )
+        .unwrap();
+        assert_eq!(g.symbols, vec![0, 4]);
+        assert!(g.probability > 0.95);
+        assert_eq!(g.goal_states, 0);
+        assert_eq!(init(&symbols), vec![1, 3, 5]);
+    }
+
+    #[test]
+    fn goal_from_experience_goal_states() {
+        let (mut exp, factors, symbols) = setup();
+        exp.starts.push(vec![0.1, 0.9, 1.0]);
+        let g = goal(
+            &exp,
+            &factors,
+            &symbols,
+            &world_goal,
+            &GoalParams::default(),
+            &mut rng::seeded(1),
+        )
+        .unwrap();
+        assert_eq!(g.symbols, vec![0, 4]);
+        assert_eq!(g.goal_states, 1);
+    }
+
+    #[test]
+    fn an_unreachable_goal_gives_none() {
+        let (exp, factors, symbols) = setup();
+        let never = |_: &[f64]| Some(false);
+        assert!(goal(
+            &exp,
+            &factors,
+            &symbols,
+            &never,
+            &GoalParams::default(),
+            &mut rng::seeded(1)
+        )
+        .is_none());
+    }
+}
