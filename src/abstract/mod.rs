@@ -12,6 +12,7 @@
 pub mod effect;
 pub mod factor;
 pub mod initgoal;
+pub mod naming;
 pub mod operator;
 pub mod partition;
 pub mod precondition;
