@@ -10,6 +10,7 @@
 //! result does not depend on the number of threads).
 
 pub mod effect;
+pub mod emit;
 pub mod factor;
 pub mod initgoal;
 pub mod naming;

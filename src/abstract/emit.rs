@@ -1,0 +1,355 @@
+//! Stage 7: emit the model as a PPDDL domain and problem.
+//!
+//! Takes the [`Model`] and its [`Names`]; gives a `crate::ppddl::ast` domain and problem, their
+//! printed text, parsed back and checked by the PPDDL front end: a domain that does not check
+//! is a bug of this pass, reported as an error, never written silently. The shape is the
+//! reference implementation's (`(notfailed)` in every precondition, a failure outcome
+//! `(not (notfailed))`, probabilities printed to three decimals and renormalised, rewards as
+//! `(decrease (reward) c)` with c the outcome's mean primitive steps), plus a metric
+//! `(:metric maximize (reward))` so that the planner prefers shorter plans.
+
+use super::naming::Names;
+use super::Model;
+use crate::ppddl::ast::{
+    self, Action, Atom, Domain, Effect, Formula, Problem, Requirement, Signature,
+};
+
+/// The printed domain and problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Emitted {
+    pub domain: String,
+    pub problem: String,
+    pub domain_ast: Domain,
+    pub problem_ast: Problem,
+}
+
+/// Probabilities to thousandths summing to exactly 1000 (the largest absorbs the rounding);
+/// zeros are dropped with their outcome.
+pub fn thousandths(probs: &[f64]) -> Vec<i64> {
+    let total: f64 = probs.iter().sum();
+    if total <= 0.0 {
+        return vec![0; probs.len()];
+    }
+    let mut t: Vec<i64> = probs
+        .iter()
+        .map(|p| (p / total * 1000.0).round() as i64)
+        .collect();
+    let sum: i64 = t.iter().sum();
+    if let Some((i, _)) = t
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))
+    {
+        t[i] += 1000 - sum;
+    }
+    t
+}
+
+fn number(thousandths: i64) -> String {
+    if thousandths >= 1000 {
+        "1".to_string()
+    } else {
+        format!("0.{thousandths:03}")
+    }
+}
+
+fn atom(name: &str) -> Atom {
+    Atom::new(name, &[])
+}
+
+/// The domain's name: the world file's stem, made a PPDDL name.
+pub fn domain_name(world: &str) -> String {
+    let stem = std::path::Path::new(world)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("world");
+    super::naming::sanitize(stem)
+}
+
+pub fn build(model: &Model, names: &Names, world: &str) -> (Domain, Problem) {
+    let dname = domain_name(world);
+    let mut d = Domain::new(dname.clone());
+    d.requirements = [":strips", ":probabilistic-effects", ":rewards"]
+        .iter()
+        .map(|r| Requirement::new(*r))
+        .collect();
+    d.predicates.push(Signature::new("notfailed", vec![]));
+    for s in &names.symbols {
+        d.predicates.push(Signature::new(s.clone(), vec![]));
+    }
+    for (k, op) in model.operators.iter().enumerate() {
+        let mut a = Action::new(names.operators[k].clone());
+        let mut pre = vec![Formula::atom(atom("notfailed"))];
+        pre.extend(
+            op.precondition
+                .iter()
+                .map(|&s| Formula::atom(atom(&names.symbols[s]))),
+        );
+        a.precondition = Some(Formula::and(pre));
+        let probs: Vec<f64> = op.outcomes.iter().map(|o| o.probability).collect();
+        let th = thousandths(&probs);
+        let mut branches: Vec<(i64, Effect)> = Vec::new();
+        for (o, &t) in op.outcomes.iter().zip(&th) {
+            if t == 0 {
+                continue;
+            }
+            let mut parts = Vec::new();
+            if o.failure {
+                parts.push(Effect::del(atom("notfailed")));
+            } else {
+                parts.extend(o.add.iter().map(|&s| Effect::add(atom(&names.symbols[s]))));
+                parts.extend(
+                    o.delete
+                        .iter()
+                        .map(|&s| Effect::del(atom(&names.symbols[s]))),
+                );
+                let cost = (-o.reward * 100.0).round() / 100.0;
+                if cost != 0.0 {
+                    parts.push(Effect::reward(-cost));
+                }
+            }
+            let e = if parts.len() == 1 {
+                parts.pop().expect("one part")
+            } else {
+                Effect::and(parts)
+            };
+            branches.push((t, e));
+        }
+        a.effect = Some(if branches.len() == 1 && branches[0].0 == 1000 {
+            branches.pop().expect("one branch").1
+        } else {
+            Effect::new(ast::EffectKind::Prob(
+                branches
+                    .into_iter()
+                    .map(|(t, e)| {
+                        (
+                            ast::Number::parse(&number(t), ast::Span::default()).expect("a number"),
+                            e,
+                        )
+                    })
+                    .collect(),
+            ))
+        });
+        d.actions.push(a);
+    }
+    let mut p = Problem::new(format!("{dname}_problem"), dname);
+    p.init.push(Effect::add(atom("notfailed")));
+    p.init.extend(
+        model
+            .init
+            .iter()
+            .map(|&s| Effect::add(atom(&names.symbols[s]))),
+    );
+    let mut goal = vec![Formula::atom(atom("notfailed"))];
+    if let Some(g) = &model.goal {
+        goal.extend(
+            g.symbols
+                .iter()
+                .map(|&s| Formula::atom(atom(&names.symbols[s]))),
+        );
+    }
+    p.goal = Some(Formula::and(goal));
+    p.metric = Some(ast::MetricSpec {
+        optimization: ast::Optimization::Maximize,
+        expr: ast::FExp::head(ast::FHead::new("reward", vec![])),
+        span: ast::Span::default(),
+    });
+    (d, p)
+}
+
+/// Prints a formula of the shapes [`build`] makes (atoms, `and`, `not`).
+fn formula(f: &Formula, out: &mut String) {
+    match &f.kind {
+        ast::FormulaKind::Atom(a) => {
+            out.push('(');
+            out.push_str(a.predicate.as_str());
+            out.push(')');
+        }
+        ast::FormulaKind::And(parts) => {
+            out.push_str("(and");
+            for p in parts {
+                out.push(' ');
+                formula(p, out);
+            }
+            out.push(')');
+        }
+        ast::FormulaKind::Not(g) => {
+            out.push_str("(not ");
+            formula(g, out);
+            out.push(')');
+        }
+        other => unreachable!("emit builds no {other:?}"),
+    }
+}
+
+/// Prints an effect of the shapes [`build`] makes.
+fn effect(e: &Effect, indent: &str, out: &mut String) {
+    match &e.kind {
+        ast::EffectKind::Add(a) => {
+            out.push('(');
+            out.push_str(a.predicate.as_str());
+            out.push(')');
+        }
+        ast::EffectKind::Del(a) => {
+            out.push_str("(not (");
+            out.push_str(a.predicate.as_str());
+            out.push_str("))");
+        }
+        ast::EffectKind::And(parts) => {
+            out.push_str("(and");
+            for p in parts {
+                out.push(' ');
+                effect(p, indent, out);
+            }
+            out.push(')');
+        }
+        ast::EffectKind::Prob(branches) => {
+            out.push_str("(probabilistic");
+            for (p, b) in branches {
+                out.push('\n');
+                out.push_str(indent);
+                out.push_str("  ");
+                out.push_str(&p.text);
+                out.push(' ');
+                effect(b, indent, out);
+            }
+            out.push(')');
+        }
+        ast::EffectKind::Update(op, head, value) => {
+            out.push('(');
+            out.push_str(op.as_str());
+            out.push_str(" (");
+            out.push_str(head.name.as_str());
+            out.push_str(") ");
+            match &value.kind {
+                ast::FExpKind::Number(n) => out.push_str(&n.text),
+                other => unreachable!("emit builds no {other:?}"),
+            }
+            out.push(')');
+        }
+        other => unreachable!("emit builds no {other:?}"),
+    }
+}
+
+/// The domain's text.
+pub fn print_domain(d: &Domain, header: &str) -> String {
+    let mut s = String::new();
+    for line in header.lines() {
+        s.push_str("; ");
+        s.push_str(line);
+        s.push('\n');
+    }
+    s.push_str(&format!("(define (domain {})\n", d.name.as_str()));
+    let reqs: Vec<&str> = d.requirements.iter().map(|r| r.name.as_str()).collect();
+    s.push_str(&format!("  (:requirements {})\n", reqs.join(" ")));
+    s.push_str("  (:predicates");
+    for p in &d.predicates {
+        s.push_str(&format!("\n    ({})", p.name.as_str()));
+    }
+    s.push_str(")\n");
+    for a in &d.actions {
+        s.push_str(&format!(
+            "\n  (:action {}\n    :parameters ()\n",
+            a.name.as_str()
+        ));
+        if let Some(pre) = &a.precondition {
+            s.push_str("    :precondition ");
+            formula(pre, &mut s);
+            s.push('\n');
+        }
+        if let Some(e) = &a.effect {
+            s.push_str("    :effect ");
+            effect(e, "    ", &mut s);
+            s.push('\n');
+        }
+        s.push_str("  )\n");
+    }
+    s.push_str(")\n");
+    s
+}
+
+/// The problem's text.
+pub fn print_problem(p: &Problem) -> String {
+    let mut s = format!(
+        "(define (problem {})\n  (:domain {})\n  (:init",
+        p.name.as_str(),
+        p.domain.as_str()
+    );
+    for e in &p.init {
+        s.push_str("\n    ");
+        effect(e, "    ", &mut s);
+    }
+    s.push_str(")\n");
+    if let Some(g) = &p.goal {
+        s.push_str("  (:goal ");
+        formula(g, &mut s);
+        s.push_str(")\n");
+    }
+    if p.metric.is_some() {
+        s.push_str("  (:metric maximize (reward))\n");
+    }
+    s.push_str(")\n");
+    s
+}
+
+/// Builds, prints, parses back and grounds: the text of a domain and problem that check, or
+/// the diagnostics of the checker (a bug of this pass).
+pub fn emit(
+    model: &Model,
+    names: &Names,
+    world: &str,
+    header: &str,
+) -> Result<Emitted, Vec<crate::diag::Diagnostic>> {
+    let (domain_ast, problem_ast) = build(model, names, world);
+    let domain = print_domain(&domain_ast, header);
+    let problem = print_problem(&problem_ast);
+    let mut map = crate::diag::SourceMap::new();
+    let fd = map.add("domain.ppddl", domain.clone());
+    let fp = map.add("problem.ppddl", problem.clone());
+    crate::ppddl::load_task(&map, &[fd, fp])?;
+    Ok(Emitted {
+        domain,
+        problem,
+        domain_ast,
+        problem_ast,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_line_world_emits_a_domain_that_grounds() {
+        use crate::abstraction::{abstract_experience, naming, partition, Params};
+        let exp = partition::tests::line_world(1500, 4);
+        let goal = |s: &[f64]| Some(s[0] > 0.85 && s[1] > 0.5);
+        let m = abstract_experience(&exp, &goal, &Params::default(), 7, &|_, _, _| {});
+        for style in [naming::Style::Readable, naming::Style::Numeric] {
+            let names = naming::names(&m, style, &naming::Generic);
+            let e =
+                emit(&m, &names, "worlds/line.tw", "a test").unwrap_or_else(|d| panic!("{d:?}\n"));
+            assert!(e.domain.starts_with("; a test\n(define (domain line)"));
+            assert!(e.problem.contains("(:goal (and (notfailed)"));
+            let mut map = crate::diag::SourceMap::new();
+            let fd = map.add("d", e.domain.clone());
+            let fp = map.add("p", e.problem.clone());
+            let task = crate::ppddl::load_task(&map, &[fd, fp]).unwrap();
+            assert_eq!(task.actions.len(), m.operators.len());
+            if std::env::var("TSC_SHOW").is_ok() {
+                println!("{}\n{}", e.domain, e.problem);
+            }
+        }
+    }
+
+    #[test]
+    fn thousandths_sum_to_one() {
+        assert_eq!(thousandths(&[0.8, 0.2]), vec![800, 200]);
+        assert_eq!(thousandths(&[1.0 / 3.0; 3]), vec![334, 333, 333]);
+        assert_eq!(thousandths(&[0.9996, 0.0004]), vec![1000, 0]);
+        let t = thousandths(&[0.1234, 0.5, 0.3766]);
+        assert_eq!(t.iter().sum::<i64>(), 1000);
+        assert_eq!(number(7), "0.007");
+        assert_eq!(number(1000), "1");
+    }
+}
