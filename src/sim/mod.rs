@@ -1,5 +1,748 @@
 //! The world's semantics: World IR → state, `available(state)`, `step(state, primitive, rng)`.
+//!
+//! Takes: a checked [`World`]. Gives: a [`Simulator`] implementing [`Env`], the contract with
+//! discovery, exploration and execution. Physics follow the Treasure Game of Konidaris et al.
+//! (JAIR 2018; the public gym-treasure-game fixes the numbers), with whatever the world's
+//! `.tw` source says on top: the moves, their availability and gravity are written in the
+//! language (`stdlib/platform.tw`), the engine only answers geometric questions.
+//!
+//! One step of primitive `p`:
+//! 1. run `p`'s effect, then the `every step` blocks; `move(dx, dy)` adds to the step's motion;
+//! 2. if the gravity condition holds (before moving), the vertical motion becomes the fall
+//!    amount;
+//! 3. move horizontally; then, if the agent is unsupported and moving down, descend pixel by
+//!    pixel while the gravity condition holds (it lands on floors, not in them); otherwise
+//!    move vertically;
+//! 4. keep the agent inside the map.
+//!
+//! Randomness comes only from the `Rng` passed to `reset` and `step`.
 
 pub mod env;
 
 pub use env::{Env, PrimSet, PrimitiveInfo};
+
+use crate::rng::{self, Rng};
+use crate::world::ir::{loc, slot, BinOp, ExprId, Fn1, Fn2, World, E, S};
+
+/// The full simulator state: the agent's position in pixels and every slot of the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// The agent's horizontal centre.
+    pub x: i32,
+    /// The agent's top edge.
+    pub y: i32,
+    /// Agent variables, then each object's location, cell, solidity and state variables.
+    pub slots: Vec<f64>,
+}
+
+/// A `.tw` world, ready to run.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    world: World,
+    prims: Vec<PrimitiveInfo>,
+    vars: Vec<String>,
+    /// Objects that can be interacted with (have a radius and an interact handler).
+    interactive: Vec<u32>,
+    tile_solid: Vec<bool>,
+    tile_empty: Vec<bool>,
+    /// Observe entries that can be read back into the state (for `goal_of_observation`).
+    inverse: Vec<Option<(Target, Affine)>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Target {
+    AgentX,
+    AgentY,
+    Slot(u32),
+    ObjCol(u32),
+    ObjRow(u32),
+}
+
+/// value = (observed − add) × mul
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Affine {
+    add: f64,
+    mul: f64,
+}
+
+struct Run<'r> {
+    rng: Option<&'r mut Rng>,
+    dx: i32,
+    dy: i32,
+    propagate: bool,
+}
+
+impl Simulator {
+    pub fn new(world: World) -> Simulator {
+        let prims = world
+            .primitives
+            .iter()
+            .map(|p| PrimitiveInfo {
+                name: p.name.clone(),
+                reverse: p.reverse,
+                once: p.once,
+            })
+            .collect();
+        let vars = world.observe.iter().map(|(n, _)| n.clone()).collect();
+        let interactive = world
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.radius.is_some() && !o.interact.is_empty())
+            .map(|(i, _)| i as u32)
+            .collect();
+        let tile_solid = world.tiles.iter().map(|t| t.solid).collect();
+        let tile_empty = world.tiles.iter().map(|t| t.empty).collect();
+        let inverse = world
+            .observe
+            .iter()
+            .map(|(_, e)| invert(&world, *e, Affine { add: 0.0, mul: 1.0 }))
+            .collect();
+        Simulator {
+            world,
+            prims,
+            vars,
+            interactive,
+            tile_solid,
+            tile_empty,
+            inverse,
+        }
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn primitive_index(&self, name: &str) -> Option<usize> {
+        self.prims.iter().position(|p| p.name == name)
+    }
+
+    /// The slot of `object.state` or `agent.var`, by its display name.
+    pub fn slot_index(&self, name: &str) -> Option<usize> {
+        self.world.slot_names.iter().position(|n| n == name)
+    }
+
+    /// The agent's cell (column, row): `(x div cell, (y + h/2) div cell)`.
+    pub fn agent_cell(&self, s: &State) -> (i32, i32) {
+        let c = self.world.cell;
+        (
+            s.x.div_euclid(c),
+            (s.y + self.world.agent_h / 2).div_euclid(c),
+        )
+    }
+
+    /// Where object `o` is: 0 on the map, 1 in the bag, 2 used up.
+    pub fn object_location(&self, s: &State, o: usize) -> f64 {
+        s.slots[(self.world.objects[o].base + slot::LOC) as usize]
+    }
+
+    /// An object's cell (column, row): its home, its bag cell, or (−1, −1) once used up.
+    pub fn object_cell(&self, s: &State, o: usize) -> (i32, i32) {
+        let b = self.world.objects[o].base;
+        (
+            s.slots[(b + slot::COL) as usize] as i32,
+            s.slots[(b + slot::ROW) as usize] as i32,
+        )
+    }
+
+    /// The value of `object.state`, if it exists.
+    pub fn state_var(&self, s: &State, object: &str, var: &str) -> Option<f64> {
+        self.slot_index(&format!("{object}.{var}"))
+            .map(|i| s.slots[i])
+    }
+
+    // ---- geometry -----------------------------------------------------------------------
+
+    #[inline]
+    fn cell_of(&self, px: i32, py: i32) -> Option<usize> {
+        let w = &self.world;
+        if px < 0 || py < 0 || px >= w.cols * w.cell || py >= w.rows * w.cell {
+            return None;
+        }
+        Some(((py / w.cell) * w.cols + px / w.cell) as usize)
+    }
+
+    #[inline]
+    fn object_solid(&self, s: &State, c: usize) -> bool {
+        let o = self.world.cell_obj[c];
+        o != u32::MAX
+            && s.slots[(self.world.objects[o as usize].base + slot::SOLID) as usize] != 0.0
+    }
+
+    #[inline]
+    fn solid_at(&self, s: &State, px: i32, py: i32) -> bool {
+        match self.cell_of(px, py) {
+            None => true,
+            Some(c) => self.tile_solid[self.world.grid[c] as usize] || self.object_solid(s, c),
+        }
+    }
+
+    #[inline]
+    fn empty_at(&self, s: &State, px: i32, py: i32) -> bool {
+        match self.cell_of(px, py) {
+            None => false,
+            Some(c) => self.tile_empty[self.world.grid[c] as usize] && !self.object_solid(s, c),
+        }
+    }
+
+    #[inline]
+    fn tile_is(&self, s: &State, px: i32, py: i32, tile: u8) -> bool {
+        match self.cell_of(px, py) {
+            None => false,
+            Some(c) => self.world.grid[c] == tile && !self.object_solid(s, c),
+        }
+    }
+
+    /// Rows of cells covering the pixels `py0..=py1` (clipped to the map).
+    #[inline]
+    fn cell_rows(&self, py0: i32, py1: i32) -> std::ops::RangeInclusive<i32> {
+        let w = &self.world;
+        let r0 = py0.max(0) / w.cell;
+        let r1 = py1.min(w.rows * w.cell - 1);
+        if r1 < 0 || py0 > r1 {
+            #[allow(clippy::reversed_empty_ranges)]
+            return 1..=0;
+        }
+        r0..=r1 / w.cell
+    }
+
+    fn in_reach(&self, s: &State, o: u32) -> bool {
+        let w = &self.world;
+        let ob = &w.objects[o as usize];
+        let b = ob.base as usize;
+        if s.slots[b + slot::LOC as usize] != loc::MAP {
+            return false;
+        }
+        let c = w.cell as f64;
+        let cx = (s.slots[b + slot::COL as usize] + 0.5) * c;
+        let cy = (s.slots[b + slot::ROW as usize] + 0.5) * c;
+        let ax = s.x as f64;
+        let ay = s.y as f64 + w.agent_h as f64 / 2.0;
+        let r = match ob.radius {
+            Some(r) => self.eval(s, r, &mut Run::pure()),
+            None => return false,
+        };
+        (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy) < r * r
+    }
+
+    fn update_solid(&self, s: &mut State, o: usize) {
+        let ob = &self.world.objects[o];
+        let b = ob.base as usize;
+        let v = match ob.solid {
+            Some(e) => {
+                s.slots[b + slot::LOC as usize] == loc::MAP
+                    && self.eval(s, e, &mut Run::pure()) != 0.0
+            }
+            None => false,
+        };
+        s.slots[b + slot::SOLID as usize] = if v { 1.0 } else { 0.0 };
+    }
+
+    // ---- evaluation ---------------------------------------------------------------------
+
+    fn eval(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        let w = &self.world;
+        match &w.exprs[id as usize] {
+            E::Const(c) => *c,
+            E::AgentX => s.x as f64,
+            E::AgentY => s.y as f64,
+            E::AgentRow => ((s.y + w.agent_h / 2).div_euclid(w.cell)) as f64,
+            E::AgentCol => (s.x.div_euclid(w.cell)) as f64,
+            E::Var(i) => s.slots[*i as usize],
+            E::ObjX(o) => {
+                s.slots[(w.objects[*o as usize].base + slot::COL) as usize] * w.cell as f64
+            }
+            E::ObjY(o) => {
+                s.slots[(w.objects[*o as usize].base + slot::ROW) as usize] * w.cell as f64
+            }
+            E::Has(o) => b(s.slots[(w.objects[*o as usize].base + slot::LOC) as usize] == loc::BAG),
+            E::OnMap(o) => {
+                b(s.slots[(w.objects[*o as usize].base + slot::LOC) as usize] == loc::MAP)
+            }
+            E::Gone(o) => {
+                b(s.slots[(w.objects[*o as usize].base + slot::LOC) as usize] == loc::GONE)
+            }
+            E::Not(a) => b(self.eval(s, *a, run) == 0.0),
+            E::Neg(a) => -self.eval(s, *a, run),
+            E::Bin(op, x, y) => match op {
+                BinOp::And => b(self.eval(s, *x, run) != 0.0 && self.eval(s, *y, run) != 0.0),
+                BinOp::Or => b(self.eval(s, *x, run) != 0.0 || self.eval(s, *y, run) != 0.0),
+                _ => {
+                    let (x, y) = (self.eval(s, *x, run), self.eval(s, *y, run));
+                    match op {
+                        BinOp::Add => x + y,
+                        BinOp::Sub => x - y,
+                        BinOp::Mul => x * y,
+                        BinOp::Div => x / y,
+                        BinOp::Lt => b(x < y),
+                        BinOp::Le => b(x <= y),
+                        BinOp::Gt => b(x > y),
+                        BinOp::Ge => b(x >= y),
+                        BinOp::Eq => b(x == y),
+                        BinOp::Ne => b(x != y),
+                        BinOp::And | BinOp::Or => unreachable!(),
+                    }
+                }
+            },
+            E::If(c, x, y) => {
+                if self.eval(s, *c, run) != 0.0 {
+                    self.eval(s, *x, run)
+                } else {
+                    self.eval(s, *y, run)
+                }
+            }
+            E::F1(f, a) => {
+                let a = self.eval(s, *a, run);
+                match f {
+                    Fn1::Round => a.round(),
+                    Fn1::Floor => a.floor(),
+                    Fn1::Abs => a.abs(),
+                    Fn1::Chance => match run.rng.as_deref_mut() {
+                        Some(r) => b(rng::chance(r, a)),
+                        None => b(a >= 1.0),
+                    },
+                }
+            }
+            E::F2(f, x, y) => {
+                let (x, y) = (self.eval(s, *x, run), self.eval(s, *y, run));
+                match f {
+                    Fn2::Min => x.min(y),
+                    Fn2::Max => x.max(y),
+                    Fn2::Uniform => match run.rng.as_deref_mut() {
+                        Some(r) => rng::uniform(r, x, y),
+                        None => (x + y) / 2.0,
+                    },
+                    Fn2::Normal => match run.rng.as_deref_mut() {
+                        Some(r) => rng::normal(r, x, y),
+                        None => x,
+                    },
+                }
+            }
+            E::At { dx, dy, tile } => b(self.tile_is(s, s.x + dx, s.y + dy, *tile)),
+            E::AnyAt { dx, y0, y1, tile } => {
+                let px = s.x + dx;
+                b(self
+                    .cell_rows(s.y + y0, s.y + y1)
+                    .any(|r| self.tile_is(s, px, r * w.cell, *tile)))
+            }
+            E::Solid { dx, dy } => b(self.solid_at(s, s.x + dx, s.y + dy)),
+            E::Empty { dx, dy } => b(self.empty_at(s, s.x + dx, s.y + dy)),
+            E::AllEmpty { dx, y0, y1 } => {
+                let px = s.x + dx;
+                let (py0, py1) = (s.y + y0, s.y + y1);
+                if py0 < 0 || py1 >= w.rows * w.cell {
+                    return 0.0;
+                }
+                b(self
+                    .cell_rows(py0, py1)
+                    .all(|r| self.empty_at(s, px, r * w.cell)))
+            }
+            E::Interactable => b(self.interactive.iter().any(|&o| {
+                self.in_reach(s, o)
+                    && w.objects[o as usize]
+                        .interact
+                        .iter()
+                        .any(|(g, _)| g.is_none_or(|g| self.eval(s, g, &mut Run::pure()) != 0.0))
+            })),
+        }
+    }
+
+    fn exec(&self, s: &mut State, stmts: &[S], run: &mut Run) {
+        for st in stmts {
+            match st {
+                S::Set { slot, value } => {
+                    let v = self.eval(s, *value, run);
+                    if run.propagate {
+                        let mut visited = vec![*slot];
+                        self.set(s, *slot, v, run, &mut visited);
+                    } else {
+                        s.slots[*slot as usize] = v;
+                    }
+                }
+                S::SetAgentX(e) => s.x = self.eval(s, *e, run).round() as i32,
+                S::SetAgentY(e) => s.y = self.eval(s, *e, run).round() as i32,
+                S::Move(dx, dy) => {
+                    run.dx += self.eval(s, *dx, run).round() as i32;
+                    run.dy += self.eval(s, *dy, run).round() as i32;
+                }
+                S::Interact => {
+                    for &o in &self.interactive {
+                        if !self.in_reach(s, o) {
+                            continue;
+                        }
+                        for (g, body) in &self.world.objects[o as usize].interact {
+                            let go = g.is_none_or(|g| self.eval(s, g, run) != 0.0);
+                            if go {
+                                self.exec(s, body, run);
+                            }
+                        }
+                    }
+                }
+                S::Take(o) => {
+                    let w = &self.world;
+                    let n = w
+                        .objects
+                        .iter()
+                        .filter(|ob| s.slots[(ob.base + slot::LOC) as usize] == loc::BAG)
+                        .count() as i32;
+                    self.relocate(s, *o as usize, loc::BAG, w.cols - 1 - n, w.rows - 1);
+                }
+                S::Consume(o) => self.relocate(s, *o as usize, loc::GONE, -1, -1),
+                S::If(c, t, e) => {
+                    if self.eval(s, *c, run) != 0.0 {
+                        self.exec(s, t, run);
+                    } else {
+                        self.exec(s, e, run);
+                    }
+                }
+            }
+        }
+    }
+
+    fn relocate(&self, s: &mut State, o: usize, l: f64, col: i32, row: i32) {
+        let b = self.world.objects[o].base as usize;
+        s.slots[b + slot::LOC as usize] = l;
+        s.slots[b + slot::COL as usize] = col as f64;
+        s.slots[b + slot::ROW as usize] = row as f64;
+        self.update_solid(s, o);
+    }
+
+    /// Sets a slot; on a change, updates the owner's solidity, runs change handlers, then the
+    /// couplings (each slot at most once per cascade).
+    fn set(&self, s: &mut State, sl: u32, v: f64, run: &mut Run, visited: &mut Vec<u32>) {
+        if s.slots[sl as usize] == v {
+            return;
+        }
+        s.slots[sl as usize] = v;
+        let o = self.world.slot_obj[sl as usize];
+        if o != u32::MAX {
+            self.update_solid(s, o as usize);
+        }
+        for h in &self.world.on_change[sl as usize] {
+            self.exec(s, h, run);
+        }
+        for &(t, neg) in &self.world.couplings[sl as usize] {
+            if visited.contains(&t) {
+                continue;
+            }
+            visited.push(t);
+            let tv = if neg { 1.0 - v } else { v };
+            self.set(s, t, tv, run, visited);
+        }
+    }
+
+    /// Whether primitive `p` is available in `s`.
+    pub fn is_available(&self, s: &State, p: usize) -> bool {
+        self.eval(s, self.world.primitives[p].available, &mut Run::pure()) != 0.0
+    }
+
+    fn gravity_holds(&self, s: &State) -> bool {
+        match self.world.gravity {
+            Some((_, c)) => self.eval(s, c, &mut Run::pure()) != 0.0,
+            None => false,
+        }
+    }
+
+    /// A state with the agent moved to (x, y): for tests and tools.
+    pub fn with_agent(&self, s: &State, x: i32, y: i32) -> State {
+        let mut t = s.clone();
+        t.x = x;
+        t.y = y;
+        t
+    }
+}
+
+impl Run<'_> {
+    fn pure() -> Run<'static> {
+        Run {
+            rng: None,
+            dx: 0,
+            dy: 0,
+            propagate: true,
+        }
+    }
+}
+
+impl Env for Simulator {
+    type State = State;
+
+    fn primitives(&self) -> &[PrimitiveInfo] {
+        &self.prims
+    }
+
+    fn variables(&self) -> &[String] {
+        &self.vars
+    }
+
+    fn reset(&self, rng: &mut Rng) -> State {
+        let w = &self.world;
+        let mut s = State {
+            x: 0,
+            y: 0,
+            slots: vec![0.0; w.number_of_slots()],
+        };
+        for (i, o) in w.objects.iter().enumerate() {
+            let _ = i;
+            let b = o.base as usize;
+            s.slots[b + slot::LOC as usize] = loc::MAP;
+            s.slots[b + slot::COL as usize] = o.home.0 as f64;
+            s.slots[b + slot::ROW as usize] = o.home.1 as f64;
+        }
+        let mut run = Run {
+            rng: Some(rng),
+            dx: 0,
+            dy: 0,
+            propagate: false,
+        };
+        self.exec(&mut s, &w.init, &mut run);
+        self.exec(&mut s, &w.start, &mut run);
+        for o in 0..w.objects.len() {
+            self.update_solid(&mut s, o);
+        }
+        s.x = s.x.clamp(0, w.cols * w.cell - 1);
+        s.y = s.y.clamp(0, (w.rows * w.cell - w.agent_h).max(0));
+        s
+    }
+
+    fn available(&self, s: &State) -> PrimSet {
+        let mut m = 0;
+        for (i, p) in self.world.primitives.iter().enumerate() {
+            if self.eval(s, p.available, &mut Run::pure()) != 0.0 {
+                m |= 1 << i;
+            }
+        }
+        m
+    }
+
+    fn step(&self, s: &mut State, p: usize, rng: &mut Rng) {
+        let w = &self.world;
+        let mut run = Run {
+            rng: Some(rng),
+            dx: 0,
+            dy: 0,
+            propagate: true,
+        };
+        self.exec(s, &w.primitives[p].effect, &mut run);
+        if !w.every.is_empty() {
+            self.exec(s, &w.every, &mut run);
+        }
+        let (dx, mut dy) = (run.dx, run.dy);
+        let falling = self.gravity_holds(s);
+        if falling {
+            let (amount, _) = w.gravity.unwrap();
+            dy = self.eval(s, amount, &mut run).round() as i32;
+        }
+        s.x = (s.x + dx).clamp(0, w.cols * w.cell - 1);
+        if dy > 0 && w.gravity.is_some() && self.gravity_holds(s) {
+            for _ in 0..dy {
+                s.y += 1;
+                if !self.gravity_holds(s) {
+                    break;
+                }
+            }
+        } else {
+            s.y += dy;
+        }
+        s.y = s.y.clamp(0, (w.rows * w.cell - w.agent_h).max(0));
+    }
+
+    fn observe(&self, s: &State, out: &mut Vec<f64>) {
+        out.clear();
+        for (_, e) in &self.world.observe {
+            out.push(self.eval(s, *e, &mut Run::pure()));
+        }
+    }
+
+    fn goal(&self, s: &State) -> bool {
+        self.eval(s, self.world.goal, &mut Run::pure()) != 0.0
+    }
+
+    fn goal_of_observation(&self, obs: &[f64]) -> Option<bool> {
+        let w = &self.world;
+        let mut p = Partial {
+            x: None,
+            y: None,
+            slots: vec![None; w.number_of_slots()],
+        };
+        let mut cols: Vec<Option<f64>> = vec![None; w.objects.len()];
+        let mut rows: Vec<Option<f64>> = vec![None; w.objects.len()];
+        for (i, inv) in self.inverse.iter().enumerate() {
+            let (Some((t, a)), Some(&v)) = (inv, obs.get(i)) else {
+                continue;
+            };
+            let val = (v - a.add) * a.mul;
+            match t {
+                Target::AgentX => p.x = Some(val.round()),
+                Target::AgentY => p.y = Some(val.round()),
+                Target::Slot(sl) => p.slots[*sl as usize] = Some(val),
+                Target::ObjCol(o) => cols[*o as usize] = Some(val.round()),
+                Target::ObjRow(o) => rows[*o as usize] = Some(val.round()),
+            }
+        }
+        for (o, ob) in w.objects.iter().enumerate() {
+            let b = ob.base as usize;
+            if let (Some(c), Some(r)) = (cols[o], rows[o]) {
+                p.slots[b + slot::COL as usize] = Some(c);
+                p.slots[b + slot::ROW as usize] = Some(r);
+                // Objects move only from their home cell to the bag, and from there out of play.
+                let l = if c < 0.0 {
+                    loc::GONE
+                } else if (c as i32, r as i32) == ob.home {
+                    loc::MAP
+                } else {
+                    loc::BAG
+                };
+                p.slots[b + slot::LOC as usize] = Some(l);
+            }
+        }
+        self.eval_partial(&p, w.goal).map(|v| v != 0.0)
+    }
+}
+
+struct Partial {
+    x: Option<f64>,
+    y: Option<f64>,
+    slots: Vec<Option<f64>>,
+}
+
+impl Simulator {
+    fn eval_partial(&self, p: &Partial, id: ExprId) -> Option<f64> {
+        let w = &self.world;
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        let obj_slot = |o: &u32, k: u32| p.slots[(w.objects[*o as usize].base + k) as usize];
+        Some(match &w.exprs[id as usize] {
+            E::Const(c) => *c,
+            E::AgentX => p.x?,
+            E::AgentY => p.y?,
+            E::AgentRow => ((p.y? as i32 + w.agent_h / 2).div_euclid(w.cell)) as f64,
+            E::AgentCol => ((p.x? as i32).div_euclid(w.cell)) as f64,
+            E::Var(i) => p.slots[*i as usize]?,
+            E::ObjX(o) => obj_slot(o, slot::COL)? * w.cell as f64,
+            E::ObjY(o) => obj_slot(o, slot::ROW)? * w.cell as f64,
+            E::Has(o) => b(obj_slot(o, slot::LOC)? == loc::BAG),
+            E::OnMap(o) => b(obj_slot(o, slot::LOC)? == loc::MAP),
+            E::Gone(o) => b(obj_slot(o, slot::LOC)? == loc::GONE),
+            E::Not(a) => b(self.eval_partial(p, *a)? == 0.0),
+            E::Neg(a) => -self.eval_partial(p, *a)?,
+            E::Bin(BinOp::And, x, y) => {
+                let (x, y) = (self.eval_partial(p, *x), self.eval_partial(p, *y));
+                match (x, y) {
+                    (Some(0.0), _) | (_, Some(0.0)) => 0.0,
+                    (Some(_), Some(_)) => 1.0,
+                    _ => return None,
+                }
+            }
+            E::Bin(BinOp::Or, x, y) => {
+                let (x, y) = (self.eval_partial(p, *x), self.eval_partial(p, *y));
+                match (x, y) {
+                    (Some(a), _) if a != 0.0 => 1.0,
+                    (_, Some(a)) if a != 0.0 => 1.0,
+                    (Some(_), Some(_)) => 0.0,
+                    _ => return None,
+                }
+            }
+            E::Bin(op, x, y) => {
+                let (x, y) = (self.eval_partial(p, *x)?, self.eval_partial(p, *y)?);
+                match op {
+                    BinOp::Add => x + y,
+                    BinOp::Sub => x - y,
+                    BinOp::Mul => x * y,
+                    BinOp::Div => x / y,
+                    BinOp::Lt => b(x < y),
+                    BinOp::Le => b(x <= y),
+                    BinOp::Gt => b(x > y),
+                    BinOp::Ge => b(x >= y),
+                    BinOp::Eq => b(x == y),
+                    BinOp::Ne => b(x != y),
+                    BinOp::And | BinOp::Or => unreachable!(),
+                }
+            }
+            E::If(c, x, y) => {
+                if self.eval_partial(p, *c)? != 0.0 {
+                    self.eval_partial(p, *x)?
+                } else {
+                    self.eval_partial(p, *y)?
+                }
+            }
+            E::F1(Fn1::Round, a) => self.eval_partial(p, *a)?.round(),
+            E::F1(Fn1::Floor, a) => self.eval_partial(p, *a)?.floor(),
+            E::F1(Fn1::Abs, a) => self.eval_partial(p, *a)?.abs(),
+            E::F2(Fn2::Min, x, y) => self.eval_partial(p, *x)?.min(self.eval_partial(p, *y)?),
+            E::F2(Fn2::Max, x, y) => self.eval_partial(p, *x)?.max(self.eval_partial(p, *y)?),
+            _ => return None,
+        })
+    }
+}
+
+/// Which state an observe expression reads, when it is an affine function of one thing.
+fn invert(w: &World, id: ExprId, a: Affine) -> Option<(Target, Affine)> {
+    let konst = |id: &ExprId| match &w.exprs[*id as usize] {
+        E::Const(c) => Some(*c),
+        _ => None,
+    };
+    match &w.exprs[id as usize] {
+        E::AgentX => Some((Target::AgentX, a)),
+        E::AgentY => Some((Target::AgentY, a)),
+        E::Var(s) => Some((Target::Slot(*s), a)),
+        E::ObjX(o) => Some((
+            Target::ObjCol(*o),
+            Affine {
+                add: a.add,
+                mul: a.mul / w.cell as f64,
+            },
+        )),
+        E::ObjY(o) => Some((
+            Target::ObjRow(*o),
+            Affine {
+                add: a.add,
+                mul: a.mul / w.cell as f64,
+            },
+        )),
+        // obs = f(v) / c  →  v = obs · c
+        E::Bin(BinOp::Div, x, c) => {
+            let c = konst(c)?;
+            (c != 0.0).then_some(())?;
+            invert(
+                w,
+                *x,
+                Affine {
+                    add: a.add,
+                    mul: a.mul * c,
+                },
+            )
+        }
+        E::Bin(BinOp::Mul, x, c) | E::Bin(BinOp::Mul, c, x) if konst(c).is_some() => {
+            let c = konst(c)?;
+            (c != 0.0).then_some(())?;
+            invert(
+                w,
+                *x,
+                Affine {
+                    add: a.add,
+                    mul: a.mul / c,
+                },
+            )
+        }
+        E::Bin(BinOp::Add, x, c) if konst(c).is_some() && a.mul == 1.0 => invert(
+            w,
+            *x,
+            Affine {
+                add: a.add + konst(c)?,
+                mul: 1.0,
+            },
+        ),
+        E::Bin(BinOp::Sub, x, c) if konst(c).is_some() && a.mul == 1.0 => invert(
+            w,
+            *x,
+            Affine {
+                add: a.add - konst(c)?,
+                mul: 1.0,
+            },
+        ),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests;

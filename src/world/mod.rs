@@ -1,13 +1,137 @@
 //! The `.tw` world language: grammar (`grammar/tw.pest`), typed AST with spans, checker, and
 //! the resolved World IR that the simulator runs. The stdlib (`stdlib/*.tw`) is compiled in.
+//!
+//! Takes: a `.tw` source in a [`SourceMap`]. Gives: a [`World`] (the IR) or every diagnostic
+//! of the file and of the modules it uses. The language is described in `docs/language.md`;
+//! the Treasure Game facts it reproduces are those of Konidaris et al. (JAIR 2018) with the
+//! seed paper's rules (Sartor et al.).
+
+pub mod ast;
+pub mod check;
+pub mod ir;
+pub mod parse;
+
+pub use ir::World;
 
 use crate::diag::{Diagnostic, FileId, SourceMap};
+use std::path::Path;
+
+/// The stdlib modules, by name, compiled into the binary.
+pub const STDLIB: &[(&str, &str)] = &[
+    ("platform", include_str!("../../stdlib/platform.tw")),
+    ("objects", include_str!("../../stdlib/objects.tw")),
+];
+
+/// The source of a stdlib module.
+pub fn stdlib_module(name: &str) -> Option<&'static str> {
+    STDLIB.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}
+
+/// Loads a world: parses it and the modules it uses (recursively), checks, lowers.
+pub fn load(map: &mut SourceMap, file: FileId) -> Result<World, Vec<Diagnostic>> {
+    match load_with_warnings(map, file) {
+        (Some(w), _) => Ok(w),
+        (None, d) => Err(d),
+    }
+}
+
+/// Loads a world and gives its warnings too: the world is `None` when there is an error.
+pub fn load_with_warnings(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnostic>) {
+    let mut diags = vec![];
+    let mut parsed = vec![];
+    let mut loaded: Vec<String> = vec![];
+    let mut queue = std::collections::VecDeque::from([(file, true)]);
+    while let Some((f, is_world)) = queue.pop_front() {
+        let text = map.text(f).to_string();
+        match parse::parse(f, &text) {
+            Ok(ast) => {
+                for it in &ast.items {
+                    let ast::Item::Use(m) = it else { continue };
+                    if loaded.contains(&m.name) {
+                        continue;
+                    }
+                    match stdlib_module(&m.name) {
+                        Some(src) => {
+                            let id = map.add(format!("<stdlib>/{}.tw", m.name), src);
+                            loaded.push(m.name.clone());
+                            queue.push_back((id, false));
+                        }
+                        None => {
+                            let names = STDLIB.iter().map(|(n, _)| *n);
+                            let d =
+                                Diagnostic::error("E0002", format!("unknown module `{}`", m.name))
+                                    .at(f, m.span.clone(), "no stdlib module of this name");
+                            let d = match crate::diag::did_you_mean(&m.name, names) {
+                                Some(c) => d.with_help(format!("did you mean `{c}`?")),
+                                None => d.with_help(format!(
+                                    "the stdlib modules are {}",
+                                    STDLIB
+                                        .iter()
+                                        .map(|(n, _)| format!("`{n}`"))
+                                        .collect::<Vec<_>>()
+                                        .join(", ")
+                                )),
+                            };
+                            diags.push(d);
+                        }
+                    }
+                }
+                parsed.push(check::Parsed {
+                    file: f,
+                    ast,
+                    is_world,
+                });
+            }
+            Err(d) => diags.push(d),
+        }
+    }
+    if crate::diag::has_errors(&diags) {
+        return (None, diags);
+    }
+    // Modules first (in load order), the world last: declarations from modules come first.
+    parsed.sort_by_key(|p| (p.is_world, p.file));
+    let (world, more) = check::check(&parsed);
+    diags.extend(more);
+    let world = world.map(|mut w| {
+        w.name = map.name(file).to_string();
+        w
+    });
+    if crate::diag::has_errors(&diags) {
+        (None, diags)
+    } else {
+        (world, diags)
+    }
+}
 
 /// Checks one `.tw` file (loading the stdlib modules it uses into `map`); all its diagnostics.
 pub fn check_source(map: &mut SourceMap, file: FileId) -> Vec<Diagnostic> {
-    let _ = (map, file);
-    vec![Diagnostic::error(
-        "E9999",
-        "the world checker is not built yet",
-    )]
+    load_with_warnings(map, file).1
+}
+
+/// Reads and loads a world from a path (for the CLI and tests).
+pub fn load_path(path: &Path) -> Result<(World, SourceMap), (SourceMap, Vec<Diagnostic>)> {
+    let mut map = SourceMap::new();
+    let id = match crate::cli::read_source(&mut map, path) {
+        Ok(id) => id,
+        Err(e) => {
+            return Err((map, vec![Diagnostic::error("E0000", e)]));
+        }
+    };
+    match load(&mut map, id) {
+        Ok(w) => Ok((w, map)),
+        Err(d) => Err((map, d)),
+    }
+}
+
+/// Loads a world from source text (for tests): the name is used in diagnostics.
+pub fn load_str(
+    name: &str,
+    text: &str,
+) -> Result<(World, SourceMap), (SourceMap, Vec<Diagnostic>)> {
+    let mut map = SourceMap::new();
+    let id = map.add(name, text);
+    match load(&mut map, id) {
+        Ok(w) => Ok((w, map)),
+        Err(d) => Err((map, d)),
+    }
 }

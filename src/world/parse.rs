@@ -1,0 +1,573 @@
+//! `.tw` source → [`ast::File`](super::ast::File), with syntax errors as diagnostics.
+
+use super::ast::*;
+use crate::diag::{Diagnostic, FileId};
+use pest::iterators::Pair;
+use pest::pratt_parser::{Assoc, Op, PrattParser};
+use pest::Parser as _;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "grammar/tw.pest"]
+struct TwParser;
+
+#[allow(clippy::result_large_err)]
+/// Parses one file. A syntax error stops the parse: one diagnostic, at the place it was found.
+pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
+    let mut pairs = TwParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
+    let root = pairs.next().expect("file rule");
+    let mut items = Vec::new();
+    for p in root.into_inner() {
+        if p.as_rule() == Rule::EOI {
+            break;
+        }
+        items.push(item(p));
+    }
+    Ok(File { items })
+}
+
+fn human(rule: &Rule) -> Option<&'static str> {
+    Some(match rule {
+        Rule::ident => "a name",
+        Rule::number => "a number",
+        Rule::int => "a whole number",
+        Rule::string => "a quoted map row",
+        Rule::char_lit => "a quoted character like `'L'`",
+        Rule::bool_lit => "`true` or `false`",
+        Rule::expr | Rule::if_expr | Rule::call | Rule::path => "an expression",
+        Rule::use_decl => "`use`",
+        Rule::tile_decl => "`tile`",
+        Rule::kind_decl => "`kind`",
+        Rule::prim_decl => "`primitive`",
+        Rule::let_decl => "`let`",
+        Rule::map_decl => "`map`",
+        Rule::agent_decl => "`agent`",
+        Rule::place_decl => "`place`",
+        Rule::couple_decl => "`couple`",
+        Rule::set_decl => "`set`",
+        Rule::start_decl => "`start`",
+        Rule::goal_decl => "`goal`",
+        Rule::observe_decl => "`observe`",
+        Rule::gravity_decl => "`gravity`",
+        Rule::every_decl => "`every`",
+        Rule::EOI => "the end of the file",
+        Rule::state_decl | Rule::kw_state => "`state`",
+        Rule::param_decl | Rule::kw_param => "`param`",
+        Rule::radius_decl | Rule::kw_radius => "`radius`",
+        Rule::solid_decl | Rule::kw_solid => "`solid`",
+        Rule::kw_empty => "`empty`",
+        Rule::on_decl | Rule::kw_on => "`on`",
+        Rule::event | Rule::kw_init | Rule::kw_interact | Rule::change_event | Rule::kw_change => {
+            "an event (`init`, `interact`, `change(VAR)`)"
+        }
+        Rule::kw_when => "`when`",
+        Rule::reverse_clause | Rule::kw_reverse => "`reverse`",
+        Rule::kw_once => "`once`",
+        Rule::available_clause | Rule::kw_available => "`available`",
+        Rule::effect_clause | Rule::kw_effect => "`effect`",
+        Rule::cell_decl | Rule::kw_cell => "`cell`",
+        Rule::legend_decl | Rule::kw_legend => "`legend`",
+        Rule::legend_entry => "a legend entry like `'L' = ladder`",
+        Rule::rows_decl | Rule::kw_rows => "`rows`",
+        Rule::size_decl | Rule::kw_size => "`size`",
+        Rule::var_decl | Rule::kw_var => "`var`",
+        Rule::kw_at => "`at`",
+        Rule::kw_step => "`step`",
+        Rule::inits => "`{`",
+        Rule::init | Rule::observe_entry => "`NAME = EXPR`",
+        Rule::couple_target | Rule::var_path => "`object.variable`",
+        Rule::block => "`{`",
+        Rule::if_stmt | Rule::assign_stmt | Rule::call_stmt => "a statement",
+        Rule::not_op => "`!`",
+        Rule::neg_op => "`-`",
+        Rule::or_op
+        | Rule::and_op
+        | Rule::eq_op
+        | Rule::ne_op
+        | Rule::le_op
+        | Rule::ge_op
+        | Rule::lt_op
+        | Rule::gt_op
+        | Rule::add_op
+        | Rule::sub_op
+        | Rule::mul_op
+        | Rule::div_op => "an operator",
+        Rule::type_name => "a type (`bool`, `num` or a kind)",
+        _ => return None,
+    })
+}
+
+fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagnostic {
+    use pest::error::{ErrorVariant, InputLocation};
+    let pos = match e.location {
+        InputLocation::Pos(p) => p,
+        InputLocation::Span((s, _)) => s,
+    };
+    let pos = pos.min(text.len());
+    // The span: the word (or character) at the position.
+    let rest = &text[pos..];
+    let len = if rest.is_empty() {
+        0
+    } else {
+        let first = rest.chars().next().unwrap();
+        if first.is_alphanumeric() || first == '_' {
+            rest.find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .unwrap_or(rest.len())
+        } else {
+            first.len_utf8()
+        }
+    };
+    let found = if rest.is_empty() {
+        "the end of the file".to_string()
+    } else {
+        format!("`{}`", &rest[..len])
+    };
+    let mut expected: Vec<&str> = match &e.variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            positives.iter().filter_map(human).collect()
+        }
+        ErrorVariant::CustomError { .. } => Vec::new(),
+    };
+    expected.sort();
+    expected.dedup();
+    let label = if expected.is_empty() {
+        "I did not expect this here".to_string()
+    } else {
+        format!("expected {}", join_or(&expected))
+    };
+    let mut d = Diagnostic::error("E0001", format!("syntax error: unexpected {found}")).at(
+        file,
+        pos..pos + len,
+        label,
+    );
+    if rest.starts_with('"') || rest.starts_with('\'') {
+        d = d.with_help("a quoted text must end on the same line");
+    }
+    d
+}
+
+fn join_or(items: &[&str]) -> String {
+    match items.len() {
+        0 => String::new(),
+        1 => items[0].to_string(),
+        n => format!("{} or {}", items[..n - 1].join(", "), items[n - 1]),
+    }
+}
+
+fn span(p: &Pair<Rule>) -> Span {
+    let s = p.as_span();
+    s.start()..s.end()
+}
+
+fn ident(p: Pair<Rule>) -> Ident {
+    Ident {
+        name: p.as_str().to_string(),
+        span: span(&p),
+    }
+}
+
+fn item(p: Pair<Rule>) -> Item {
+    let sp = span(&p);
+    match p.as_rule() {
+        Rule::use_decl => Item::Use(ident(p.into_inner().next().unwrap())),
+        Rule::tile_decl => {
+            let mut it = p.into_inner();
+            let name = ident(it.next().unwrap());
+            let (mut solid, mut empty) = (false, false);
+            if let Some(body) = it.next() {
+                for f in body.into_inner() {
+                    match f.as_rule() {
+                        Rule::kw_solid => solid = true,
+                        _ => empty = true,
+                    }
+                }
+            }
+            Item::Tile(TileDecl { name, solid, empty })
+        }
+        Rule::kind_decl => {
+            let mut it = p.into_inner();
+            let name = ident(it.next().unwrap());
+            let mut k = KindDecl {
+                name,
+                states: vec![],
+                params: vec![],
+                radius: None,
+                solid: None,
+                lets: vec![],
+                handlers: vec![],
+                span: sp,
+            };
+            for ki in it {
+                match ki.as_rule() {
+                    Rule::state_decl => k.states.push(var_decl(ki)),
+                    Rule::param_decl => k.params.push(var_decl(ki)),
+                    Rule::radius_decl => k.radius = Some(expr(ki.into_inner().nth(1).unwrap())),
+                    Rule::solid_decl => k.solid = Some(expr(ki.into_inner().nth(2).unwrap())),
+                    Rule::let_decl => k.lets.push(let_decl(ki)),
+                    Rule::on_decl => k.handlers.push(handler(ki)),
+                    r => unreachable!("kind item {r:?}"),
+                }
+            }
+            Item::Kind(k)
+        }
+        Rule::prim_decl => {
+            let mut it = p.into_inner();
+            let name = ident(it.next().unwrap());
+            let mut pd = PrimDecl {
+                name,
+                reverse: None,
+                once: false,
+                available: vec![],
+                effect: vec![],
+                span: sp,
+            };
+            for x in it {
+                match x.as_rule() {
+                    Rule::reverse_clause => {
+                        pd.reverse = Some(ident(x.into_inner().nth(1).unwrap()))
+                    }
+                    Rule::kw_once => pd.once = true,
+                    Rule::available_clause => {
+                        pd.available.push(expr(x.into_inner().nth(1).unwrap()))
+                    }
+                    Rule::effect_clause => pd.effect.push(block(x.into_inner().nth(1).unwrap())),
+                    r => unreachable!("primitive item {r:?}"),
+                }
+            }
+            Item::Primitive(pd)
+        }
+        Rule::let_decl => Item::Let(let_decl(p)),
+        Rule::map_decl => {
+            let mut m = MapDecl {
+                cell: None,
+                legend: vec![],
+                rows: vec![],
+                has_rows: false,
+                span: sp,
+            };
+            for x in p.into_inner() {
+                match x.as_rule() {
+                    Rule::cell_decl => {
+                        let n = x.into_inner().nth(1).unwrap();
+                        m.cell = Some((n.as_str().parse().unwrap_or(0.0), span(&n)));
+                    }
+                    Rule::legend_decl => {
+                        for e in x.into_inner().skip(1) {
+                            let mut it = e.into_inner();
+                            let c = it.next().unwrap();
+                            let ch = c.as_str()[1..].chars().next().unwrap();
+                            m.legend.push(LegendEntry {
+                                ch,
+                                ch_span: span(&c),
+                                tile: ident(it.next().unwrap()),
+                            });
+                        }
+                    }
+                    Rule::rows_decl => {
+                        m.has_rows = true;
+                        for s in x.into_inner().skip(1) {
+                            let sp = span(&s);
+                            let t = s.as_str();
+                            m.rows
+                                .push((t[1..t.len() - 1].to_string(), sp.start + 1..sp.end - 1));
+                        }
+                    }
+                    r => unreachable!("map item {r:?}"),
+                }
+            }
+            Item::Map(m)
+        }
+        Rule::agent_decl => {
+            let mut a = AgentDecl {
+                size: None,
+                vars: vec![],
+            };
+            for x in p.into_inner() {
+                match x.as_rule() {
+                    Rule::size_decl => {
+                        let xs = span(&x);
+                        let mut it = x.into_inner().skip(1);
+                        let w = it.next().unwrap().as_str().parse().unwrap_or(0.0);
+                        let h = it.next().unwrap().as_str().parse().unwrap_or(0.0);
+                        a.size = Some((w, h, xs));
+                    }
+                    _ => a.vars.push(var_decl(x)),
+                }
+            }
+            Item::Agent(a)
+        }
+        Rule::place_decl => {
+            let mut it = p.into_inner();
+            let name = ident(it.next().unwrap());
+            let kind = ident(it.next().unwrap());
+            it.next(); // at
+            let c = it.next().unwrap();
+            let r = it.next().unwrap();
+            let num = |p: &Pair<Rule>| p.as_str().parse::<i64>().unwrap_or(i64::MAX);
+            let mut inits = vec![];
+            if let Some(b) = it.next() {
+                for i in b.into_inner() {
+                    let mut ii = i.into_inner();
+                    let n = ident(ii.next().unwrap());
+                    inits.push((n, expr(ii.next().unwrap())));
+                }
+            }
+            Item::Place(PlaceDecl {
+                name,
+                kind,
+                col: (num(&c), span(&c)),
+                row: (num(&r), span(&r)),
+                inits,
+                span: sp,
+            })
+        }
+        Rule::couple_decl => {
+            let mut it = p.into_inner();
+            let source = var_path(it.next().unwrap());
+            let targets = it
+                .map(|t| {
+                    let mut neg = false;
+                    let mut path = None;
+                    for x in t.into_inner() {
+                        match x.as_rule() {
+                            Rule::not_op => neg = true,
+                            _ => path = Some(var_path(x)),
+                        }
+                    }
+                    (neg, path.unwrap())
+                })
+                .collect();
+            Item::Couple(CoupleDecl { source, targets })
+        }
+        Rule::set_decl => {
+            let mut it = p.into_inner();
+            let path = var_path(it.next().unwrap());
+            Item::Set(SetDecl {
+                path,
+                value: expr(it.next().unwrap()),
+            })
+        }
+        Rule::start_decl => Item::Start(block(p.into_inner().next().unwrap())),
+        Rule::goal_decl => Item::Goal(expr(p.into_inner().next().unwrap())),
+        Rule::observe_decl => Item::Observe(ObserveDecl {
+            entries: p
+                .into_inner()
+                .map(|e| {
+                    let mut it = e.into_inner();
+                    let n = ident(it.next().unwrap());
+                    (n, expr(it.next().unwrap()))
+                })
+                .collect(),
+            span: sp,
+        }),
+        Rule::gravity_decl => {
+            let mut it = p.into_inner();
+            let amount = expr(it.next().unwrap());
+            it.next();
+            Item::Gravity(GravityDecl {
+                amount,
+                when: expr(it.next().unwrap()),
+                span: sp,
+            })
+        }
+        Rule::every_decl => Item::Every(block(p.into_inner().nth(1).unwrap())),
+        r => unreachable!("item {r:?}"),
+    }
+}
+
+fn var_decl(p: Pair<Rule>) -> VarDecl {
+    let mut it = p.into_inner().skip(1);
+    let name = ident(it.next().unwrap());
+    let ty = ident(it.next().unwrap().into_inner().next().unwrap());
+    VarDecl {
+        name,
+        ty,
+        init: it.next().map(expr),
+    }
+}
+
+fn let_decl(p: Pair<Rule>) -> LetDecl {
+    let mut it = p.into_inner();
+    LetDecl {
+        name: ident(it.next().unwrap()),
+        value: expr(it.next().unwrap()),
+    }
+}
+
+fn var_path(p: Pair<Rule>) -> VarPath {
+    let mut it = p.into_inner();
+    VarPath {
+        object: ident(it.next().unwrap()),
+        field: ident(it.next().unwrap()),
+    }
+}
+
+fn handler(p: Pair<Rule>) -> Handler {
+    let mut events = vec![];
+    let mut guard = None;
+    let mut body = None;
+    for x in p.into_inner() {
+        match x.as_rule() {
+            Rule::kw_on | Rule::kw_when => {}
+            Rule::event => {
+                let e = x.into_inner().next().unwrap();
+                events.push(match e.as_rule() {
+                    Rule::kw_init => Event::Init(span(&e)),
+                    Rule::kw_interact => Event::Interact(span(&e)),
+                    _ => Event::Change(ident(e.into_inner().nth(1).unwrap())),
+                });
+            }
+            Rule::expr => guard = Some(expr(x)),
+            Rule::block => body = Some(block(x)),
+            r => unreachable!("handler {r:?}"),
+        }
+    }
+    Handler {
+        events,
+        guard,
+        body: body.unwrap(),
+    }
+}
+
+fn block(p: Pair<Rule>) -> Block {
+    let sp = span(&p);
+    Block {
+        stmts: p.into_inner().map(stmt).collect(),
+        span: sp,
+    }
+}
+
+fn stmt(p: Pair<Rule>) -> Stmt {
+    let sp = span(&p);
+    match p.as_rule() {
+        Rule::if_stmt => {
+            let mut it = p.into_inner();
+            let cond = expr(it.next().unwrap());
+            let then = block(it.next().unwrap());
+            let els = it.next().map(|e| match e.as_rule() {
+                Rule::block => block(e),
+                _ => {
+                    let s = span(&e);
+                    Block {
+                        stmts: vec![stmt(e)],
+                        span: s,
+                    }
+                }
+            });
+            Stmt::If {
+                cond,
+                then,
+                els,
+                span: sp,
+            }
+        }
+        Rule::assign_stmt => {
+            let mut it = p.into_inner();
+            let target = it.next().unwrap().into_inner().map(ident).collect();
+
+            Stmt::Assign {
+                target,
+                value: expr(it.next().unwrap()),
+                span: sp,
+            }
+        }
+        Rule::call_stmt => {
+            let c = p.into_inner().next().unwrap();
+            let mut it = c.into_inner();
+            let name = ident(it.next().unwrap());
+            Stmt::Call {
+                name,
+                args: it.map(expr).collect(),
+                span: sp,
+            }
+        }
+        r => unreachable!("stmt {r:?}"),
+    }
+}
+
+fn pratt() -> &'static PrattParser<Rule> {
+    use std::sync::OnceLock;
+    static P: OnceLock<PrattParser<Rule>> = OnceLock::new();
+    P.get_or_init(|| {
+        PrattParser::new()
+            .op(Op::infix(Rule::or_op, Assoc::Left))
+            .op(Op::infix(Rule::and_op, Assoc::Left))
+            .op(Op::infix(Rule::eq_op, Assoc::Left)
+                | Op::infix(Rule::ne_op, Assoc::Left)
+                | Op::infix(Rule::lt_op, Assoc::Left)
+                | Op::infix(Rule::le_op, Assoc::Left)
+                | Op::infix(Rule::gt_op, Assoc::Left)
+                | Op::infix(Rule::ge_op, Assoc::Left))
+            .op(Op::infix(Rule::add_op, Assoc::Left) | Op::infix(Rule::sub_op, Assoc::Left))
+            .op(Op::infix(Rule::mul_op, Assoc::Left) | Op::infix(Rule::div_op, Assoc::Left))
+            .op(Op::prefix(Rule::not_op) | Op::prefix(Rule::neg_op))
+    })
+}
+
+fn expr(p: Pair<Rule>) -> Expr {
+    debug_assert_eq!(p.as_rule(), Rule::expr);
+    pratt()
+        .map_primary(primary)
+        .map_prefix(|op, e| {
+            let s = op.as_span().start()..e.span.end;
+            let o = if op.as_rule() == Rule::not_op {
+                UnOp::Not
+            } else {
+                UnOp::Neg
+            };
+            Expr {
+                kind: ExprKind::Unary(o, Box::new(e)),
+                span: s,
+            }
+        })
+        .map_infix(|l, op, r| {
+            let o = match op.as_rule() {
+                Rule::or_op => BinOp::Or,
+                Rule::and_op => BinOp::And,
+                Rule::eq_op => BinOp::Eq,
+                Rule::ne_op => BinOp::Ne,
+                Rule::lt_op => BinOp::Lt,
+                Rule::le_op => BinOp::Le,
+                Rule::gt_op => BinOp::Gt,
+                Rule::ge_op => BinOp::Ge,
+                Rule::add_op => BinOp::Add,
+                Rule::sub_op => BinOp::Sub,
+                Rule::mul_op => BinOp::Mul,
+                _ => BinOp::Div,
+            };
+            let s = l.span.start..r.span.end;
+            Expr {
+                kind: ExprKind::Binary(o, Box::new(l), Box::new(r)),
+                span: s,
+            }
+        })
+        .parse(p.into_inner())
+}
+
+fn primary(p: Pair<Rule>) -> Expr {
+    let sp = span(&p);
+    let kind = match p.as_rule() {
+        Rule::number => ExprKind::Num(p.as_str().parse().unwrap_or(f64::NAN)),
+        Rule::bool_lit => ExprKind::Bool(p.as_str() == "true"),
+        Rule::path => ExprKind::Path(p.into_inner().map(ident).collect()),
+        Rule::call => {
+            let mut it = p.into_inner();
+            let name = ident(it.next().unwrap());
+            ExprKind::Call(name, it.map(expr).collect())
+        }
+        Rule::if_expr => {
+            let mut it = p.into_inner();
+            let c = expr(it.next().unwrap());
+            let a = expr(it.next().unwrap());
+            let e = it.next().unwrap();
+            let b = if e.as_rule() == Rule::if_expr {
+                primary(e)
+            } else {
+                expr(e)
+            };
+            ExprKind::If(Box::new(c), Box::new(a), Box::new(b))
+        }
+        Rule::expr => return expr(p),
+        r => unreachable!("primary {r:?}"),
+    };
+    Expr { kind, span: sp }
+}
