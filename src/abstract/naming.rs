@@ -21,16 +21,206 @@ pub enum Style {
 /// What the world can say about a factor's values.
 pub trait Describe {
     /// A name for a symbol over `variables` whose kernel centres lie in `ranges`
-    /// ((min, max, mean) per variable); `None` for the generic name.
-    fn symbol(&self, variables: &[usize], ranges: &[(f64, f64, f64)]) -> Option<String>;
+    /// ((min, max, mean) per variable), `span` being the (min, max) of every symbol of the
+    /// factor per variable; `None` for the generic name.
+    fn symbol(
+        &self,
+        variables: &[usize],
+        ranges: &[(f64, f64, f64)],
+        span: &[(f64, f64)],
+    ) -> Option<String>;
 }
 
 /// No world knowledge: generic names only.
 pub struct Generic;
 
 impl Describe for Generic {
-    fn symbol(&self, _: &[usize], _: &[(f64, f64, f64)]) -> Option<String> {
+    fn symbol(&self, _: &[usize], _: &[(f64, f64, f64)], _: &[(f64, f64)]) -> Option<String> {
         None
+    }
+}
+
+/// What one observed variable reads: `observed = mul × source + add`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Source {
+    AgentX,
+    AgentY,
+    ObjX(usize),
+    ObjY(usize),
+    Slot(usize),
+}
+
+/// Names from a `.tw` world: the agent's row and column, where an object is (on the map, in
+/// the bag, used up), a boolean state (`bolt_locked`, `bolt_not_locked`), and for a numeric
+/// state whether it lies high or low in its observed span (`handle0_angle_high`).
+pub struct WorldNames<'w> {
+    world: &'w crate::world::ir::World,
+    /// Per observed variable: its source and affine map, if it is an affine function of one.
+    sources: Vec<Option<(Source, f64, f64)>>,
+}
+
+impl<'w> WorldNames<'w> {
+    pub fn new(world: &'w crate::world::ir::World) -> Self {
+        let sources = world
+            .observe
+            .iter()
+            .map(|(_, e)| affine(world, *e))
+            .collect();
+        WorldNames { world, sources }
+    }
+}
+
+/// `observed = mul × source + add` for an expression of one source and constants.
+fn affine(w: &crate::world::ir::World, id: u32) -> Option<(Source, f64, f64)> {
+    use crate::world::ir::{BinOp, E};
+    let konst = |id: u32| match &w.exprs[id as usize] {
+        E::Const(c) => Some(*c),
+        _ => None,
+    };
+    match &w.exprs[id as usize] {
+        E::AgentX => Some((Source::AgentX, 1.0, 0.0)),
+        E::AgentY => Some((Source::AgentY, 1.0, 0.0)),
+        E::ObjX(o) => Some((Source::ObjX(*o as usize), 1.0, 0.0)),
+        E::ObjY(o) => Some((Source::ObjY(*o as usize), 1.0, 0.0)),
+        E::Var(s) => Some((Source::Slot(*s as usize), 1.0, 0.0)),
+        E::Neg(x) => affine(w, *x).map(|(s, m, a)| (s, -m, -a)),
+        E::Bin(op, x, y) => {
+            let (kx, ky) = (konst(*x), konst(*y));
+            match (op, kx, ky) {
+                (BinOp::Div, None, Some(c)) if c != 0.0 => {
+                    affine(w, *x).map(|(s, m, a)| (s, m / c, a / c))
+                }
+                (BinOp::Mul, None, Some(c)) => affine(w, *x).map(|(s, m, a)| (s, m * c, a * c)),
+                (BinOp::Mul, Some(c), None) => affine(w, *y).map(|(s, m, a)| (s, m * c, a * c)),
+                (BinOp::Add, None, Some(c)) => affine(w, *x).map(|(s, m, a)| (s, m, a + c)),
+                (BinOp::Add, Some(c), None) => affine(w, *y).map(|(s, m, a)| (s, m, a + c)),
+                (BinOp::Sub, None, Some(c)) => affine(w, *x).map(|(s, m, a)| (s, m, a - c)),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
+fn range_text(prefix: &str, lo: i64, hi: i64) -> String {
+    if lo == hi {
+        format!("{prefix}{lo}")
+    } else {
+        format!("{prefix}{lo}_{hi}")
+    }
+}
+
+impl Describe for WorldNames<'_> {
+    fn symbol(
+        &self,
+        variables: &[usize],
+        ranges: &[(f64, f64, f64)],
+        span: &[(f64, f64)],
+    ) -> Option<String> {
+        let w = self.world;
+        let cell = w.cell as f64;
+        let mut agent_row = None;
+        let mut agent_col = None;
+        let mut objects: std::collections::BTreeMap<
+            usize,
+            (Option<(i64, i64)>, Option<(i64, i64)>),
+        > = Default::default();
+        let mut parts: Vec<String> = Vec::new();
+        for (k, &v) in variables.iter().enumerate() {
+            let (src, mul, add) = (*self.sources.get(v)?)?;
+            if mul == 0.0 {
+                return None;
+            }
+            let (lo, hi, _) = ranges[k];
+            let (a, b) = ((lo - add) / mul, (hi - add) / mul);
+            let (a, b) = (a.min(b), a.max(b));
+            match src {
+                Source::AgentX => {
+                    agent_col = Some(((a / cell).floor() as i64, (b / cell).floor() as i64))
+                }
+                Source::AgentY => {
+                    let half = (w.agent_h / 2) as f64;
+                    agent_row = Some((
+                        ((a + half) / cell).floor() as i64,
+                        ((b + half) / cell).floor() as i64,
+                    ));
+                }
+                Source::ObjX(o) => {
+                    objects.entry(o).or_default().0 =
+                        Some(((a / cell).round() as i64, (b / cell).round() as i64))
+                }
+                Source::ObjY(o) => {
+                    objects.entry(o).or_default().1 =
+                        Some(((a / cell).round() as i64, (b / cell).round() as i64))
+                }
+                Source::Slot(s) => {
+                    let name = sanitize(&w.slot_names[s]);
+                    let (slo, shi) = span[k];
+                    if lo == hi && (lo == 0.0 || lo == 1.0) && slo >= 0.0 && shi <= 1.0 {
+                        // A boolean: `bolt_locked`, `bolt_not_locked`.
+                        parts.push(if lo == 1.0 {
+                            name
+                        } else {
+                            match w.slot_names[s].rsplit_once('.') {
+                                Some((obj, var)) => {
+                                    format!("{}_not_{}", sanitize(obj), sanitize(var))
+                                }
+                                None => format!("not_{name}"),
+                            }
+                        });
+                    } else {
+                        let mid = (slo + shi) / 2.0;
+                        if shi > slo && lo > mid {
+                            parts.push(format!("{name}_high"));
+                        } else if shi > slo && hi < mid {
+                            parts.push(format!("{name}_low"));
+                        } else {
+                            return None;
+                        }
+                    }
+                }
+            }
+        }
+        let mut head = Vec::new();
+        if agent_row.is_some() || agent_col.is_some() {
+            let mut a = String::from("agent");
+            if let Some((lo, hi)) = agent_row {
+                a.push('_');
+                a.push_str(&range_text("row", lo, hi));
+            }
+            if let Some((lo, hi)) = agent_col {
+                a.push('_');
+                a.push_str(&range_text("col", lo, hi));
+            }
+            head.push(a);
+        }
+        for (o, (col, row)) in objects {
+            let obj = &w.objects[o];
+            let name = sanitize(&obj.name);
+            let text = match (col, row) {
+                (Some((c0, c1)), Some((r0, r1))) if c0 == c1 && r0 == r1 => {
+                    if c0 < 0 || r0 < 0 {
+                        format!("{name}_used")
+                    } else if r0 == (w.rows - 1) as i64 {
+                        format!("{name}_held")
+                    } else if (c0 as i32, r0 as i32) == obj.home {
+                        format!("{name}_on_map")
+                    } else {
+                        format!("{name}_at_col{c0}_row{r0}")
+                    }
+                }
+                (Some((c0, c1)), None) => range_text(&format!("{name}_col"), c0, c1),
+                (None, Some((r0, r1))) => range_text(&format!("{name}_row"), r0, r1),
+                _ => return None,
+            };
+            head.push(text);
+        }
+        head.extend(parts);
+        if head.is_empty() {
+            None
+        } else {
+            Some(head.join("_"))
+        }
     }
 }
 
@@ -138,6 +328,26 @@ pub fn names(model: &Model, style: Style, describe: &dyn Describe) -> Names {
             }
         })
         .collect();
+    // Per factor, per variable: the span of all its symbols' centres.
+    let spans: Vec<Vec<(f64, f64)>> = model
+        .factors
+        .iter()
+        .enumerate()
+        .map(|(fi, f)| {
+            (0..f.variables.len())
+                .map(|k| {
+                    let mut lo = f64::INFINITY;
+                    let mut hi = f64::NEG_INFINITY;
+                    for &s in &model.symbols.by_factor[fi] {
+                        let (_, a, b) = model.symbols.symbols[s].density.summary()[k];
+                        lo = lo.min(a);
+                        hi = hi.max(b);
+                    }
+                    (lo, hi)
+                })
+                .collect()
+        })
+        .collect();
     let mut symbols: Vec<String> = model
         .symbols
         .symbols
@@ -154,7 +364,7 @@ pub fn names(model: &Model, style: Style, describe: &dyn Describe) -> Names {
                     .map(|&(m, lo, hi)| (lo, hi, m))
                     .collect();
                 describe
-                    .symbol(&f.variables, &summary)
+                    .symbol(&f.variables, &summary, &spans[s.factor])
                     .map(|n| sanitize(&n))
                     .unwrap_or_else(|| {
                         let mut n = String::new();
