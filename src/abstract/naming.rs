@@ -40,6 +40,9 @@ impl Describe for Generic {
     }
 }
 
+/// A range of cells, if known.
+type CellRange = Option<(i64, i64)>;
+
 /// What one observed variable reads: `observed = mul × source + add`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Source {
@@ -121,10 +124,8 @@ impl Describe for WorldNames<'_> {
         let cell = w.cell as f64;
         let mut agent_row = None;
         let mut agent_col = None;
-        let mut objects: std::collections::BTreeMap<
-            usize,
-            (Option<(i64, i64)>, Option<(i64, i64)>),
-        > = Default::default();
+        let mut objects: std::collections::BTreeMap<usize, (CellRange, CellRange)> =
+            Default::default();
         let mut parts: Vec<String> = Vec::new();
         for (k, &v) in variables.iter().enumerate() {
             let (src, mul, add) = (*self.sources.get(v)?)?;
