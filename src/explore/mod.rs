@@ -1,7 +1,30 @@
 //! Experience collection with the discovered options: transitions and initiation samples.
 //!
+//! Takes: a world behind [`crate::sim::Env`], options ([`crate::discover::Opt`]) and a seeded
+//! RNG. Gives: an [`Experience`], written to and read back from a directory of CSV files plus a
+//! JSON run description ([`write_dir`], [`read_dir`]), bit for bit. Follows the data collection
+//! of Konidaris, Kaelbling and Lozano-Pérez (JAIR 2018) as the seed paper uses it: episodes of
+//! options chosen uniformly among those that can start, run on past the goal.
+//!
 //! These record types are the contract between exploration (which writes them) and the
 //! abstraction pass (which learns from them).
+//!
+//! **What "changed" means** (the [`Transition::mask`]): state variable `i` changed when
+//! `|s'ᵢ − sᵢ| > tolerance × spanᵢ`, where `spanᵢ` is the range (max − min) of variable `i`
+//! over every state the run observed and `tolerance` is [`ExploreConfig::change_tolerance`]
+//! (default 0.01, i.e. 1 % of the variable's range). Exact inequality marks a variable as
+//! changed by any jitter (a noisy redraw, a rounding difference), which splits one effect into
+//! many masks; a tolerance relative to the observed range needs no unit from the world and
+//! scales with it. A tolerance of 0 gives exact comparison. Bit-identical values never count
+//! as changed; a NaN on either side always does.
+//!
+//! **Reward**: −1 per primitive step the option took (the Treasure Game counts time).
+
+mod collect;
+mod io;
+
+pub use collect::{change_masks, explore, ExploreConfig, MAX_OPTIONS};
+pub use io::{read_dir, write_dir, write_dir_described, ReadError};
 
 /// One option execution.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,0 +1,162 @@
+//! Collection: episodes of options chosen uniformly among those that can start.
+
+use super::{Experience, InitiationSample, Transition};
+use crate::discover::{self, Opt, DEFAULT_STEP_CAP};
+use crate::rng::{self, Rng};
+use crate::sim::Env;
+
+/// The most options one experience can hold (they are bits of a `u64`).
+pub const MAX_OPTIONS: usize = 64;
+
+/// The budget and rules of an exploration run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExploreConfig {
+    pub episodes: usize,
+    /// Option executions per episode (fewer when no option can start).
+    pub options_per_episode: usize,
+    /// Primitive steps one option execution may take.
+    pub step_cap: usize,
+    /// The share of a variable's observed range under which a difference is not a change
+    /// (see the module docs).
+    pub change_tolerance: f64,
+}
+
+impl Default for ExploreConfig {
+    /// The reference collection: 40 episodes × 1000 options.
+    fn default() -> Self {
+        Self {
+            episodes: 40,
+            options_per_episode: 1000,
+            step_cap: DEFAULT_STEP_CAP,
+            change_tolerance: 0.01,
+        }
+    }
+}
+
+fn can_start_set<E: Env>(env: &E, options: &[Opt], s: &E::State) -> u64 {
+    let avail = env.available(s);
+    options
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| avail & (1u64 << o.primitive) != 0)
+        .fold(0, |m, (i, _)| m | (1u64 << i))
+}
+
+/// Runs `config.episodes` episodes; in each, up to `config.options_per_episode` times, records
+/// the state and the options that can start there, picks one of them uniformly and runs it.
+/// An episode ends early when no option can start. Only the first [`MAX_OPTIONS`] options are
+/// used. The experience's `world` and `seed` are left empty for the caller to fill in.
+pub fn explore<E: Env>(
+    env: &E,
+    options: &[Opt],
+    config: &ExploreConfig,
+    rng: &mut Rng,
+) -> Experience {
+    let options = &options[..options.len().min(MAX_OPTIONS)];
+    let prims = env.primitives();
+    let mut exp = Experience {
+        world: String::new(),
+        seed: 0,
+        variables: env.variables().to_vec(),
+        options: options.iter().map(|o| o.label(prims)).collect(),
+        transitions: Vec::with_capacity(config.episodes * config.options_per_episode),
+        initiation: Vec::with_capacity(config.episodes * config.options_per_episode),
+        starts: Vec::with_capacity(config.episodes),
+    };
+    let mut obs = Vec::new();
+    for episode in 0..config.episodes {
+        let episode_u32 = u32::try_from(episode).unwrap_or(u32::MAX);
+        let mut s = env.reset(rng);
+        env.observe(&s, &mut obs);
+        exp.starts.push(obs.clone());
+        let mut can = can_start_set(env, options, &s);
+        for step in 0..config.options_per_episode {
+            let step_u32 = u32::try_from(step).unwrap_or(u32::MAX);
+            exp.initiation.push(InitiationSample {
+                episode: episode_u32,
+                step: step_u32,
+                state: obs.clone(),
+                can_start: can,
+            });
+            if can == 0 {
+                break;
+            }
+            let k = rng::below(rng, u64::from(can.count_ones()));
+            let mut rest = can;
+            for _ in 0..k {
+                rest &= rest - 1;
+            }
+            let o = rest.trailing_zeros() as usize;
+            let before = std::mem::take(&mut obs);
+            let run = discover::execute(env, options[o], &mut s, rng, config.step_cap);
+            env.observe(&s, &mut obs);
+            can = can_start_set(env, options, &s);
+            exp.transitions.push(Transition {
+                episode: episode_u32,
+                step: step_u32,
+                state: before,
+                option: o,
+                reward: -(run.steps as f64),
+                next_state: obs.clone(),
+                mask: Vec::new(),
+                goal: env.goal(&s),
+                next_can_start: can,
+            });
+        }
+    }
+    change_masks(&mut exp, config.change_tolerance);
+    exp
+}
+
+/// Whether a variable changed from `a` to `b` under the tolerance `tol` (absolute).
+fn changed(a: f64, b: f64, tol: f64) -> bool {
+    if a.to_bits() == b.to_bits() {
+        return false;
+    }
+    // a NaN difference compares as nothing: it counts as a change
+    matches!(
+        (b - a).abs().partial_cmp(&tol),
+        Some(std::cmp::Ordering::Greater) | None
+    )
+}
+
+/// Recomputes every transition's mask: variable `i` changed when it moved by more than
+/// `tolerance` × its observed range (module docs). The range is taken over every state the
+/// experience holds (starts, states before and after).
+pub fn change_masks(exp: &mut Experience, tolerance: f64) {
+    let n = exp.variables.len();
+    let mut lo = vec![f64::INFINITY; n];
+    let mut hi = vec![f64::NEG_INFINITY; n];
+    let mut widen = |v: &[f64]| {
+        for (i, &x) in v.iter().enumerate().take(n) {
+            if x.is_finite() {
+                lo[i] = lo[i].min(x);
+                hi[i] = hi[i].max(x);
+            }
+        }
+    };
+    for s in &exp.starts {
+        widen(s);
+    }
+    for t in &exp.transitions {
+        widen(&t.state);
+        widen(&t.next_state);
+    }
+    let tol: Vec<f64> = (0..n)
+        .map(|i| {
+            if hi[i] >= lo[i] {
+                tolerance.max(0.0) * (hi[i] - lo[i])
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    for t in &mut exp.transitions {
+        t.mask = (0..n)
+            .map(|i| match (t.state.get(i), t.next_state.get(i)) {
+                (Some(&a), Some(&b)) => changed(a, b, tol[i]),
+                _ => false,
+            })
+            .collect();
+    }
+}
