@@ -1,5 +1,10 @@
 //! `tsc explore WORLD -o DIR`: experience with the discovered options.
 
+use super::Format;
+use crate::diag::SourceMap;
+use crate::discover::{DiscoverConfig, Opt, DEFAULT_STEP_CAP};
+use crate::explore::{ExploreConfig, MAX_OPTIONS};
+use crate::sim::Env;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -10,14 +15,116 @@ pub struct Args {
     pub episodes: usize,
     #[arg(long, default_value_t = 1000)]
     pub options_per_episode: usize,
+    /// Seed of discovery (as `tsc discover --seed`) and, in a fresh stream, of exploration
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Directory to write the experience into
     #[arg(short = 'o', long = "out")]
     pub out: PathBuf,
+    /// Explore with the options of this list (one a line) instead of discovering them
+    #[arg(long)]
+    pub options: Option<PathBuf>,
+    /// Primitive steps one option execution may take
+    #[arg(long, default_value_t = DEFAULT_STEP_CAP)]
+    pub step_cap: usize,
+    /// A variable changed when it moved by more than this share of its observed range
+    #[arg(long, default_value_t = 0.01)]
+    pub change_tolerance: f64,
+    /// Format of the diagnostics
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
 }
 
 pub fn run(args: Args) -> u8 {
     let _ = args;
     super::not_built("explore")
+}
+
+/// The command's work once the world is loaded (`map` holds its files).
+pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
+    if !(args.change_tolerance >= 0.0 && args.change_tolerance.is_finite()) {
+        return super::fail(format!(
+            "`--change-tolerance {}` must be a number of 0 or more",
+            args.change_tolerance
+        ));
+    }
+    let opts: Vec<Opt> = match &args.options {
+        Some(path) => {
+            let file = match super::read_source(map, path) {
+                Ok(f) => f,
+                Err(e) => return super::fail(e),
+            };
+            match crate::execute::parse_option_list(map, file, env.primitives()) {
+                Ok(list) => {
+                    let mut v = list.options;
+                    v.sort();
+                    v.dedup();
+                    v
+                }
+                Err(diags) => {
+                    super::report(map, &diags, args.format);
+                    return 1;
+                }
+            }
+        }
+        None => {
+            let config = DiscoverConfig {
+                step_cap: args.step_cap,
+                ..DiscoverConfig::default()
+            };
+            crate::discover::discover(env, &config, &mut crate::rng::seeded(args.seed)).opts()
+        }
+    };
+    if opts.is_empty() {
+        return super::fail(format!(
+            "no options to explore `{}` with",
+            args.world.display()
+        ));
+    }
+    if opts.len() > MAX_OPTIONS {
+        return super::fail(format!(
+            "{} options found, an experience holds at most {MAX_OPTIONS}",
+            opts.len()
+        ));
+    }
+    let config = ExploreConfig {
+        episodes: args.episodes,
+        options_per_episode: args.options_per_episode,
+        step_cap: args.step_cap,
+        change_tolerance: args.change_tolerance,
+    };
+    let mut exp = crate::explore::explore(env, &opts, &config, &mut crate::rng::seeded(args.seed));
+    exp.world = args.world.display().to_string();
+    exp.seed = args.seed;
+    let mut extra = serde_json::Map::new();
+    extra.insert(
+        "options_per_episode".into(),
+        args.options_per_episode.into(),
+    );
+    extra.insert("step_cap".into(), args.step_cap.into());
+    extra.insert("change_tolerance".into(), args.change_tolerance.into());
+    extra.insert(
+        "reward".into(),
+        "-1 per primitive step of the option execution".into(),
+    );
+    extra.insert(
+        "options_from".into(),
+        match &args.options {
+            Some(p) => p.display().to_string(),
+            None => "discovery at the default budget".to_string(),
+        }
+        .into(),
+    );
+    if let Err(e) = crate::explore::write_dir_described(&exp, &extra, &args.out) {
+        return super::fail(format!("cannot write `{}`: {e}", args.out.display()));
+    }
+    println!(
+        "{} transitions and {} initiation samples of {} options in {} episodes written to `{}`",
+        exp.transitions.len(),
+        exp.initiation.len(),
+        exp.options.len(),
+        exp.starts.len(),
+        args.out.display()
+    );
+    0
 }

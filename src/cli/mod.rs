@@ -11,6 +11,7 @@ pub mod fmt;
 pub mod ground;
 pub mod plan;
 pub mod simulate;
+pub mod simulate_options;
 pub mod validate;
 
 /// tsc: compile a described world into symbolic knowledge (PPDDL) an agent can plan with.
