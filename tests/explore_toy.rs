@@ -321,3 +321,9 @@ fn a_broken_run_description_is_reported() {
     assert!(err.to_string().contains("cannot read"), "{err}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn the_options_of_an_experience_read_back_as_options() {
+    let (env, opts, exp) = corridor_experience(6, 1, 10);
+    assert_eq!(explore::options_of(&exp, env.primitives()).unwrap(), opts);
+}

@@ -160,3 +160,21 @@ pub fn change_masks(exp: &mut Experience, tolerance: f64) {
             .collect();
     }
 }
+
+/// The options of an experience as [`Opt`]s of the world with primitives `prims` (their
+/// labels read back by name).
+pub fn options_of(
+    exp: &Experience,
+    prims: &[crate::sim::PrimitiveInfo],
+) -> Result<Vec<Opt>, discover::NameError> {
+    exp.options
+        .iter()
+        .map(|label| {
+            let (p, t) = discover::split_label(label).ok_or_else(|| discover::NameError {
+                name: label.clone(),
+                suggestion: None,
+            })?;
+            Opt::from_names(prims, p, t)
+        })
+        .collect()
+}

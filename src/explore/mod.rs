@@ -23,7 +23,7 @@
 mod collect;
 mod io;
 
-pub use collect::{change_masks, explore, ExploreConfig, MAX_OPTIONS};
+pub use collect::{change_masks, explore, options_of, ExploreConfig, MAX_OPTIONS};
 pub use io::{read_dir, write_dir, write_dir_described, ReadError};
 
 /// One option execution.
