@@ -36,8 +36,25 @@ impl Args {
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args;
-    super::not_built("discover")
+    match load_world(&args.world, args.format) {
+        Ok((sim, _)) => discover_in(&sim, &args),
+        Err(code) => code,
+    }
+}
+
+/// Loads a world for the discovery and exploration commands, reporting its diagnostics
+/// (exit code 1) when it does not check.
+pub(crate) fn load_world(
+    path: &std::path::Path,
+    format: Format,
+) -> Result<(crate::sim::Simulator, crate::diag::SourceMap), u8> {
+    match crate::world::load_path(path) {
+        Ok((world, map)) => Ok((crate::sim::Simulator::new(world), map)),
+        Err((map, diags)) => {
+            super::report(&map, &diags, format);
+            Err(1)
+        }
+    }
 }
 
 /// The command's work once the world is loaded: discover and print.

@@ -36,8 +36,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args;
-    super::not_built("explore")
+    match super::discover::load_world(&args.world, args.format) {
+        Ok((sim, mut map)) => explore_in(&sim, &mut map, &args),
+        Err(code) => code,
+    }
 }
 
 /// The command's work once the world is loaded (`map` holds its files).

@@ -26,6 +26,9 @@ pub struct Args {
     /// Run a list of options `(p, t)`, one per line, and say where it ended
     #[arg(long)]
     pub options: Option<PathBuf>,
+    /// With `--options`: run the list this many times from fresh resets, print the success rate
+    #[arg(long, default_value_t = 1, requires = "options")]
+    pub runs: usize,
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
@@ -46,8 +49,19 @@ pub fn run(args: Args) -> u8 {
         }
     };
     let sim = Simulator::new(world);
-    if args.options.is_some() {
-        return super::not_built("simulate --options");
+    if let Some(options) = &args.options {
+        return super::simulate_options::run_options(
+            &sim,
+            &mut map,
+            &super::simulate_options::OptionRun {
+                world: &args.world.display().to_string(),
+                options,
+                seed: args.seed,
+                step_cap: crate::discover::DEFAULT_STEP_CAP,
+                runs: args.runs,
+                format: args.format,
+            },
+        );
     }
     let script = match &args.script {
         None => None,

@@ -1,0 +1,215 @@
+//! `tsc discover`, `tsc explore` and `tsc simulate --options` through the built binary.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tsc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tsc"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("tsc runs")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tsc-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn discover_prints_the_papers_options() {
+    let o = tsc(&["discover", "examples/treasure.tw", "--seed", "1"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}{err}");
+    assert!(
+        out.starts_with("11 options in `examples/treasure.tw`"),
+        "{out}"
+    );
+    for l in [
+        "(go_up, {})",
+        "(go_left, go_up)",
+        "(go_right, interact)",
+        "(interact, {})",
+    ] {
+        assert!(out.contains(l), "{l} missing:\n{out}");
+    }
+    // deterministic
+    assert_eq!(
+        tsc(&["discover", "examples/treasure.tw", "--seed", "1"]).stdout,
+        o.stdout
+    );
+}
+
+#[test]
+fn discover_json_has_the_issue_fields() {
+    let o = tsc(&[
+        "discover",
+        "examples/treasure.tw",
+        "--format",
+        "json",
+        "--episodes",
+        "20",
+        "--steps",
+        "500",
+        "--seed",
+        "3",
+    ]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["world"], "examples/treasure.tw");
+    assert_eq!(
+        (
+            v["seed"].as_u64(),
+            v["episodes"].as_u64(),
+            v["steps"].as_u64()
+        ),
+        (Some(3), Some(20), Some(500))
+    );
+    let opts = v["options"].as_array().unwrap();
+    assert!(!opts.is_empty());
+    for o in opts {
+        assert!(o["primitive"].is_string());
+        assert!(o["until"].is_string() || o["until"].is_null());
+        assert!(o["found"].as_u64().unwrap() >= 1);
+        assert!(o["first_step"].as_u64().unwrap() >= 1);
+    }
+    assert!(v["primitive_steps"].as_u64().unwrap() <= 20 * 500);
+}
+
+#[test]
+fn explore_writes_experience_that_reads_back() {
+    let dir = tmp("explore");
+    let d = dir.to_str().unwrap();
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--episodes",
+        "3",
+        "--options-per-episode",
+        "200",
+        "--seed",
+        "2",
+        "-o",
+        d,
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}{err}");
+    assert!(out.starts_with("600 transitions"), "{out}");
+    let e = tsc::explore::read_dir(&dir).unwrap();
+    assert_eq!((e.transitions.len(), e.starts.len(), e.seed), (600, 3, 2));
+    assert_eq!(e.variables.len(), 9);
+    let header = std::fs::read_to_string(dir.join("transitions.csv")).unwrap();
+    let header = header.lines().next().unwrap();
+    assert!(
+        header.starts_with("episode,step,option,option_name,reward,goal,s_playerx,"),
+        "{header}"
+    );
+    // the same seed writes the same bytes
+    let dir2 = tmp("explore2");
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--episodes",
+        "3",
+        "--options-per-episode",
+        "200",
+        "--seed",
+        "2",
+        "-o",
+        dir2.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    for f in [
+        "run.json",
+        "transitions.csv",
+        "initiation.csv",
+        "starts.csv",
+    ] {
+        assert_eq!(
+            std::fs::read(dir.join(f)).unwrap(),
+            std::fs::read(dir2.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(dir);
+    let _ = std::fs::remove_dir_all(dir2);
+}
+
+#[test]
+fn explore_with_a_bad_option_list_reports_it() {
+    let dir = tmp("bad-list");
+    std::fs::create_dir_all(&dir).unwrap();
+    let list = dir.join("bad.options");
+    std::fs::write(&list, "(go_up, {})\n(go_lfet, go_up)\n").unwrap();
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--options",
+        list.to_str().unwrap(),
+        "-o",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("unknown primitive `go_lfet`") && err.contains(":2:2"),
+        "{err}"
+    );
+    assert!(err.contains("did you mean `go_left`?"), "{err}");
+    assert!(!dir.join("out").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn simulate_runs_the_papers_plan() {
+    // with the sure flips the plan always reaches the goal
+    let o = tsc(&[
+        "simulate",
+        "tests/fixtures/worlds/treasure-sure-flip.tw",
+        "--options",
+        "examples/plans/paper.options",
+        "--seed",
+        "5",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}{err}");
+    assert!(out.contains("all 33 options ran"), "{out}");
+    assert!(out.trim_end().ends_with("the goal holds"), "{out}");
+    let o = tsc(&[
+        "simulate",
+        "tests/fixtures/worlds/treasure-sure-flip.tw",
+        "--options",
+        "examples/plans/paper.options",
+        "--seed",
+        "5",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["goal"], true);
+    assert_eq!(v["options"].as_array().unwrap().len(), 33);
+    assert!(v["state"]["playerx"].is_number());
+}
+
+#[test]
+fn a_missing_world_is_an_error_not_a_panic() {
+    let o = tsc(&["discover", "no/such/world.tw"]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("no/such/world.tw") && !err.contains("panicked"),
+        "{err}"
+    );
+}
