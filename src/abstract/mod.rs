@@ -16,6 +16,7 @@ pub mod initgoal;
 pub mod naming;
 pub mod operator;
 pub mod partition;
+pub mod pipeline;
 pub mod precondition;
 pub mod svm;
 pub mod symbol;

@@ -305,6 +305,7 @@ fn suffix(i: usize) -> String {
 }
 
 /// The names of the symbols and the operators, in model order.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Names {
     pub symbols: Vec<String>,
     pub operators: Vec<String>,

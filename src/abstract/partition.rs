@@ -104,22 +104,46 @@ struct Cluster {
 }
 
 /// DBSCAN labels of `rows` (each `dim` values): `None` for noise.
+///
+/// Exact duplicates are common (positions are whole pixels), and they make every range query
+/// return hundreds of points. Each distinct point is kept at most `min_samples` times: a
+/// neighbourhood then holds at least `min_samples` points exactly when it did before (if one
+/// point has that many copies both counts reach it; otherwise nothing was dropped), so the
+/// clusters are the same, and each copy takes its point's label.
 pub fn dbscan(rows: &[&[f64]], dim: usize, eps: f64, min_samples: usize) -> Vec<Option<usize>> {
     if dim == 0 {
         return vec![Some(0); rows.len()];
     }
-    let mut a = Array2::<f64>::zeros((rows.len(), dim));
+    let key = |r: &[f64]| -> Vec<u64> { r[..dim].iter().map(|v| v.to_bits()).collect() };
+    let mut distinct: std::collections::HashMap<Vec<u64>, (usize, usize)> = Default::default();
+    let mut kept: Vec<usize> = Vec::new();
+    let mut of_row: Vec<usize> = Vec::with_capacity(rows.len());
     for (i, r) in rows.iter().enumerate() {
-        for k in 0..dim {
-            a[[i, k]] = r[k];
+        let e = distinct.entry(key(r)).or_insert((usize::MAX, 0));
+        if e.1 < min_samples.max(1) {
+            if e.1 == 0 {
+                e.0 = kept.len();
+            }
+            kept.push(i);
+        }
+        e.1 += 1;
+        of_row.push(e.0);
+    }
+    let mut a = Array2::<f64>::zeros((kept.len(), dim));
+    for (k, &i) in kept.iter().enumerate() {
+        for d in 0..dim {
+            a[[k, d]] = rows[i][d];
         }
     }
     // The parameters are invalid only when eps ≤ 0 or min_samples < 2: then every point is
     // its own cluster of one, that is noise.
-    match Dbscan::params(min_samples).tolerance(eps).transform(&a) {
+    let labels = match Dbscan::params(min_samples).tolerance(eps).transform(&a) {
         Ok(labels) => labels.to_vec(),
-        Err(_) => vec![None; rows.len()],
-    }
+        Err(_) => return vec![None; rows.len()],
+    };
+    // Every copy of a distinct point is within 0 of its first copy, so they share a label
+    // unless the point is a border point claimed by two clusters; the first copy decides.
+    of_row.iter().map(|&k| labels[k]).collect()
 }
 
 pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> Partitioning {
@@ -375,6 +399,41 @@ pub(crate) mod tests {
             );
             assert!(q.outcomes.iter().any(|o| o.mask.is_empty()));
         }
+    }
+
+    #[test]
+    fn dbscan_with_duplicates_matches_dbscan_without_the_shortcut() {
+        let mut r = rng::seeded(8);
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for _ in 0..400 {
+            let c = [0.1, 0.5, 0.52, 0.9][rng::below(&mut r, 4) as usize];
+            // Few distinct values: many exact duplicates; a sparse tail for noise.
+            rows.push(vec![c + (rng::below(&mut r, 5) as f64) * 0.003]);
+        }
+        for k in 0..6 {
+            rows.push(vec![0.3 + k as f64 * 0.07]);
+        }
+        let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+        let fast = dbscan(&refs, 1, 0.05, 5);
+        let mut a = Array2::<f64>::zeros((rows.len(), 1));
+        for (i, r) in rows.iter().enumerate() {
+            a[[i, 0]] = r[0];
+        }
+        let slow = Dbscan::params(5)
+            .tolerance(0.05)
+            .transform(&a)
+            .unwrap()
+            .to_vec();
+        // Same partition of the points (cluster ids may be numbered differently).
+        for i in 0..rows.len() {
+            for j in 0..rows.len() {
+                assert_eq!(
+                    fast[i].is_some() && fast[i] == fast[j],
+                    slow[i].is_some() && slow[i] == slow[j]
+                );
+            }
+        }
+        assert!(fast.iter().any(|l| l.is_none()));
     }
 
     #[test]

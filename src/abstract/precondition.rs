@@ -107,7 +107,10 @@ impl Precondition {
     }
 }
 
-/// Keeps at most `max` of the points, each class in proportion (deterministic given `rng`).
+/// Keeps at most `max` of the points: each class in proportion, except that a rare class
+/// keeps up to half of the sample (an initiation set met 40 times among 40,000 states would
+/// otherwise keep one point). The class weights are balanced anyway, and the sigmoid is fitted
+/// on this sample, so a probability reads "as likely inside as outside", not the base rate.
 fn subsample(
     pos: &[&[f64]],
     neg: &[&[f64]],
@@ -118,9 +121,20 @@ fn subsample(
     let (np, nn) = if total <= max {
         (pos.len(), neg.len())
     } else {
-        let np = ((pos.len() as f64 * max as f64 / total as f64).round() as usize)
-            .clamp(1.min(pos.len()), pos.len());
-        (np, (max - np).min(neg.len()))
+        let share = |n: usize| (n as f64 * max as f64 / total as f64).round() as usize;
+        let half = max / 2;
+        let np = share(pos.len()).max(pos.len().min(half)).min(pos.len());
+        let nn = share(neg.len()).max(neg.len().min(half)).min(neg.len());
+        // Trim the larger class back to the budget.
+        if np + nn > max {
+            if np >= nn {
+                (max - nn, nn)
+            } else {
+                (np, max - np)
+            }
+        } else {
+            (np, nn)
+        }
     };
     let mut pts = Vec::with_capacity(np + nn);
     let mut lab = Vec::with_capacity(np + nn);
@@ -418,13 +432,20 @@ mod tests {
     }
 
     #[test]
-    fn subsample_keeps_the_class_ratio() {
+    fn subsample_keeps_rare_classes() {
         let a: Vec<Vec<f64>> = (0..300).map(|i| vec![i as f64]).collect();
         let b: Vec<Vec<f64>> = (0..900).map(|i| vec![i as f64]).collect();
         let pa: Vec<&[f64]> = a.iter().map(|p| p.as_slice()).collect();
         let pb: Vec<&[f64]> = b.iter().map(|p| p.as_slice()).collect();
         let (pts, lab) = subsample(&pa, &pb, 400, &mut rng::seeded(1));
         assert_eq!(pts.len(), 400);
-        assert_eq!(lab.iter().filter(|&&l| l).count(), 100);
+        assert_eq!(lab.iter().filter(|&&l| l).count(), 200);
+        // A common class keeps its share.
+        let (pts, lab) = subsample(&pa[..200], &pb, 400, &mut rng::seeded(1));
+        assert_eq!(pts.len(), 400);
+        assert_eq!(lab.iter().filter(|&&l| l).count(), 200);
+        let (_, lab) = subsample(&pa[..10], &pb, 400, &mut rng::seeded(1));
+        assert_eq!(lab.iter().filter(|&&l| l).count(), 10);
+        assert_eq!(lab.len(), 400);
     }
 }

@@ -1,22 +1,360 @@
-//! `tsc compile WORLD -o domain.ppddl`: the whole pipeline.
+//! `tsc compile WORLD -o domain.ppddl`: the whole pipeline (discover, explore, abstract, emit).
 
-use std::path::PathBuf;
+use super::Format;
+use crate::abstraction::naming::{Style, WorldNames};
+use crate::abstraction::pipeline::{self, CompileConfig, CompileError, Compiled};
+use crate::sim::Simulator;
+use serde_json::{json, Value};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Names {
+    /// From the world: `go_left_until_go_up_3`, `agent_row4_col9_11`
+    Readable,
+    /// The reference implementation's: `symbol_17`
+    Numeric,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+pub enum Emit {
+    /// The discovered options, one a line (`OUT.options`)
+    Options,
+    /// The experience as `tsc explore` writes it (`OUT.experience/`)
+    Experience,
+    /// The partitions with their preconditions (`OUT.partitions.json`)
+    Partitions,
+    /// The symbols with their factor and where they lie (`OUT.symbols.json`)
+    Symbols,
+    /// Counts and seconds per stage (`OUT.report.json`)
+    Report,
+}
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The world to compile
     pub world: PathBuf,
-    /// Where to write the domain
+    /// Where to write the domain (default: standard output)
     #[arg(short = 'o', long = "out")]
     pub out: Option<PathBuf>,
-    /// Where to write the problem
+    /// Where to write the problem (default: beside the domain, `domain` → `problem` in its name)
     #[arg(long)]
     pub problem: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Also write these, beside the domain (comma-separated)
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub emit: Vec<Emit>,
+    /// Learn from the experience `tsc explore` wrote in this directory
+    #[arg(long)]
+    pub from_experience: Option<PathBuf>,
+    /// How operators and symbols are named
+    #[arg(long, value_enum, default_value_t = Names::Readable)]
+    pub names: Names,
+    /// Format of the diagnostics
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+}
+
+/// The problem's path: beside the domain, `domain` → `problem` in the file name, else
+/// `NAME.problem.ppddl`.
+pub fn problem_path(domain: &Path) -> PathBuf {
+    let name = domain
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("domain.ppddl");
+    let new = if name.contains("domain") {
+        name.replacen("domain", "problem", 1)
+    } else {
+        let stem = domain
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("domain");
+        format!("{stem}.problem.ppddl")
+    };
+    domain.with_file_name(new)
+}
+
+/// The progress line on stderr: redrawn in place on a terminal, one line per stage elsewhere.
+pub fn progress_printer() -> impl Fn(&str, usize, usize) + Sync {
+    let tty = std::io::stderr().is_terminal();
+    move |stage: &str, done: usize, total: usize| {
+        if tty {
+            let width = 30;
+            let filled = (done * width).checked_div(total).unwrap_or(0);
+            eprint!(
+                "\r{stage:>14} [{}{}] {done}/{total}\x1b[K",
+                "#".repeat(filled),
+                " ".repeat(width - filled)
+            );
+            if done == total && total > 0 {
+                eprint!("\r\x1b[K");
+            }
+        }
+    }
+}
+
+/// Loads the world and compiles it (shared with `tsc plan WORLD`).
+pub fn load_and_compile(
+    world_path: &Path,
+    seed: u64,
+    from_experience: Option<&Path>,
+    style: Style,
+    format: Format,
+) -> Result<(Simulator, Compiled), u8> {
+    let (world, mut map) = match crate::world::load_path(world_path) {
+        Ok(x) => x,
+        Err((map, diags)) => {
+            super::report(&map, &diags, format);
+            return Err(1);
+        }
+    };
+    let experience = match from_experience {
+        Some(dir) => match crate::explore::read_dir(dir) {
+            Ok(e) => Some(e),
+            Err(e) => {
+                let d = e.to_diagnostic(&mut map);
+                super::report(&map, &[d], format);
+                return Err(1);
+            }
+        },
+        None => None,
+    };
+    let sim = Simulator::new(world);
+    let config = CompileConfig {
+        style,
+        ..CompileConfig::default()
+    };
+    let names = WorldNames::new(sim.world());
+    let progress = progress_printer();
+    let name = world_path.display().to_string();
+    match pipeline::compile(&sim, &name, &names, &config, seed, experience, &progress) {
+        Ok(c) => {
+            drop(names);
+            Ok((sim, c))
+        }
+        Err(CompileError::Emit(diags)) => {
+            eprintln!("error: {}", CompileError::Emit(vec![]));
+            super::report(&map, &diags, format);
+            Err(1)
+        }
+        Err(e @ CompileError::NoGoal) => {
+            eprintln!("error: {e}\n  help: exploration may not have reached the goal's states; try another `--seed`");
+            Err(1)
+        }
+        Err(e) => Err(super::fail(e)),
+    }
+}
+
+/// The summary: counts and seconds per stage.
+pub fn report_json(c: &Compiled, world: &str, seed: u64) -> Value {
+    let m = &c.model;
+    let total: f64 = c.timings.iter().map(|t| t.seconds).sum();
+    let probabilistic = m
+        .operators
+        .iter()
+        .filter(|o| o.outcomes.iter().filter(|x| !x.failure).count() > 1)
+        .count();
+    let with_failure = m
+        .operators
+        .iter()
+        .filter(|o| o.outcomes.iter().any(|x| x.failure))
+        .count();
+    json!({
+        "world": world,
+        "seed": seed,
+        "counts": {
+            "options": c.experience.options.len(),
+            "transitions": c.experience.transitions.len(),
+            "partitions": m.partitioning.partitions.len(),
+            "probabilistic_partitions": m.partitioning.partitions.iter().filter(|p| p.outcomes.len() > 1).count(),
+            "factors": m.factors.len(),
+            "symbols": m.symbols.symbols.len(),
+            "operators": m.operators.len(),
+            "probabilistic_operators": probabilistic,
+            "operators_with_failure": with_failure,
+        },
+        "stages": c.timings.iter().map(|t| json!({"stage": t.stage, "seconds": t.seconds})).collect::<Vec<_>>(),
+        "total_s": total,
+        "init": m.init.iter().map(|&s| c.names.symbols[s].clone()).collect::<Vec<_>>(),
+        "goal": m.goal.as_ref().map(|g| json!({
+            "symbols": g.symbols.iter().map(|&s| c.names.symbols[s].clone()).collect::<Vec<_>>(),
+            "probability": g.probability,
+            "goal_states_in_experience": g.goal_states,
+        })),
+    })
+}
+
+fn partitions_json(c: &Compiled) -> Value {
+    let m = &c.model;
+    let var = |v: &usize| m.variables[*v].clone();
+    Value::Array(
+        m.partitioning
+            .partitions
+            .iter()
+            .zip(&m.preconditions)
+            .map(|(p, pre)| {
+                json!({
+                    "option": m.options[p.option],
+                    "index": p.index,
+                    "transitions": p.len(),
+                    "outcomes": p.outcomes.iter().map(|o| json!({
+                        "probability": o.probability,
+                        "changes": o.mask.iter().map(var).collect::<Vec<_>>(),
+                        "transitions": o.transitions.len(),
+                    })).collect::<Vec<_>>(),
+                    "precondition": {
+                        "variables": pre.variables.iter().map(var).collect::<Vec<_>>(),
+                        "cv_balanced_accuracy": pre.cv_score,
+                        "c": pre.c,
+                        "gamma": pre.gamma,
+                    },
+                })
+            })
+            .collect(),
+    )
+}
+
+fn symbols_json(c: &Compiled) -> Value {
+    let m = &c.model;
+    Value::Array(
+        m.symbols
+            .symbols
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let summary = s.density.summary();
+                json!({
+                    "name": c.names.symbols[i],
+                    "factor": m.factors[s.factor].variables.iter().map(|&v| m.variables[v].clone()).collect::<Vec<_>>(),
+                    "mean": summary.iter().map(|x| x.0).collect::<Vec<_>>(),
+                    "min": summary.iter().map(|x| x.1).collect::<Vec<_>>(),
+                    "max": summary.iter().map(|x| x.2).collect::<Vec<_>>(),
+                    "bandwidth": s.density.bandwidth,
+                    "points": s.density.len(),
+                    "sources": s.origins.iter().map(|o| match o {
+                        crate::abstraction::symbol::Origin::Start => "start".to_string(),
+                        crate::abstraction::symbol::Origin::Effect { partition, outcome } => format!("partition {partition} outcome {outcome}"),
+                    }).collect::<Vec<_>>(),
+                })
+            })
+            .collect(),
+    )
+}
+
+/// One summary line per stage and the counts, on stderr.
+pub fn print_summary(c: &Compiled, world: &str) {
+    let m = &c.model;
+    eprintln!(
+        "compiled `{world}`: {} options, {} transitions, {} partitions, {} factors, {} symbols, {} operators",
+        c.experience.options.len(),
+        c.experience.transitions.len(),
+        m.partitioning.partitions.len(),
+        m.factors.len(),
+        m.symbols.symbols.len(),
+        m.operators.len()
+    );
+    let total: f64 = c.timings.iter().map(|t| t.seconds).sum();
+    let stages: Vec<String> = c
+        .timings
+        .iter()
+        .map(|t| format!("{} {:.2}", t.stage, t.seconds))
+        .collect();
+    eprintln!("  seconds: {} (total {total:.2})", stages.join(", "));
+}
+
+fn write(path: &Path, text: &str) -> Result<(), u8> {
+    std::fs::write(path, text)
+        .map_err(|e| super::fail(format!("cannot write `{}`: {e}", path.display())))
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args;
-    super::not_built("compile")
+    let style = match args.names {
+        Names::Readable => Style::Readable,
+        Names::Numeric => Style::Numeric,
+    };
+    let (_sim, c) = match load_and_compile(
+        &args.world,
+        args.seed,
+        args.from_experience.as_deref(),
+        style,
+        args.format,
+    ) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let world = args.world.display().to_string();
+    let base: PathBuf = match &args.out {
+        Some(p) => p.clone(),
+        None => PathBuf::from(
+            args.world
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "world".into()),
+        ),
+    };
+    let beside = |ext: &str| {
+        let name = base
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        base.with_file_name(format!("{name}.{ext}"))
+    };
+    match &args.out {
+        Some(p) => {
+            if let Err(code) = write(p, &c.emitted.domain) {
+                return code;
+            }
+        }
+        None => print!("{}", c.emitted.domain),
+    }
+    let problem = args
+        .problem
+        .clone()
+        .or_else(|| args.out.as_deref().map(problem_path));
+    match problem {
+        Some(p) => {
+            if let Err(code) = write(&p, &c.emitted.problem) {
+                return code;
+            }
+        }
+        None => print!("\n{}", c.emitted.problem),
+    }
+    let mut emits = args.emit.clone();
+    emits.sort();
+    emits.dedup();
+    for e in emits {
+        let r = match e {
+            Emit::Options => write(
+                &beside("options"),
+                &c.experience
+                    .options
+                    .iter()
+                    .map(|o| format!("{o}\n"))
+                    .collect::<String>(),
+            ),
+            Emit::Experience => {
+                let dir = beside("experience");
+                crate::explore::write_dir(&c.experience, &dir)
+                    .map_err(|e| super::fail(format!("cannot write `{}`: {e}", dir.display())))
+            }
+            Emit::Partitions => write(
+                &beside("partitions.json"),
+                &format!("{:#}\n", partitions_json(&c)),
+            ),
+            Emit::Symbols => write(
+                &beside("symbols.json"),
+                &format!("{:#}\n", symbols_json(&c)),
+            ),
+            Emit::Report => write(
+                &beside("report.json"),
+                &format!("{:#}\n", report_json(&c, &world, args.seed)),
+            ),
+        };
+        if let Err(code) = r {
+            return code;
+        }
+    }
+    print_summary(&c, &world);
+    0
 }
