@@ -1,2 +1,281 @@
-//! The bundled probabilistic planner (heuristics over the all-outcomes determinisation,
-//! LRTDP and others) and the plan validator.
+//! The bundled probabilistic planner and the plan validator.
+//!
+//! Takes: a grounded [`Task`] (`crate::ppddl::task`). Gives: a [`Policy`] over the states the
+//! search reached, the probability that it reaches the goal (exact when its reachable graph is
+//! small enough, else estimated from simulated rounds, and it says which), the plan of its
+//! most likely run, IPPC-style rounds ([`run_rounds`]) and the validation of a plan against
+//! the model ([`validate()`]).
+//!
+//! Follows mGPT (Bonet & Geffner, JAIR 24, 2005): heuristics over the all-outcomes
+//! determinisation ([`heuristic`]: h_max, h_add, h_ff) guiding LRTDP ([`lrtdp`], the
+//! default) or improved LAO* ([`ilao`]), over a stochastic shortest path with a finite
+//! dead-end penalty ([`space`]) so that the goal probability comes first and the expected
+//! cost (steps, or negated rewards under `(:metric maximize (reward))`) second.
+
+pub mod heuristic;
+pub mod ilao;
+pub mod lrtdp;
+pub mod model;
+pub mod policy;
+pub mod rounds;
+pub mod space;
+pub mod validate;
+
+pub use heuristic::HeuristicKind;
+pub use policy::Policy;
+pub use rounds::{run_rounds, RoundsReport};
+pub use validate::{validate, Failure, FailureKind, Validation};
+
+use crate::ppddl::task::{State, Task};
+use model::Model;
+use space::Space;
+use std::time::{Duration, Instant};
+
+/// The search algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// Labeled RTDP (mGPT's default).
+    Lrtdp,
+    /// Improved LAO*.
+    Ilao,
+}
+
+impl Algorithm {
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Lrtdp => "lrtdp",
+            Algorithm::Ilao => "ilao",
+        }
+    }
+}
+
+/// How the planner searches.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerConfig {
+    pub algorithm: Algorithm,
+    pub heuristic: HeuristicKind,
+    /// Wall-clock limit of one search (None: until converged).
+    pub time_limit: Option<Duration>,
+    /// Seeds the trials' sampling and the simulated rounds.
+    pub seed: u64,
+    /// Convergence threshold on Bellman residuals, relative to the typical step cost.
+    pub epsilon: f64,
+    /// The cost of giving up (a dead end), in typical step costs.
+    pub dead_end_penalty: f64,
+    /// The longest LRTDP trial.
+    pub max_trial_depth: usize,
+    /// The largest policy graph evaluated exactly.
+    pub exact_limit: usize,
+    /// Simulated rounds (and their turn limit) when the policy graph is too large.
+    pub estimate_rounds: usize,
+    pub estimate_turns: usize,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            algorithm: Algorithm::Lrtdp,
+            heuristic: HeuristicKind::Ff,
+            time_limit: Some(Duration::from_secs(60)),
+            seed: 0,
+            epsilon: 1e-4,
+            dead_end_penalty: 1000.0,
+            max_trial_depth: 2000,
+            exact_limit: 200_000,
+            estimate_rounds: 1000,
+            estimate_turns: 1000,
+        }
+    }
+}
+
+/// A point in time after which the search stops.
+#[derive(Debug, Clone, Copy)]
+pub struct Budget {
+    deadline: Option<Instant>,
+}
+
+impl Budget {
+    pub fn new(limit: Option<Duration>) -> Self {
+        Budget {
+            deadline: limit.map(|d| Instant::now() + d),
+        }
+    }
+
+    pub fn unlimited() -> Self {
+        Budget { deadline: None }
+    }
+
+    pub fn expired(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+/// What [`solve`] found.
+#[derive(Debug, Clone)]
+pub struct PlanResult {
+    pub policy: Policy,
+    /// The probability that the policy reaches the goal from the start.
+    pub goal_probability: f64,
+    /// Whether `goal_probability` is exact (the policy graph was evaluated) or estimated
+    /// from `estimate_rounds` simulated rounds.
+    pub exact: bool,
+    /// The most likely successful run's actions (indices into `task.actions`).
+    pub plan: Vec<usize>,
+    /// The policy reaches the goal with positive probability.
+    pub solved: bool,
+    /// The search converged (every start state labelled solved) within the time limit.
+    pub converged: bool,
+    /// The expected cost-to-go of the start under the search's criterion.
+    pub value: f64,
+    pub states: usize,
+    pub time: Duration,
+    pub algorithm: Algorithm,
+    pub heuristic: HeuristicKind,
+}
+
+/// A planner that keeps its search graph between calls (for replanning during execution).
+pub struct Planner<'t> {
+    pub model: Model<'t>,
+    pub space: Space,
+    pub config: PlannerConfig,
+    rng: crate::rng::Rng,
+    epsilon: f64,
+}
+
+impl<'t> Planner<'t> {
+    pub fn new(task: &'t Task, config: &PlannerConfig) -> Self {
+        let model = Model::new(task);
+        let unit = model.typical_cost();
+        let relaxed = heuristic::Relaxed::new(&model, config.heuristic);
+        let dead = config.dead_end_penalty * unit + model.goal_cost().max(0.0);
+        let space = Space::new(&model, relaxed, dead);
+        Planner {
+            model,
+            space,
+            rng: crate::rng::seeded(config.seed),
+            epsilon: config.epsilon * unit,
+            config: config.clone(),
+        }
+    }
+
+    /// Searches from a distribution of start states until solved or the budget runs out.
+    pub fn search(&mut self, starts: &[(f64, State)], budget: &Budget) -> bool {
+        let mut roots: Vec<(u32, f64)> = Vec::new();
+        for (p, s) in starts {
+            let id = self.space.node(&self.model, s);
+            match roots.iter_mut().find(|r| r.0 == id) {
+                Some(r) => r.1 += p,
+                None => roots.push((id, *p)),
+            }
+        }
+        match self.config.algorithm {
+            Algorithm::Lrtdp => lrtdp::Lrtdp {
+                epsilon: self.epsilon,
+                max_depth: self.config.max_trial_depth,
+            }
+            .run(&self.model, &mut self.space, &roots, &mut self.rng, budget),
+            Algorithm::Ilao => ilao::Ilao {
+                epsilon: self.epsilon,
+            }
+            .run(&self.model, &mut self.space, &roots, budget),
+        }
+    }
+
+    /// The greedy action in `s`, searching from it first (within `budget`) unless its value
+    /// is already labelled solved. None at a goal or a dead end.
+    pub fn act(&mut self, s: &State, budget: &Budget) -> Option<usize> {
+        let id = self.space.node(&self.model, s);
+        if !self.space.nodes[id as usize].solved {
+            self.search(&[(1.0, s.clone())], budget);
+        }
+        self.space.expand(&self.model, id);
+        if self.space.nodes[id as usize].terminal() {
+            return None;
+        }
+        let (best, _) = self.space.greedy(id);
+        self.space.nodes[id as usize]
+            .edges
+            .get(best as usize)
+            .map(|e| e.action as usize)
+    }
+
+    /// The greedy policy over every expanded state.
+    pub fn policy(&self) -> Policy {
+        let mut p = Policy::default();
+        for (i, n) in self.space.nodes.iter().enumerate() {
+            if n.expanded && !n.terminal() {
+                let (best, _) = self.space.greedy(i as u32);
+                if let Some(e) = n.edges.get(best as usize) {
+                    p.actions.insert(n.state.clone(), e.action as usize);
+                }
+            }
+        }
+        p
+    }
+
+    /// The expected cost-to-go of a distribution of states (as the search values them).
+    pub fn value(&mut self, starts: &[(f64, State)]) -> f64 {
+        starts
+            .iter()
+            .map(|(p, s)| {
+                let id = self.space.node(&self.model, s);
+                p * self.space.nodes[id as usize].value
+            })
+            .sum()
+    }
+
+    /// Searches from `starts` and sums up the result.
+    pub fn solve_starts(&mut self, starts: &[(f64, State)]) -> PlanResult {
+        let t0 = Instant::now();
+        let budget = Budget::new(self.config.time_limit);
+        let converged = self.search(starts, &budget);
+        let policy = self.policy();
+        let exact = policy::goal_probability(&self.model, &policy, starts, self.config.exact_limit);
+        let (goal_probability, exact) = match exact {
+            Some(p) => (p, true),
+            None => {
+                let task = Task {
+                    init: starts.to_vec(),
+                    ..self.model.task.clone()
+                };
+                let m = Model::new(&task);
+                let r = rounds::run_rounds_with(
+                    &m,
+                    self.config.estimate_rounds,
+                    self.config.estimate_turns,
+                    self.config.seed ^ 0x5eed,
+                    |s| policy.action(s),
+                );
+                (
+                    r.reached_goal as f64 / self.config.estimate_rounds.max(1) as f64,
+                    false,
+                )
+            }
+        };
+        let plan = policy::most_likely_plan(&self.model, &policy, starts, self.config.exact_limit);
+        PlanResult {
+            goal_probability,
+            exact,
+            plan,
+            solved: goal_probability > 0.0,
+            converged,
+            value: self.value(starts),
+            states: self.space.nodes.len(),
+            time: t0.elapsed(),
+            algorithm: self.config.algorithm,
+            heuristic: self.config.heuristic,
+            policy,
+        }
+    }
+}
+
+/// Plans from the task's initial state distribution.
+pub fn solve(task: &Task, config: &PlannerConfig) -> PlanResult {
+    Planner::new(task, config).solve_starts(&task.init)
+}
+
+/// Plans from one state (the closed-loop executor replans from where it landed).
+pub fn solve_from(task: &Task, state: &State, config: &PlannerConfig) -> PlanResult {
+    Planner::new(task, config).solve_starts(&[(1.0, state.clone())])
+}

@@ -1,0 +1,361 @@
+//! Heuristics over the all-outcomes determinisation with deletes ignored: h_max and h_add
+//! (Bonet & Geffner, "Planning as heuristic search", AIJ 2001) and h_ff, the cost of a relaxed
+//! plan extracted from h_add's best supporters (Hoffmann & Nebel, JAIR 2001, with h_add
+//! supporters as in Keyder & Geffner 2008).
+//!
+//! Every outcome of an action becomes a deterministic relaxed operator. Negative literals are
+//! dropped and disjunctions are expanded into one operator per disjunct (up to a cap, past
+//! which the disjunction is dropped): dropping conditions only enlarges the relaxed reachable
+//! set, so a goal that the relaxation cannot reach is unreachable for real, and the state is a
+//! dead end. A conditional effect `(when c e)` becomes an operator whose precondition adds c.
+
+use super::model::{Model, COST_FLOOR};
+use crate::ppddl::task::{Atom, Cond, Effect, State};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Which estimate of the cost to the goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HeuristicKind {
+    /// 0 everywhere (blind search; dead ends are still those with no applicable action).
+    Zero,
+    /// The cost of the most expensive goal atom (admissible).
+    Max,
+    /// The sum of the goal atoms' costs.
+    Add,
+    /// The cost of a relaxed plan (FF).
+    Ff,
+}
+
+impl HeuristicKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            HeuristicKind::Zero => "zero",
+            HeuristicKind::Max => "max",
+            HeuristicKind::Add => "add",
+            HeuristicKind::Ff => "ff",
+        }
+    }
+}
+
+/// How many disjuncts a relaxed condition may expand into before its disjunctions are dropped.
+const DNF_CAP: usize = 16;
+
+/// The relaxed task and scratch space for evaluating it.
+#[derive(Debug, Clone)]
+pub struct Relaxed {
+    kind: HeuristicKind,
+    /// Atoms of the task, plus one pseudo-atom for "the goal holds".
+    num_atoms: usize,
+    goal_atom: usize,
+    pre_start: Vec<u32>,
+    pre: Vec<u32>,
+    add_start: Vec<u32>,
+    add: Vec<u32>,
+    cost: Vec<f64>,
+    /// For each atom, the operators with it in their precondition.
+    uses_start: Vec<u32>,
+    uses: Vec<u32>,
+    /// Operators with an empty precondition.
+    free_ops: Vec<u32>,
+    // scratch
+    atom_cost: Vec<f64>,
+    done: Vec<bool>,
+    counter: Vec<u32>,
+    acc: Vec<f64>,
+    support: Vec<u32>,
+    marked: Vec<bool>,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+}
+
+const NONE: u32 = u32::MAX;
+
+/// The disjunctive normal form of a condition's positive part (see the module doc).
+/// An empty list means the condition cannot hold.
+fn relaxed_dnf(c: &Cond) -> Vec<Vec<Atom>> {
+    match c {
+        Cond::True | Cond::Not(_) => vec![vec![]],
+        Cond::False => vec![],
+        Cond::Atom(a) => vec![vec![*a]],
+        Cond::And(cs) => {
+            let mut acc = vec![vec![]];
+            for c in cs {
+                let d = relaxed_dnf(c);
+                if d.is_empty() {
+                    return vec![];
+                }
+                if acc.len() * d.len() > DNF_CAP {
+                    continue; // drop this conjunct: a weaker condition
+                }
+                let mut next = Vec::with_capacity(acc.len() * d.len());
+                for x in &acc {
+                    for y in &d {
+                        let mut z = x.clone();
+                        z.extend_from_slice(y);
+                        next.push(z);
+                    }
+                }
+                acc = next;
+            }
+            acc
+        }
+        Cond::Or(cs) => {
+            let mut out = Vec::new();
+            for c in cs {
+                out.extend(relaxed_dnf(c));
+            }
+            if out.len() > DNF_CAP {
+                vec![vec![]]
+            } else {
+                out
+            }
+        }
+    }
+}
+
+/// The relaxed pieces of an effect: (condition atoms, added atoms).
+fn effect_units(e: &Effect, cond: &mut Vec<Atom>, out: &mut Vec<(Vec<Atom>, Vec<Atom>)>) {
+    match e {
+        Effect::Add(a) => match out.iter_mut().find(|(c, _)| c == cond) {
+            Some((_, adds)) => adds.push(*a),
+            None => out.push((cond.clone(), vec![*a])),
+        },
+        Effect::Del(_) | Effect::Reward(_) => {}
+        Effect::And(es) => es.iter().for_each(|e| effect_units(e, cond, out)),
+        Effect::Prob(bs) => bs.iter().for_each(|(_, e)| effect_units(e, cond, out)),
+        Effect::When(c, e) => {
+            let d = relaxed_dnf(c);
+            for conj in d {
+                let len = cond.len();
+                cond.extend(conj);
+                effect_units(e, cond, out);
+                cond.truncate(len);
+            }
+        }
+    }
+}
+
+impl Relaxed {
+    pub fn new(model: &Model, kind: HeuristicKind) -> Self {
+        let task = model.task;
+        let n = task.num_atoms();
+        let goal_atom = n;
+        let mut ops: Vec<(Vec<Atom>, Vec<Atom>, f64)> = Vec::new();
+        for (i, a) in task.actions.iter().enumerate() {
+            let pres = relaxed_dnf(&a.precondition);
+            if pres.is_empty() {
+                continue;
+            }
+            let mut units: Vec<(Vec<Atom>, Vec<Atom>, f64)> = Vec::new();
+            match model.fixed_outcomes(i) {
+                Some(outs) => {
+                    for o in outs {
+                        if !o.add.is_empty() {
+                            units.push((vec![], o.add.clone(), model.outcome_cost(o)));
+                        }
+                    }
+                }
+                None => {
+                    let mut u = Vec::new();
+                    effect_units(&a.effect, &mut Vec::new(), &mut u);
+                    let c = if model.reward_metric { COST_FLOOR } else { 1.0 };
+                    units.extend(u.into_iter().map(|(cond, add)| (cond, add, c)));
+                }
+            }
+            for p in &pres {
+                for (cond, add, c) in &units {
+                    let mut pre = p.clone();
+                    pre.extend_from_slice(cond);
+                    pre.sort_unstable();
+                    pre.dedup();
+                    let mut add = add.clone();
+                    add.sort_unstable();
+                    add.dedup();
+                    add.retain(|x| pre.binary_search(x).is_err());
+                    if !add.is_empty() {
+                        ops.push((pre, add, *c));
+                    }
+                }
+            }
+        }
+        for mut d in relaxed_dnf(&task.goal) {
+            d.sort_unstable();
+            d.dedup();
+            ops.push((d, vec![goal_atom as Atom], 0.0));
+        }
+        let num_atoms = n + 1;
+        let mut r = Relaxed {
+            kind,
+            num_atoms,
+            goal_atom,
+            pre_start: vec![0],
+            pre: Vec::new(),
+            add_start: vec![0],
+            add: Vec::new(),
+            cost: Vec::new(),
+            uses_start: Vec::new(),
+            uses: Vec::new(),
+            free_ops: Vec::new(),
+            atom_cost: vec![f64::INFINITY; num_atoms],
+            done: vec![false; num_atoms],
+            counter: Vec::new(),
+            acc: Vec::new(),
+            support: vec![NONE; num_atoms],
+            marked: Vec::new(),
+            heap: BinaryHeap::new(),
+        };
+        let mut uses: Vec<Vec<u32>> = vec![Vec::new(); num_atoms];
+        for (i, (pre, add, c)) in ops.iter().enumerate() {
+            r.pre.extend_from_slice(pre);
+            r.pre_start.push(r.pre.len() as u32);
+            r.add.extend_from_slice(add);
+            r.add_start.push(r.add.len() as u32);
+            r.cost.push(*c);
+            if pre.is_empty() {
+                r.free_ops.push(i as u32);
+            }
+            for &x in pre {
+                uses[x as usize].push(i as u32);
+            }
+        }
+        r.uses_start.push(0);
+        for u in uses {
+            r.uses.extend(u);
+            r.uses_start.push(r.uses.len() as u32);
+        }
+        r.counter = vec![0; ops.len()];
+        r.acc = vec![0.0; ops.len()];
+        r.marked = vec![false; ops.len()];
+        r
+    }
+
+    pub fn kind(&self) -> HeuristicKind {
+        self.kind
+    }
+
+    pub fn num_ops(&self) -> usize {
+        self.cost.len()
+    }
+
+    /// The estimated cost from `s` to the goal; infinite when the relaxation cannot reach it.
+    pub fn eval(&mut self, s: &State) -> f64 {
+        match self.kind {
+            HeuristicKind::Zero => 0.0,
+            HeuristicKind::Max => self.propagate(s, false),
+            HeuristicKind::Add => self.propagate(s, true),
+            HeuristicKind::Ff => {
+                let h = self.propagate(s, true);
+                if h.is_finite() {
+                    self.relaxed_plan_cost(s)
+                } else {
+                    h
+                }
+            }
+        }
+    }
+
+    /// Whether the relaxation reaches the goal from `s` (false: `s` is a dead end).
+    pub fn reachable(&mut self, s: &State) -> bool {
+        self.propagate(s, false).is_finite()
+    }
+
+    fn relax(&mut self, x: u32, v: f64, op: u32) {
+        let x = x as usize;
+        if v < self.atom_cost[x] {
+            self.atom_cost[x] = v;
+            self.support[x] = op;
+            self.heap.push(Reverse((v.to_bits(), x as u32)));
+        }
+    }
+
+    fn fire(&mut self, op: u32) {
+        let v = self.acc[op as usize] + self.cost[op as usize];
+        let (a, b) = (
+            self.add_start[op as usize] as usize,
+            self.add_start[op as usize + 1] as usize,
+        );
+        for k in a..b {
+            let y = self.add[k];
+            self.relax(y, v, op);
+        }
+    }
+
+    /// Generalised Dijkstra (Knuth 1977) over the relaxed task: h_add (sum) or h_max.
+    fn propagate(&mut self, s: &State, sum: bool) -> f64 {
+        self.atom_cost.fill(f64::INFINITY);
+        self.done.fill(false);
+        self.support.fill(NONE);
+        self.acc.fill(0.0);
+        self.heap.clear();
+        for i in 0..self.cost.len() {
+            self.counter[i] = self.pre_start[i + 1] - self.pre_start[i];
+        }
+        for x in s.atoms() {
+            if (x as usize) < self.goal_atom {
+                self.relax(x, 0.0, NONE);
+            }
+        }
+        for k in 0..self.free_ops.len() {
+            let op = self.free_ops[k];
+            self.fire(op);
+        }
+        while let Some(Reverse((bits, x))) = self.heap.pop() {
+            let x = x as usize;
+            let c = f64::from_bits(bits);
+            if self.done[x] || c > self.atom_cost[x] {
+                continue;
+            }
+            self.done[x] = true;
+            if x == self.goal_atom {
+                return c;
+            }
+            let (a, b) = (self.uses_start[x] as usize, self.uses_start[x + 1] as usize);
+            for k in a..b {
+                let op = self.uses[k] as usize;
+                self.counter[op] -= 1;
+                if sum {
+                    self.acc[op] += c;
+                } else if c > self.acc[op] {
+                    self.acc[op] = c;
+                }
+                if self.counter[op] == 0 {
+                    self.fire(op as u32);
+                }
+            }
+        }
+        f64::INFINITY
+    }
+
+    /// After h_add has run: the cost of the relaxed plan of best supporters.
+    fn relaxed_plan_cost(&mut self, s: &State) -> f64 {
+        self.marked.fill(false);
+        let mut total = 0.0;
+        let mut stack = vec![self.goal_atom as u32];
+        let mut seen = vec![false; self.num_atoms];
+        seen[self.goal_atom] = true;
+        while let Some(x) = stack.pop() {
+            if (x as usize) < self.goal_atom && s.get(x) {
+                continue;
+            }
+            let op = self.support[x as usize];
+            if op == NONE || self.marked[op as usize] {
+                continue;
+            }
+            self.marked[op as usize] = true;
+            total += self.cost[op as usize];
+            let (a, b) = (
+                self.pre_start[op as usize] as usize,
+                self.pre_start[op as usize + 1] as usize,
+            );
+            for k in a..b {
+                let y = self.pre[k];
+                if !seen[y as usize] {
+                    seen[y as usize] = true;
+                    stack.push(y);
+                }
+            }
+        }
+        total
+    }
+}

@@ -1,0 +1,236 @@
+//! The planner's view of a grounded [`Task`]: preconditions compiled to literal lists where
+//! they are conjunctions of literals, an index from atoms to the actions that need them (so a
+//! state's applicable actions are found without testing every action), outcome lists cached
+//! for actions without conditional effects, and the step cost the metric asks for.
+
+use crate::ppddl::task::{flatten, Action, Atom, Cond, Effect, Metric, Outcome, State, Task};
+use std::borrow::Cow;
+
+/// A condition compiled for fast tests.
+#[derive(Debug, Clone)]
+pub enum Test {
+    /// A conjunction of literals.
+    Lits { pos: Vec<Atom>, neg: Vec<Atom> },
+    /// Anything else (disjunctions, nested negations): evaluated as written.
+    General(Cond),
+}
+
+impl Test {
+    pub fn compile(c: &Cond) -> Test {
+        let mut pos = Vec::new();
+        let mut neg = Vec::new();
+        if literals(c, &mut pos, &mut neg) {
+            pos.sort_unstable();
+            pos.dedup();
+            neg.sort_unstable();
+            neg.dedup();
+            Test::Lits { pos, neg }
+        } else {
+            Test::General(c.clone())
+        }
+    }
+
+    #[inline]
+    pub fn holds(&self, s: &State) -> bool {
+        match self {
+            Test::Lits { pos, neg } => {
+                pos.iter().all(|&a| s.get(a)) && neg.iter().all(|&a| !s.get(a))
+            }
+            Test::General(c) => c.eval(s),
+        }
+    }
+}
+
+/// Collects a conjunction of literals; false when `c` is not one.
+fn literals(c: &Cond, pos: &mut Vec<Atom>, neg: &mut Vec<Atom>) -> bool {
+    match c {
+        Cond::True => true,
+        Cond::Atom(a) => {
+            pos.push(*a);
+            true
+        }
+        Cond::Not(inner) => match inner.as_ref() {
+            Cond::Atom(a) => {
+                neg.push(*a);
+                true
+            }
+            Cond::False => true,
+            _ => false,
+        },
+        Cond::And(cs) => cs.iter().all(|c| literals(c, pos, neg)),
+        Cond::False | Cond::Or(_) => false,
+    }
+}
+
+/// Atoms that every state satisfying `c` has true (the top-level positive conjuncts).
+pub fn required_atoms(c: &Cond, out: &mut Vec<Atom>) {
+    match c {
+        Cond::Atom(a) => out.push(*a),
+        Cond::And(cs) => cs.iter().for_each(|c| required_atoms(c, out)),
+        _ => {}
+    }
+}
+
+fn has_when(e: &Effect) -> bool {
+    match e {
+        Effect::When(..) => true,
+        Effect::And(es) => es.iter().any(has_when),
+        Effect::Prob(bs) => bs.iter().any(|(_, e)| has_when(e)),
+        _ => false,
+    }
+}
+
+/// The compiled task.
+#[derive(Debug)]
+pub struct Model<'t> {
+    pub task: &'t Task,
+    pre: Vec<Test>,
+    goal: Test,
+    /// Outcome lists of actions whose effect has no `when`.
+    fixed: Vec<Option<Vec<Outcome>>>,
+    /// Actions indexed under one atom their precondition requires.
+    by_atom: Vec<Vec<u32>>,
+    /// Actions whose precondition requires no atom.
+    unindexed: Vec<u32>,
+    /// Step-cost scale: costs are rewards negated, floored at this (reward metric), or 1.
+    pub reward_metric: bool,
+}
+
+/// The smallest step cost under the reward metric (a zero or positive reward costs this).
+pub const COST_FLOOR: f64 = 1e-3;
+
+impl<'t> Model<'t> {
+    pub fn new(task: &'t Task) -> Self {
+        let n = task.num_atoms();
+        let mut by_atom = vec![Vec::new(); n];
+        let mut unindexed = Vec::new();
+        let mut pre = Vec::with_capacity(task.actions.len());
+        let mut fixed = Vec::with_capacity(task.actions.len());
+        // Index each action under its rarest required atom, so states test few actions.
+        let mut freq = vec![0usize; n];
+        let mut req: Vec<Vec<Atom>> = Vec::with_capacity(task.actions.len());
+        for a in &task.actions {
+            let mut r = Vec::new();
+            required_atoms(&a.precondition, &mut r);
+            r.retain(|&x| (x as usize) < n);
+            for &x in &r {
+                freq[x as usize] += 1;
+            }
+            req.push(r);
+        }
+        for (i, a) in task.actions.iter().enumerate() {
+            match req[i].iter().min_by_key(|&&x| (freq[x as usize], x)) {
+                Some(&x) => by_atom[x as usize].push(i as u32),
+                None => unindexed.push(i as u32),
+            }
+            pre.push(Test::compile(&a.precondition));
+            fixed.push(match &a.static_outcomes {
+                Some(o) => Some(o.clone()),
+                None if !has_when(&a.effect) => Some(flatten(&a.effect, None)),
+                None => None,
+            });
+        }
+        Model {
+            task,
+            pre,
+            goal: Test::compile(&task.goal),
+            fixed,
+            by_atom,
+            unindexed,
+            reward_metric: task.metric == Metric::MaximizeReward,
+        }
+    }
+
+    pub fn action(&self, a: usize) -> &Action {
+        &self.task.actions[a]
+    }
+
+    #[inline]
+    pub fn is_goal(&self, s: &State) -> bool {
+        self.goal.holds(s)
+    }
+
+    #[inline]
+    pub fn applicable(&self, a: usize, s: &State) -> bool {
+        self.pre[a].holds(s)
+    }
+
+    /// The actions applicable in `s`, in increasing index order.
+    pub fn applicable_actions(&self, s: &State, out: &mut Vec<u32>) {
+        out.clear();
+        for x in s.atoms() {
+            if let Some(list) = self.by_atom.get(x as usize) {
+                out.extend(
+                    list.iter()
+                        .copied()
+                        .filter(|&a| self.pre[a as usize].holds(s)),
+                );
+            }
+        }
+        out.extend(
+            self.unindexed
+                .iter()
+                .copied()
+                .filter(|&a| self.pre[a as usize].holds(s)),
+        );
+        out.sort_unstable();
+    }
+
+    /// The outcome distribution of action `a` in `s`.
+    pub fn outcomes(&self, a: usize, s: &State) -> Cow<'_, [Outcome]> {
+        match &self.fixed[a] {
+            Some(o) => Cow::Borrowed(o.as_slice()),
+            None => Cow::Owned(self.task.actions[a].outcomes(s)),
+        }
+    }
+
+    /// The cost of one outcome: 1 a step, or the negated reward under the reward metric.
+    #[inline]
+    pub fn outcome_cost(&self, o: &Outcome) -> f64 {
+        if self.reward_metric {
+            (-o.reward).max(COST_FLOOR)
+        } else {
+            1.0
+        }
+    }
+
+    /// The value of reaching the goal, as a cost (the goal reward negated).
+    pub fn goal_cost(&self) -> f64 {
+        if self.reward_metric {
+            -self.task.goal_reward
+        } else {
+            0.0
+        }
+    }
+
+    /// A typical step cost (the mean over the actions' outcomes), for scaling the dead-end
+    /// penalty.
+    pub fn typical_cost(&self) -> f64 {
+        if !self.reward_metric {
+            return 1.0;
+        }
+        let mut sum = 0.0;
+        let mut n = 0usize;
+        for o in self.fixed.iter().flatten() {
+            for x in o {
+                sum += self.outcome_cost(x) * x.prob;
+            }
+            n += 1;
+        }
+        if n == 0 || sum <= 0.0 {
+            1.0
+        } else {
+            (sum / n as f64).max(COST_FLOOR)
+        }
+    }
+
+    /// Whether action `a` has conditional effects (its outcomes depend on the state).
+    pub fn conditional(&self, a: usize) -> bool {
+        self.fixed[a].is_none()
+    }
+
+    /// The fixed outcome list of `a`, when it has no conditional effects.
+    pub fn fixed_outcomes(&self, a: usize) -> Option<&[Outcome]> {
+        self.fixed[a].as_deref()
+    }
+}

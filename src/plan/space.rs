@@ -1,0 +1,212 @@
+//! The explicit part of the MDP the search has touched: states by id, their values, and for
+//! expanded states every applicable action with its cost and successor distribution.
+//!
+//! The criterion is a stochastic shortest path with a finite dead-end penalty (fSSPUDE,
+//! Kolobov, Mausam & Weld, UAI 2012): each step costs 1 (or the negated reward under the
+//! reward metric), a goal state costs nothing more (or the goal reward negated), and from any
+//! state the planner may give up for the penalty `D`, so `V(s) = min(D, min_a Q(s, a))`.
+//! With `D` much larger than any plan's cost the policy maximises the probability of reaching
+//! the goal first and the expected cost second. States the relaxation cannot bring to the goal
+//! and states without applicable actions are dead ends, valued `D` at once.
+
+use super::heuristic::Relaxed;
+use super::model::Model;
+use crate::ppddl::task::State;
+use std::collections::HashMap;
+
+pub const NO_ACTION: u32 = u32::MAX;
+
+#[derive(Debug, Clone)]
+pub struct Edge {
+    pub action: u32,
+    pub cost: f64,
+    /// Successor ids and probabilities (distinct successors, summing to 1).
+    pub succ: Vec<(u32, f64)>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Node {
+    pub state: State,
+    pub value: f64,
+    pub goal: bool,
+    /// Known dead end: no applicable action, or the goal is relaxed-unreachable.
+    pub dead: bool,
+    pub expanded: bool,
+    pub solved: bool,
+    /// Index into `edges` of the greedy action, or `NO_ACTION`.
+    pub best: u32,
+    pub edges: Vec<Edge>,
+}
+
+impl Node {
+    pub fn terminal(&self) -> bool {
+        self.goal || self.dead
+    }
+}
+
+#[derive(Debug)]
+pub struct Space {
+    pub index: HashMap<State, u32>,
+    pub nodes: Vec<Node>,
+    pub heuristic: Relaxed,
+    /// The give-up value `D`.
+    pub dead_value: f64,
+    /// The value of a goal state.
+    pub goal_value: f64,
+    pub evaluations: u64,
+    scratch: Vec<u32>,
+}
+
+impl Space {
+    pub fn new(model: &Model, heuristic: Relaxed, dead_value: f64) -> Self {
+        Space {
+            index: HashMap::new(),
+            nodes: Vec::new(),
+            heuristic,
+            dead_value,
+            goal_value: model.goal_cost(),
+            evaluations: 0,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// The id of `s`, adding it (with its heuristic value) when new.
+    pub fn node(&mut self, model: &Model, s: &State) -> u32 {
+        if let Some(&id) = self.index.get(s) {
+            return id;
+        }
+        let id = self.nodes.len() as u32;
+        let goal = model.is_goal(s);
+        let (value, dead) = if goal {
+            (self.goal_value, false)
+        } else {
+            self.evaluations += 1;
+            let h = self.heuristic.eval(s);
+            if h.is_finite() {
+                ((h + self.goal_value).min(self.dead_value), false)
+            } else {
+                (self.dead_value, true)
+            }
+        };
+        self.nodes.push(Node {
+            state: s.clone(),
+            value,
+            goal,
+            dead,
+            expanded: false,
+            solved: goal || dead,
+            best: NO_ACTION,
+            edges: Vec::new(),
+        });
+        self.index.insert(s.clone(), id);
+        id
+    }
+
+    /// Generates the actions and successors of `id` (once).
+    pub fn expand(&mut self, model: &Model, id: u32) {
+        let n = &self.nodes[id as usize];
+        if n.expanded || n.terminal() {
+            return;
+        }
+        let state = n.state.clone();
+        let mut acts = std::mem::take(&mut self.scratch);
+        model.applicable_actions(&state, &mut acts);
+        let mut edges = Vec::with_capacity(acts.len());
+        for &a in &acts {
+            let outs = model.outcomes(a as usize, &state);
+            let mut succ: Vec<(u32, f64)> = Vec::with_capacity(outs.len());
+            let mut cost = 0.0;
+            for o in outs.iter() {
+                cost += o.prob * model.outcome_cost(o);
+                let t = o.apply(&state);
+                let sid = self.node(model, &t);
+                match succ.iter_mut().find(|(x, _)| *x == sid) {
+                    Some(e) => e.1 += o.prob,
+                    None => succ.push((sid, o.prob)),
+                }
+            }
+            // An action that always leaves the state as it is can never be worth taking.
+            if succ.iter().all(|&(x, _)| x == id) {
+                continue;
+            }
+            edges.push(Edge {
+                action: a,
+                cost,
+                succ,
+            });
+        }
+        self.scratch = acts;
+        let node = &mut self.nodes[id as usize];
+        node.expanded = true;
+        if edges.is_empty() {
+            node.dead = true;
+            node.solved = true;
+            node.value = self.dead_value;
+        }
+        node.edges = edges;
+    }
+
+    #[inline]
+    pub fn q(&self, e: &Edge) -> f64 {
+        e.cost
+            + e.succ
+                .iter()
+                .map(|&(t, p)| p * self.nodes[t as usize].value)
+                .sum::<f64>()
+    }
+
+    /// The greedy edge of an expanded node and its Q-value (ties: the lowest action index).
+    pub fn greedy(&self, id: u32) -> (u32, f64) {
+        let mut best = NO_ACTION;
+        let mut bq = f64::INFINITY;
+        for (i, e) in self.nodes[id as usize].edges.iter().enumerate() {
+            let q = self.q(e);
+            if q < bq - 1e-12 {
+                bq = q;
+                best = i as u32;
+            }
+        }
+        (best, bq)
+    }
+
+    /// Bellman backup of an expanded, non-terminal node; returns the residual.
+    pub fn backup(&mut self, id: u32) -> f64 {
+        let n = &self.nodes[id as usize];
+        if n.terminal() || !n.expanded {
+            return 0.0;
+        }
+        let (best, q) = self.greedy(id);
+        let v = q.min(self.dead_value);
+        let n = &mut self.nodes[id as usize];
+        let r = (v - n.value).abs();
+        n.value = v;
+        n.best = best;
+        r
+    }
+
+    /// The residual a backup would have, without changing anything.
+    pub fn residual(&self, id: u32) -> f64 {
+        let n = &self.nodes[id as usize];
+        if n.terminal() || !n.expanded {
+            return 0.0;
+        }
+        let (_, q) = self.greedy(id);
+        (q.min(self.dead_value) - n.value).abs()
+    }
+
+    /// Whether the planner gives up at this node (its value reached the penalty).
+    pub fn hopeless(&self, id: u32) -> bool {
+        let n = &self.nodes[id as usize];
+        n.dead || n.value >= self.dead_value
+    }
+
+    /// The greedy action of a node, if it is expanded and has one.
+    pub fn best_edge(&self, id: u32) -> Option<&Edge> {
+        let n = &self.nodes[id as usize];
+        if n.best == NO_ACTION {
+            None
+        } else {
+            n.edges.get(n.best as usize)
+        }
+    }
+}

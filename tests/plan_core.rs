@@ -1,0 +1,477 @@
+//! The planner on hand-built tasks whose answers are known exactly.
+
+use tsc::plan::{self, Algorithm, HeuristicKind, PlannerConfig};
+use tsc::ppddl::task::{Action, Cond, Effect, Metric, State, Task};
+
+fn atom_names(names: &[&str]) -> Vec<String> {
+    names.iter().map(|n| format!("({n})")).collect()
+}
+
+fn act(name: &str, pre: Cond, effect: Effect) -> Action {
+    Action {
+        name: format!("({name})"),
+        precondition: pre,
+        effect,
+        static_outcomes: None,
+    }
+}
+
+fn and(cs: Vec<Cond>) -> Cond {
+    Cond::And(cs)
+}
+
+fn eff(es: Vec<Effect>) -> Effect {
+    Effect::And(es)
+}
+
+fn task(atoms: &[&str], actions: Vec<Action>, init: &[u32], goal: Cond) -> Task {
+    let n = atoms.len();
+    Task {
+        domain: "test".into(),
+        problem: "test".into(),
+        atoms: atom_names(atoms),
+        actions,
+        init: vec![(1.0, State::from_atoms(n, init))],
+        goal,
+        goal_reward: 0.0,
+        metric: Metric::MaximizeGoalProbability,
+    }
+}
+
+/// at0 → at1 → at2 → at3; each step succeeds with p, else `broken` (a dead end) when
+/// `breaks`, or nothing happens.
+fn chain(p: f64, breaks: bool) -> Task {
+    let names = ["at0", "at1", "at2", "at3", "broken"];
+    let mut actions = Vec::new();
+    for i in 0..3u32 {
+        let mut branches = vec![(p, eff(vec![Effect::Del(i), Effect::Add(i + 1)]))];
+        if breaks {
+            branches.push((1.0 - p, eff(vec![Effect::Del(i), Effect::Add(4)])));
+        }
+        actions.push(act(
+            &format!("step s{i}"),
+            Cond::Atom(i),
+            Effect::Prob(branches),
+        ));
+    }
+    task(&names, actions, &[0], Cond::Atom(3))
+}
+
+/// From `start`: a risky shortcut (p 0.5 to the goal, 0.5 into a dead end) or a safe
+/// route of three sure steps.
+fn trap() -> Task {
+    let names = ["start", "a", "b", "c", "goal", "pit"];
+    let actions = vec![
+        act(
+            "shortcut",
+            Cond::Atom(0),
+            Effect::Prob(vec![
+                (0.5, eff(vec![Effect::Del(0), Effect::Add(4)])),
+                (0.5, eff(vec![Effect::Del(0), Effect::Add(5)])),
+            ]),
+        ),
+        act(
+            "walk start a",
+            Cond::Atom(0),
+            eff(vec![Effect::Del(0), Effect::Add(1)]),
+        ),
+        act(
+            "walk a b",
+            Cond::Atom(1),
+            eff(vec![Effect::Del(1), Effect::Add(2)]),
+        ),
+        act(
+            "walk b c",
+            Cond::Atom(2),
+            eff(vec![Effect::Del(2), Effect::Add(3)]),
+        ),
+        act(
+            "walk c goal",
+            Cond::Atom(3),
+            eff(vec![Effect::Del(3), Effect::Add(4)]),
+        ),
+    ];
+    task(&names, actions, &[0], Cond::Atom(4))
+}
+
+fn configs() -> Vec<PlannerConfig> {
+    let mut out = Vec::new();
+    for algorithm in [Algorithm::Lrtdp, Algorithm::Ilao] {
+        for heuristic in [
+            HeuristicKind::Zero,
+            HeuristicKind::Max,
+            HeuristicKind::Add,
+            HeuristicKind::Ff,
+        ] {
+            out.push(PlannerConfig {
+                algorithm,
+                heuristic,
+                ..PlannerConfig::default()
+            });
+        }
+    }
+    out
+}
+
+#[test]
+fn chain_with_breakage_has_the_product_probability() {
+    let t = chain(0.8, true);
+    for c in configs() {
+        let r = plan::solve(&t, &c);
+        assert!(r.converged, "{c:?}");
+        assert!(r.exact);
+        assert!(
+            (r.goal_probability - 0.512).abs() < 1e-9,
+            "{c:?}: {}",
+            r.goal_probability
+        );
+        assert_eq!(r.plan, vec![0, 1, 2]);
+        assert!(r.solved);
+    }
+}
+
+#[test]
+fn retry_chain_reaches_the_goal_surely_in_the_expected_steps() {
+    let t = chain(0.8, false);
+    for c in configs() {
+        let r = plan::solve(&t, &c);
+        assert!(r.converged);
+        assert!((r.goal_probability - 1.0).abs() < 1e-9);
+        // three geometric steps of mean 1/0.8
+        assert!((r.value - 3.75).abs() < 1e-2, "{c:?}: value {}", r.value);
+    }
+}
+
+#[test]
+fn the_safe_route_beats_the_shortcut_into_a_dead_end() {
+    let t = trap();
+    for c in configs() {
+        let r = plan::solve(&t, &c);
+        assert!((r.goal_probability - 1.0).abs() < 1e-9, "{c:?}");
+        assert_eq!(r.plan, vec![1, 2, 3, 4], "{c:?}");
+    }
+}
+
+#[test]
+fn a_cycle_that_the_relaxation_cannot_see_through_ends() {
+    // `loop-a`/`loop-b` cycle between x and y forever; `finish` needs (and y (not y)), which
+    // the relaxation (ignoring negations) thinks possible. `escape` from start reaches the goal
+    // with 0.3; `enter` goes into the cycle.
+    let names = ["start", "x", "y", "goal", "lost"];
+    let actions = vec![
+        act(
+            "enter",
+            Cond::Atom(0),
+            eff(vec![Effect::Del(0), Effect::Add(1)]),
+        ),
+        act(
+            "escape",
+            Cond::Atom(0),
+            Effect::Prob(vec![
+                (0.3, eff(vec![Effect::Del(0), Effect::Add(3)])),
+                (0.7, eff(vec![Effect::Del(0), Effect::Add(4)])),
+            ]),
+        ),
+        act(
+            "loop-a",
+            Cond::Atom(1),
+            eff(vec![Effect::Del(1), Effect::Add(2)]),
+        ),
+        act(
+            "loop-b",
+            Cond::Atom(2),
+            eff(vec![Effect::Del(2), Effect::Add(1)]),
+        ),
+        act(
+            "finish",
+            and(vec![Cond::Atom(2), Cond::Not(Box::new(Cond::Atom(2)))]),
+            Effect::Add(3),
+        ),
+    ];
+    let t = task(&names, actions, &[0], Cond::Atom(3));
+    for c in configs() {
+        let r = plan::solve(&t, &c);
+        assert!(r.converged, "{c:?}");
+        assert!(
+            (r.goal_probability - 0.3).abs() < 1e-9,
+            "{c:?}: {}",
+            r.goal_probability
+        );
+        assert_eq!(r.plan, vec![1]);
+    }
+}
+
+/// Three blocks, a on the table, b on a, c on the table; goal: a on b on c. Picking up fails
+/// (the block stays) with 1/4.
+fn blocks() -> Task {
+    // atoms: on-table x, on x y, clear x, holding x, emptyhand
+    let blocks = ["a", "b", "c"];
+    let mut names: Vec<String> = Vec::new();
+    for x in blocks {
+        names.push(format!("on-table {x}"));
+    }
+    for x in blocks {
+        for y in blocks {
+            names.push(format!("on {x} {y}"));
+        }
+    }
+    for x in blocks {
+        names.push(format!("clear {x}"));
+    }
+    for x in blocks {
+        names.push(format!("holding {x}"));
+    }
+    names.push("emptyhand".into());
+    let ix = |n: &str| names.iter().position(|m| m == n).unwrap() as u32;
+    let mut actions = Vec::new();
+    for x in blocks {
+        let (ot, cl, ho, em) = (
+            ix(&format!("on-table {x}")),
+            ix(&format!("clear {x}")),
+            ix(&format!("holding {x}")),
+            ix("emptyhand"),
+        );
+        actions.push(act(
+            &format!("pick-up-from-table {x}"),
+            and(vec![Cond::Atom(em), Cond::Atom(cl), Cond::Atom(ot)]),
+            Effect::Prob(vec![(
+                0.75,
+                eff(vec![
+                    Effect::Add(ho),
+                    Effect::Del(em),
+                    Effect::Del(ot),
+                    Effect::Del(cl),
+                ]),
+            )]),
+        ));
+        actions.push(act(
+            &format!("put-down {x}"),
+            Cond::Atom(ho),
+            eff(vec![
+                Effect::Del(ho),
+                Effect::Add(ot),
+                Effect::Add(em),
+                Effect::Add(cl),
+            ]),
+        ));
+        for y in blocks {
+            if x == y {
+                continue;
+            }
+            let on = ix(&format!("on {x} {y}"));
+            let cy = ix(&format!("clear {y}"));
+            actions.push(act(
+                &format!("pick-up {x} {y}"),
+                and(vec![Cond::Atom(em), Cond::Atom(cl), Cond::Atom(on)]),
+                Effect::Prob(vec![(
+                    0.75,
+                    eff(vec![
+                        Effect::Add(ho),
+                        Effect::Add(cy),
+                        Effect::Del(em),
+                        Effect::Del(on),
+                        Effect::Del(cl),
+                    ]),
+                )]),
+            ));
+            actions.push(act(
+                &format!("put-on {x} {y}"),
+                and(vec![Cond::Atom(ho), Cond::Atom(cy)]),
+                eff(vec![
+                    Effect::Del(ho),
+                    Effect::Del(cy),
+                    Effect::Add(on),
+                    Effect::Add(em),
+                    Effect::Add(cl),
+                ]),
+            ));
+        }
+    }
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let init = [
+        ix("on-table a"),
+        ix("on b a"),
+        ix("on-table c"),
+        ix("clear b"),
+        ix("clear c"),
+        ix("emptyhand"),
+    ];
+    let goal = and(vec![
+        Cond::Atom(ix("on a b")),
+        Cond::Atom(ix("on b c")),
+        Cond::Atom(ix("on-table c")),
+    ]);
+    task(&refs, actions, &init, goal)
+}
+
+#[test]
+fn blocks_world_is_solved_and_its_plan_validates() {
+    let t = blocks();
+    for c in configs() {
+        let r = plan::solve(&t, &c);
+        assert!(r.converged);
+        assert!((r.goal_probability - 1.0).abs() < 1e-9);
+        let names: Vec<&str> = r.plan.iter().map(|&a| t.actions[a].name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "(pick-up b a)",
+                "(put-on b c)",
+                "(pick-up-from-table a)",
+                "(put-on a b)"
+            ],
+            "{c:?}"
+        );
+        // The most likely run's plan, executed blindly, reaches the goal only when both
+        // pick-ups succeed: 3/4 · 3/4.
+        let v = plan::validate(&t, &r.plan);
+        assert!((v.goal_probability - 0.5625).abs() < 1e-12);
+        // The first failure: `(pick-up b a)` leaves b on a; then `(put-on b c)` needs
+        // `(holding b)`.
+        assert_eq!(v.failures[0].step, 1);
+        match &v.failures[0].kind {
+            plan::FailureKind::Precondition { unmet, .. } => assert_eq!(unmet, "(holding b)"),
+            k => panic!("{k:?}"),
+        }
+        assert!((v.failures[0].probability - 0.25).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn heuristics_on_blocks_have_known_values() {
+    let t = blocks();
+    let m = plan::model::Model::new(&t);
+    let s = &t.init[0].1;
+    let h = |k| plan::heuristic::Relaxed::new(&m, k).eval(s);
+    // Relaxed: (on b c) needs (holding b): 1 step, then put-on: 2; (on a b) needs (holding a),
+    // which needs (clear a) (after pick-up b a: 1), so pick-up-from-table a at 2, put-on a b
+    // at 3; (on-table c) holds.
+    assert_eq!(h(HeuristicKind::Max), 3.0);
+    assert_eq!(h(HeuristicKind::Add), 2.0 + 3.0);
+    // The relaxed plan: pick-up b a, put-on b c, pick-up-from-table a, put-on a b.
+    assert_eq!(h(HeuristicKind::Ff), 4.0);
+    assert_eq!(h(HeuristicKind::Zero), 0.0);
+}
+
+#[test]
+fn an_unreachable_goal_is_a_dead_end_at_the_start() {
+    let names = ["start", "goal"];
+    let actions = vec![act("noop", Cond::Atom(0), Effect::Del(0))];
+    let t = task(&names, actions, &[0], Cond::Atom(1));
+    let m = plan::model::Model::new(&t);
+    let mut r = plan::heuristic::Relaxed::new(&m, HeuristicKind::Ff);
+    assert!(!r.reachable(&t.init[0].1));
+    let res = plan::solve(&t, &PlannerConfig::default());
+    assert!(!res.solved);
+    assert_eq!(res.goal_probability, 0.0);
+    assert!(res.plan.is_empty());
+}
+
+#[test]
+fn conditional_effects_drive_both_search_and_relaxation() {
+    // `press` turns the light on only when the power is on; `power` switches it on.
+    let names = ["power", "light"];
+    let actions = vec![
+        act("power", Cond::True, Effect::Add(0)),
+        act(
+            "press",
+            Cond::True,
+            Effect::When(Cond::Atom(0), Box::new(Effect::Add(1))),
+        ),
+    ];
+    let t = task(&names, actions, &[], Cond::Atom(1));
+    let m = plan::model::Model::new(&t);
+    let mut h = plan::heuristic::Relaxed::new(&m, HeuristicKind::Max);
+    assert_eq!(h.eval(&t.init[0].1), 2.0);
+    for c in configs() {
+        let r = plan::solve(&t, &c);
+        assert_eq!(r.plan, vec![0, 1], "{c:?}");
+        assert!((r.goal_probability - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn the_reward_metric_prefers_the_cheaper_sure_route() {
+    let names = ["start", "goal"];
+    let actions = vec![
+        act(
+            "dear",
+            Cond::Atom(0),
+            eff(vec![Effect::Del(0), Effect::Add(1), Effect::Reward(-10.0)]),
+        ),
+        act(
+            "cheap",
+            Cond::Atom(0),
+            Effect::Prob(vec![(
+                0.5,
+                eff(vec![Effect::Del(0), Effect::Add(1), Effect::Reward(-1.0)]),
+            )]),
+        ),
+    ];
+    let mut t = task(&names, actions, &[0], Cond::Atom(1));
+    t.metric = Metric::MaximizeReward;
+    let r = plan::solve(&t, &PlannerConfig::default());
+    // cheap: retried until it works, costs only when it does: expected -1 vs -10.
+    assert_eq!(r.plan, vec![1]);
+    assert!((r.goal_probability - 1.0).abs() < 1e-12);
+    let rep = plan::run_rounds(&t, &r.policy, 50, 100, 3);
+    assert_eq!(rep.reached_goal, 50);
+    assert!((rep.mean_reward + 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn rounds_match_the_goal_probability_and_repeat_with_the_seed() {
+    let t = chain(0.8, true);
+    let r = plan::solve(&t, &PlannerConfig::default());
+    let a = plan::run_rounds(&t, &r.policy, 2000, 100, 11);
+    let b = plan::run_rounds(&t, &r.policy, 2000, 100, 11);
+    assert_eq!(a, b);
+    let rate = a.reached_goal as f64 / 2000.0;
+    assert!((rate - 0.512).abs() < 0.04, "{rate}");
+    assert_eq!(a.reached_goal + a.dead_ends, 2000);
+    assert_eq!(a.mean_turns, Some(3.0));
+}
+
+#[test]
+fn a_turn_limit_stops_rounds() {
+    let t = chain(0.1, false);
+    let r = plan::solve(&t, &PlannerConfig::default());
+    let rep = plan::run_rounds(&t, &r.policy, 200, 3, 1);
+    // Three turns suffice only when all three tries succeed: 0.001.
+    assert!(rep.reached_goal <= 2);
+    assert_eq!(rep.turn_limit_hit + rep.reached_goal, 200);
+}
+
+#[test]
+fn solve_from_plans_from_any_state() {
+    let t = chain(0.8, true);
+    let s = State::from_atoms(5, &[2]);
+    let r = plan::solve_from(&t, &s, &PlannerConfig::default());
+    assert!((r.goal_probability - 0.8).abs() < 1e-12);
+    assert_eq!(r.plan, vec![2]);
+}
+
+#[test]
+fn a_probabilistic_start_is_planned_for_as_a_whole() {
+    let mut t = chain(0.8, true);
+    t.init = vec![
+        (0.5, State::from_atoms(5, &[0])),
+        (0.5, State::from_atoms(5, &[2])),
+    ];
+    let r = plan::solve(&t, &PlannerConfig::default());
+    assert!((r.goal_probability - (0.5 * 0.512 + 0.5 * 0.8)).abs() < 1e-12);
+}
+
+#[test]
+fn the_policy_graph_prints_as_dot() {
+    let t = chain(0.8, true);
+    let r = plan::solve(&t, &PlannerConfig::default());
+    let m = plan::model::Model::new(&t);
+    let dot = plan::policy::to_dot(&m, &r.policy, &t.init, 100);
+    assert!(dot.starts_with("digraph {"));
+    assert!(dot.contains("(step s0) p=0.8"));
+    assert!(dot.contains("(step s2) p=0.2"));
+    assert!(dot.contains("(goal)"));
+    // 3 steps, each with 2 outcomes
+    assert_eq!(dot.matches(" -> ").count(), 6);
+}
