@@ -1,20 +1,285 @@
 //! `tsc plan DOMAIN PROBLEM` (PPDDL) or `tsc plan WORLD` (compile, plan, run in the world).
+//!
+//! The PPDDL path: load and ground the task, search (LRTDP or iLAO*, within the time limit),
+//! then run the policy for IPPC-style rounds on the model, replanning from any state the
+//! search had not solved, and report. [`plan_task`] and [`render`] are the pieces a caller
+//! with a task of its own (the world path) uses.
 
-use super::Format;
+use super::{read_source, report, Format};
+use crate::diag::SourceMap;
+use crate::plan::{
+    Algorithm, Budget, HeuristicKind, PlanResult, Planner, PlannerConfig, RoundsReport,
+};
+use crate::ppddl::task::Task;
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// PPDDL domain and problem files, or one `.tw` world
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
+    /// The search algorithm
+    #[arg(long, value_enum, default_value_t = Algorithm::Lrtdp)]
+    pub algorithm: Algorithm,
+    /// The heuristic guiding the search
+    #[arg(long, value_enum, default_value_t = HeuristicKind::Ff)]
+    pub heuristic: HeuristicKind,
+    /// Seconds for planning and the rounds together
+    #[arg(long, default_value_t = 60.0, value_parser = parse_seconds)]
+    pub time_limit: f64,
+    /// Rounds to run the policy for on the model, as the IPPC does
+    #[arg(long, default_value_t = 30)]
+    pub rounds: usize,
+    /// The turn limit of a round
+    #[arg(long, default_value_t = 200)]
+    pub turns: usize,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Write the policy graph to this file (Graphviz dot)
+    #[arg(long, value_name = "FILE.dot")]
+    pub emit_policy: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
 
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a positive number of seconds")),
+    }
+}
+
+/// What `tsc plan` asks of the planner.
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub config: PlannerConfig,
+    /// Planning and rounds together.
+    pub time_limit: Duration,
+    pub rounds: usize,
+    pub turns: usize,
+}
+
+impl Options {
+    pub fn from_args(a: &Args) -> Options {
+        let time_limit = Duration::from_secs_f64(a.time_limit);
+        Options {
+            config: PlannerConfig {
+                algorithm: a.algorithm,
+                heuristic: a.heuristic,
+                // The first search may take most of the time; the rest is for replanning.
+                time_limit: Some(time_limit.mul_f64(0.6)),
+                seed: a.seed,
+                ..PlannerConfig::default()
+            },
+            time_limit,
+            rounds: a.rounds,
+            turns: a.turns,
+        }
+    }
+}
+
+/// A planning run: the search's result and the rounds.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub result: PlanResult,
+    pub rounds: RoundsReport,
+    /// How many states of the rounds the search had not solved and planned from anew.
+    pub replans: usize,
+    /// The policy graph in dot, when asked for.
+    pub dot: Option<String>,
+    pub time: Duration,
+}
+
+/// Plans for `task`, then runs the rounds (replanning on the way within the time limit).
+pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
+    let t0 = Instant::now();
+    let deadline = t0 + opts.time_limit;
+    let mut planner = Planner::new(task, &opts.config);
+    let result = planner.solve_starts(&task.init);
+    let dot = want_dot
+        .then(|| crate::plan::policy::to_dot(&planner.model, &result.policy, &task.init, 2000));
+    let slice = opts.time_limit.mul_f64(0.01);
+    let mut replans = 0usize;
+    let model = crate::plan::model::Model::new(task);
+    let rounds = crate::plan::rounds::run_rounds_with(
+        &model,
+        opts.rounds,
+        opts.turns,
+        opts.config.seed,
+        |s| {
+            let known = planner
+                .space
+                .index
+                .get(s)
+                .is_some_and(|&id| planner.space.nodes[id as usize].solved);
+            if !known {
+                replans += 1;
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            planner.act(s, &Budget::new(Some(left.min(slice))))
+        },
+    );
+    Outcome {
+        result,
+        rounds,
+        replans,
+        dot,
+        time: t0.elapsed(),
+    }
+}
+
+/// The report, as text or as one JSON object.
+pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
+    let r = &o.result;
+    let plan: Vec<&str> = r
+        .plan
+        .iter()
+        .map(|&a| task.actions[a].name.as_str())
+        .collect();
+    match format {
+        Format::Json => {
+            let v = serde_json::json!({
+                "domain": task.domain,
+                "problem": task.problem,
+                "solved": r.solved,
+                "goal_probability": r.goal_probability,
+                "exact": r.exact,
+                "converged": r.converged,
+                "rounds": o.rounds.rounds,
+                "turns": o.rounds.turn_limit,
+                "rounds_reaching_goal": o.rounds.reached_goal,
+                "mean_turns": o.rounds.mean_turns,
+                "dead_ends": o.rounds.dead_ends,
+                "mean_reward": o.rounds.mean_reward,
+                "replans": o.replans,
+                "plan": plan,
+                "algorithm": r.algorithm.name(),
+                "heuristic": r.heuristic.name(),
+                "states": r.states,
+                "policy_states": r.policy.len(),
+                "time_s": round3(o.time.as_secs_f64()),
+            });
+            format!("{v}\n")
+        }
+        Format::Text => {
+            let mut s = String::new();
+            s.push_str(&format!(
+                "problem `{}` of domain `{}`: {} atoms, {} actions\n",
+                task.problem,
+                task.domain,
+                task.atoms.len(),
+                task.actions.len()
+            ));
+            s.push_str(&format!(
+                "solved:           {}\n",
+                if r.solved { "yes" } else { "no" }
+            ));
+            s.push_str(&format!(
+                "goal probability: {:.6} ({})\n",
+                r.goal_probability,
+                if r.exact {
+                    "exact, over the policy's reachable graph".to_string()
+                } else {
+                    "estimated from simulated rounds".to_string()
+                }
+            ));
+            s.push_str(&format!(
+                "search:           {} with h_{}, {} in {:.2} s, {} states\n",
+                r.algorithm.name(),
+                r.heuristic.name(),
+                if r.converged {
+                    "converged"
+                } else {
+                    "stopped at the time limit"
+                },
+                r.time.as_secs_f64(),
+                r.states
+            ));
+            let mt = o
+                .rounds
+                .mean_turns
+                .map(|m| format!(", {m:.1} turns on average"))
+                .unwrap_or_default();
+            s.push_str(&format!(
+                "rounds:           {} of {} reached the goal (turn limit {}){}\n",
+                o.rounds.reached_goal, o.rounds.rounds, o.rounds.turn_limit, mt
+            ));
+            if o.replans > 0 {
+                s.push_str(&format!(
+                    "replanned:        from {} states the search had not solved\n",
+                    o.replans
+                ));
+            }
+            s.push_str(&format!(
+                "time:             {:.2} s\n",
+                o.time.as_secs_f64()
+            ));
+            s.push_str(&format!(
+                "plan (the most likely run, {} steps):\n",
+                plan.len()
+            ));
+            for a in plan {
+                s.push_str(a);
+                s.push('\n');
+            }
+            s
+        }
+    }
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+/// Reads and grounds PPDDL files, reporting diagnostics (None then).
+pub fn load(files: &[PathBuf], format: Format) -> Result<(SourceMap, Task), u8> {
+    let mut map = SourceMap::new();
+    let mut ids = Vec::new();
+    for f in files {
+        match read_source(&mut map, f) {
+            Ok(id) => ids.push(id),
+            Err(e) => return Err(super::fail(e)),
+        }
+    }
+    match load_task(&map, &ids) {
+        Ok(t) => Ok((map, t)),
+        Err(d) => {
+            report(&map, &d, format);
+            Err(1)
+        }
+    }
+}
+
+fn load_task(
+    map: &SourceMap,
+    ids: &[crate::diag::FileId],
+) -> Result<Task, Vec<crate::diag::Diagnostic>> {
+    Err(crate::ppddl::check_sources(map, ids))
+}
+
 pub fn run(args: Args) -> u8 {
-    let _ = args;
-    super::not_built("plan")
+    if args.files.len() == 1 && args.files[0].extension().is_some_and(|e| e == "tw") {
+        return super::fail(format!(
+            "planning for a world (`{}`) is not built yet",
+            args.files[0].display()
+        ));
+    }
+    let (_map, task) = match load(&args.files, args.format) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let opts = Options::from_args(&args);
+    let outcome = plan_task(&task, &opts, args.emit_policy.is_some());
+    if let (Some(path), Some(dot)) = (&args.emit_policy, &outcome.dot) {
+        if let Err(e) = std::fs::write(path, dot) {
+            return super::fail(format!("cannot write `{}`: {e}", path.display()));
+        }
+    }
+    print!("{}", render(&task, &outcome, args.format));
+    if outcome.result.solved {
+        0
+    } else {
+        1
+    }
 }
