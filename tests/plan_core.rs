@@ -347,9 +347,15 @@ fn heuristics_on_blocks_have_known_values() {
     // which needs (clear a) (after pick-up b a: 1), so pick-up-from-table a at 2, put-on a b
     // at 3; (on-table c) holds.
     assert_eq!(h(HeuristicKind::Max), 3.0);
-    assert_eq!(h(HeuristicKind::Add), 2.0 + 3.0);
+    // h_add and h_ff count a pick-up (3/4) as 4/3 steps: (on b c) costs 4/3 + 1, (holding a)
+    // 4/3 + 4/3, (on a b) 8/3 + 1.
+    let close = |x: f64, y: f64| (x - y).abs() < 1e-9;
+    assert!(close(h(HeuristicKind::Add), 7.0 / 3.0 + 11.0 / 3.0));
     // The relaxed plan: pick-up b a, put-on b c, pick-up-from-table a, put-on a b.
-    assert_eq!(h(HeuristicKind::Ff), 4.0);
+    assert!(close(
+        h(HeuristicKind::Ff),
+        4.0 / 3.0 + 1.0 + 4.0 / 3.0 + 1.0
+    ));
     assert_eq!(h(HeuristicKind::Zero), 0.0);
 }
 

@@ -114,22 +114,21 @@ fn relaxed_dnf(c: &Cond) -> Vec<Vec<Atom>> {
     }
 }
 
-/// The relaxed pieces of an effect: (condition atoms, added atoms).
-fn effect_units(e: &Effect, cond: &mut Vec<Atom>, out: &mut Vec<(Vec<Atom>, Vec<Atom>)>) {
+/// The relaxed pieces of an effect: (condition atoms, added atom, probability of the path).
+fn effect_units(e: &Effect, cond: &mut Vec<Atom>, p: f64, out: &mut Vec<(Vec<Atom>, Atom, f64)>) {
     match e {
-        Effect::Add(a) => match out.iter_mut().find(|(c, _)| c == cond) {
-            Some((_, adds)) => adds.push(*a),
-            None => out.push((cond.clone(), vec![*a])),
-        },
+        Effect::Add(a) => out.push((cond.clone(), *a, p)),
         Effect::Del(_) | Effect::Reward(_) => {}
-        Effect::And(es) => es.iter().for_each(|e| effect_units(e, cond, out)),
-        Effect::Prob(bs) => bs.iter().for_each(|(_, e)| effect_units(e, cond, out)),
+        Effect::And(es) => es.iter().for_each(|e| effect_units(e, cond, p, out)),
+        Effect::Prob(bs) => bs
+            .iter()
+            .for_each(|(q, e)| effect_units(e, cond, p * q, out)),
         Effect::When(c, e) => {
             let d = relaxed_dnf(c);
             for conj in d {
                 let len = cond.len();
                 cond.extend(conj);
-                effect_units(e, cond, out);
+                effect_units(e, cond, p, out);
                 cond.truncate(len);
             }
         }
@@ -147,20 +146,56 @@ impl Relaxed {
             if pres.is_empty() {
                 continue;
             }
-            let mut units: Vec<(Vec<Atom>, Vec<Atom>, f64)> = Vec::new();
-            match model.fixed_outcomes(i) {
+            // (condition, atom, probability that one application adds the atom)
+            let mut adds: Vec<(Vec<Atom>, Atom, f64)> = Vec::new();
+            let (mean_cost, min_cost) = match model.fixed_outcomes(i) {
                 Some(outs) => {
                     for o in outs {
-                        if !o.add.is_empty() {
-                            units.push((vec![], o.add.clone(), model.outcome_cost(o)));
+                        for &x in &o.add {
+                            adds.push((vec![], x, o.prob));
                         }
                     }
+                    let mean: f64 = outs.iter().map(|o| o.prob * model.outcome_cost(o)).sum();
+                    let min = outs
+                        .iter()
+                        .map(|o| model.outcome_cost(o))
+                        .fold(f64::INFINITY, f64::min);
+                    (mean, min)
                 }
                 None => {
-                    let mut u = Vec::new();
-                    effect_units(&a.effect, &mut Vec::new(), &mut u);
+                    effect_units(&a.effect, &mut Vec::new(), 1.0, &mut adds);
                     let c = if model.reward_metric { COST_FLOOR } else { 1.0 };
-                    units.extend(u.into_iter().map(|(cond, add)| (cond, add, c)));
+                    (c, c)
+                }
+            };
+            for (cond, _, _) in &mut adds {
+                cond.sort_unstable();
+                cond.dedup();
+            }
+            adds.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));
+            // Merge the probabilities of one atom under one condition (capped at 1).
+            let mut merged: Vec<(Vec<Atom>, Atom, f64)> = Vec::new();
+            for (c, x, p) in adds {
+                match merged.last_mut() {
+                    Some(m) if m.0 == c && m.1 == x => m.2 = (m.2 + p).min(1.0),
+                    _ => merged.push((c, x, p)),
+                }
+            }
+            // One operator per (condition, probability): h_max counts a step (admissible),
+            // h_add and h_ff the expected cost of retrying until the atom comes, c / p.
+            let mut units: Vec<(Vec<Atom>, Vec<Atom>, f64)> = Vec::new();
+            for (c, x, p) in merged {
+                if p <= 0.0 {
+                    continue;
+                }
+                let cost = if kind == HeuristicKind::Max {
+                    min_cost
+                } else {
+                    mean_cost / p
+                };
+                match units.iter_mut().find(|u| u.0 == c && u.2 == cost) {
+                    Some(u) => u.1.push(x),
+                    None => units.push((c, vec![x], cost)),
                 }
             }
             for p in &pres {

@@ -55,7 +55,9 @@ impl Lrtdp {
                 break;
             }
             let Some(e) = space.best_edge(s) else { break };
-            s = sample(&e.succ, rng);
+            // The self-loop is already in Q in closed form: move on to another successor.
+            let away: Vec<(u32, f64)> = e.succ.iter().copied().filter(|&(t, _)| t != s).collect();
+            s = sample(&away, rng);
         }
         while let Some(s) = visited.pop() {
             if !self.check_solved(model, space, s, budget) {

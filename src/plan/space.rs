@@ -146,13 +146,25 @@ impl Space {
         node.edges = edges;
     }
 
+    /// Q(s, a), with the self-loop solved in closed form: with probability `p` of staying in
+    /// `s`, `Q = (c + Σ_{t≠s} p_t V(t)) / (1 − p)` (the value of retrying until it leaves), so
+    /// one backup does what many would.
     #[inline]
-    pub fn q(&self, e: &Edge) -> f64 {
-        e.cost
-            + e.succ
-                .iter()
-                .map(|&(t, p)| p * self.nodes[t as usize].value)
-                .sum::<f64>()
+    pub fn q(&self, id: u32, e: &Edge) -> f64 {
+        let mut stay = 0.0;
+        let mut rest = 0.0;
+        for &(t, p) in &e.succ {
+            if t == id {
+                stay += p;
+            } else {
+                rest += p * self.nodes[t as usize].value;
+            }
+        }
+        if stay > 0.0 {
+            (e.cost + rest) / (1.0 - stay).max(1e-12)
+        } else {
+            e.cost + rest
+        }
     }
 
     /// The greedy edge of an expanded node and its Q-value (ties: the lowest action index).
@@ -160,7 +172,7 @@ impl Space {
         let mut best = NO_ACTION;
         let mut bq = f64::INFINITY;
         for (i, e) in self.nodes[id as usize].edges.iter().enumerate() {
-            let q = self.q(e);
+            let q = self.q(id, e);
             if q < bq - 1e-12 {
                 bq = q;
                 best = i as u32;
