@@ -481,3 +481,50 @@ fn the_policy_graph_prints_as_dot() {
     // 3 steps, each with 2 outcomes
     assert_eq!(dot.matches(" -> ").count(), 6);
 }
+
+#[test]
+fn determinise_and_replan_solves_blocks_and_estimates_its_probability() {
+    let t = blocks();
+    let c = PlannerConfig {
+        algorithm: Algorithm::Replan,
+        ..PlannerConfig::default()
+    };
+    let r = plan::solve(&t, &c);
+    assert!(!r.exact);
+    assert_eq!(r.goal_probability, 1.0);
+    let names: Vec<&str> = r.plan.iter().map(|&a| t.actions[a].name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "(pick-up b a)",
+            "(put-on b c)",
+            "(pick-up-from-table a)",
+            "(put-on a b)"
+        ]
+    );
+    // Replanning is what the rounds need: the path alone leaves the policy when a pick-up fails.
+    let mut planner = plan::Planner::new(&t, &c);
+    let m = plan::model::Model::new(&t);
+    let rep = plan::rounds::run_rounds_with(&m, 100, 100, 5, |s| {
+        planner.act(s, &plan::Budget::unlimited())
+    });
+    assert_eq!(rep.reached_goal, 100);
+}
+
+#[test]
+fn replanning_takes_the_gamble_that_lrtdp_avoids() {
+    // The determinisation sees the shortcut's good outcome at cost 2 (1 / 0.5), cheaper
+    // than the four sure steps: the known weakness of determinise-and-replan.
+    let t = trap();
+    let c = PlannerConfig {
+        algorithm: Algorithm::Replan,
+        ..PlannerConfig::default()
+    };
+    let r = plan::solve(&t, &c);
+    assert_eq!(r.plan, vec![0]);
+    assert!(
+        (r.goal_probability - 0.5).abs() < 0.15,
+        "{}",
+        r.goal_probability
+    );
+}

@@ -36,6 +36,10 @@ pub struct Args {
     pub turns: usize,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// The cost of giving up in a dead end, in typical step costs (larger: the goal
+    /// probability weighs more against the expected cost)
+    #[arg(long, default_value_t = 1000.0, value_parser = parse_seconds)]
+    pub dead_end_penalty: f64,
     /// Write the policy graph to this file (Graphviz dot)
     #[arg(long, value_name = "FILE.dot")]
     pub emit_policy: Option<PathBuf>,
@@ -46,7 +50,7 @@ pub struct Args {
 fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a positive number of seconds")),
+        _ => Err(format!("`{s}` is not a positive number")),
     }
 }
 
@@ -70,6 +74,7 @@ impl Options {
                 // The first search may take most of the time; the rest is for replanning.
                 time_limit: Some(time_limit.mul_f64(0.6)),
                 seed: a.seed,
+                dead_end_penalty: a.dead_end_penalty,
                 ..PlannerConfig::default()
             },
             time_limit,
@@ -130,7 +135,7 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
 }
 
 /// The report, as text or as one JSON object.
-pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
+pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> String {
     let r = &o.result;
     let plan: Vec<&str> = r
         .plan
@@ -181,7 +186,10 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
                 if r.exact {
                     "exact, over the policy's reachable graph".to_string()
                 } else {
-                    "estimated from simulated rounds".to_string()
+                    format!(
+                        "estimated from {} simulated rounds of the policy",
+                        opts.config.estimate_rounds
+                    )
                 }
             ));
             s.push_str(&format!(
@@ -276,7 +284,7 @@ pub fn run(args: Args) -> u8 {
             return super::fail(format!("cannot write `{}`: {e}", path.display()));
         }
     }
-    print!("{}", render(&task, &outcome, args.format));
+    print!("{}", render(&task, &opts, &outcome, args.format));
     if outcome.result.solved {
         0
     } else {

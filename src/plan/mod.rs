@@ -17,6 +17,7 @@ pub mod ilao;
 pub mod lrtdp;
 pub mod model;
 pub mod policy;
+pub mod replan;
 pub mod rounds;
 pub mod space;
 pub mod validate;
@@ -39,6 +40,8 @@ pub enum Algorithm {
     Lrtdp,
     /// Improved LAO*.
     Ilao,
+    /// Determinise (all outcomes) and replan, FF-Replan style.
+    Replan,
 }
 
 impl Algorithm {
@@ -46,6 +49,7 @@ impl Algorithm {
         match self {
             Algorithm::Lrtdp => "lrtdp",
             Algorithm::Ilao => "ilao",
+            Algorithm::Replan => "replan",
         }
     }
 }
@@ -70,6 +74,9 @@ pub struct PlannerConfig {
     /// Simulated rounds (and their turn limit) when the policy graph is too large.
     pub estimate_rounds: usize,
     pub estimate_turns: usize,
+    /// When LRTDP or iLAO* could not solve a state in time, act by determinising and
+    /// replanning there instead of following unconverged values.
+    pub fallback: bool,
 }
 
 impl Default for PlannerConfig {
@@ -85,9 +92,13 @@ impl Default for PlannerConfig {
             exact_limit: 200_000,
             estimate_rounds: 1000,
             estimate_turns: 1000,
+            fallback: true,
         }
     }
 }
+
+/// Simulated rounds for the goal probability of determinise-and-replan (each may search).
+const REPLAN_ESTIMATE_ROUNDS: usize = 100;
 
 /// A point in time after which the search stops.
 #[derive(Debug, Clone, Copy)]
@@ -141,6 +152,7 @@ pub struct Planner<'t> {
     pub config: PlannerConfig,
     rng: crate::rng::Rng,
     epsilon: f64,
+    replanner: Option<replan::Replanner>,
 }
 
 impl<'t> Planner<'t> {
@@ -156,6 +168,7 @@ impl<'t> Planner<'t> {
             rng: crate::rng::seeded(config.seed),
             epsilon: config.epsilon * unit,
             config: config.clone(),
+            replanner: None,
         }
     }
 
@@ -179,15 +192,42 @@ impl<'t> Planner<'t> {
                 epsilon: self.epsilon,
             }
             .run(&self.model, &mut self.space, &roots, budget),
+            Algorithm::Replan => {
+                let mut all = true;
+                for (_, s) in starts {
+                    all &= self.replan_act(s, budget).is_some() || self.model.is_goal(s);
+                }
+                all
+            }
         }
+    }
+
+    fn replan_act(&mut self, s: &State, budget: &Budget) -> Option<usize> {
+        let model = &self.model;
+        self.replanner
+            .get_or_insert_with(|| replan::Replanner::new(model))
+            .act(model, s, budget)
+    }
+
+    /// How many deterministic searches the replanner has run.
+    pub fn replans(&self) -> usize {
+        self.replanner.as_ref().map_or(0, |r| r.searches)
     }
 
     /// The greedy action in `s`, searching from it first (within `budget`) unless its value
     /// is already labelled solved. None at a goal or a dead end.
     pub fn act(&mut self, s: &State, budget: &Budget) -> Option<usize> {
+        if self.config.algorithm == Algorithm::Replan {
+            return self.replan_act(s, budget);
+        }
         let id = self.space.node(&self.model, s);
         if !self.space.nodes[id as usize].solved {
             self.search(&[(1.0, s.clone())], budget);
+            if self.config.fallback && !self.space.nodes[id as usize].solved {
+                if let Some(a) = self.replan_act(s, budget) {
+                    return Some(a);
+                }
+            }
         }
         self.space.expand(&self.model, id);
         if self.space.nodes[id as usize].terminal() {
@@ -200,11 +240,23 @@ impl<'t> Planner<'t> {
             .map(|e| e.action as usize)
     }
 
-    /// The greedy policy over every expanded state.
+    /// The greedy policy over every expanded state; it gives up at dead ends and at states
+    /// whose value reached the dead-end penalty.
     pub fn policy(&self) -> Policy {
         let mut p = Policy::default();
+        if self.config.algorithm == Algorithm::Replan {
+            if let Some(r) = &self.replanner {
+                p.actions = r.path_actions.clone();
+            }
+            return p;
+        }
         for (i, n) in self.space.nodes.iter().enumerate() {
-            if n.expanded && !n.terminal() {
+            if n.goal {
+                continue;
+            }
+            if self.space.hopeless(i as u32) {
+                p.stops.insert(n.state.clone());
+            } else if n.expanded {
                 let (best, _) = self.space.greedy(i as u32);
                 if let Some(e) = n.edges.get(best as usize) {
                     p.actions.insert(n.state.clone(), e.action as usize);
@@ -231,9 +283,30 @@ impl<'t> Planner<'t> {
         let budget = Budget::new(self.config.time_limit);
         let converged = self.search(starts, &budget);
         let policy = self.policy();
-        let exact = policy::goal_probability(&self.model, &policy, starts, self.config.exact_limit);
+        let exact = match self.config.algorithm {
+            Algorithm::Replan => None,
+            _ => policy::goal_probability(&self.model, &policy, starts, self.config.exact_limit),
+        };
         let (goal_probability, exact) = match exact {
             Some(p) => (p, true),
+            None if self.config.algorithm == Algorithm::Replan => {
+                let task = Task {
+                    init: starts.to_vec(),
+                    ..self.model.task.clone()
+                };
+                let m = Model::new(&task);
+                let n = self
+                    .config
+                    .estimate_rounds
+                    .min(REPLAN_ESTIMATE_ROUNDS)
+                    .max(1);
+                let seed = self.config.seed ^ 0x5eed;
+                let turns = self.config.estimate_turns;
+                let r = rounds::run_rounds_with(&m, n, turns, seed, |s| {
+                    self.replan_act(s, &Budget::new(Some(Duration::from_secs(1))))
+                });
+                (r.reached_goal as f64 / n as f64, false)
+            }
             None => {
                 let task = Task {
                     init: starts.to_vec(),
@@ -254,6 +327,11 @@ impl<'t> Planner<'t> {
             }
         };
         let plan = policy::most_likely_plan(&self.model, &policy, starts, self.config.exact_limit);
+        let policy = if self.config.algorithm == Algorithm::Replan {
+            self.policy()
+        } else {
+            policy
+        };
         PlanResult {
             goal_probability,
             exact,

@@ -7,15 +7,22 @@ use crate::ppddl::task::{State, Task};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, VecDeque};
 
-/// The action to take in each state the planner reached.
+/// The action to take in each state the planner reached, and the states where it gives up
+/// (dead ends, and states whose expected cost reached the dead-end penalty).
 #[derive(Debug, Clone, Default)]
 pub struct Policy {
     pub actions: HashMap<State, usize>,
+    pub stops: std::collections::HashSet<State>,
 }
 
 impl Policy {
     pub fn action(&self, s: &State) -> Option<usize> {
         self.actions.get(s).copied()
+    }
+
+    /// Whether the policy gives up in `s`.
+    pub fn stops(&self, s: &State) -> bool {
+        self.stops.contains(s)
     }
 
     pub fn len(&self) -> usize {
@@ -28,7 +35,11 @@ impl Policy {
 
     /// Adds (or replaces) the actions of another policy.
     pub fn merge(&mut self, other: Policy) {
+        for s in other.actions.keys() {
+            self.stops.remove(s);
+        }
         self.actions.extend(other.actions);
+        self.stops.extend(other.stops);
     }
 }
 
@@ -43,6 +54,8 @@ pub struct Reach {
     pub roots: Vec<(u32, f64)>,
     /// False when the exploration stopped at the size limit.
     pub complete: bool,
+    /// Non-goal states where the policy has no action although some action applies.
+    pub open: usize,
 }
 
 /// Breadth-first exploration of the policy's reachable graph, up to `limit` states.
@@ -54,7 +67,9 @@ pub fn reach(model: &Model, policy: &Policy, init: &[(f64, State)], limit: usize
         succ: Vec::new(),
         roots: Vec::new(),
         complete: true,
+        open: 0,
     };
+    let mut acts = Vec::new();
     let mut index: HashMap<State, u32> = HashMap::new();
     let mut queue = VecDeque::new();
     let mut add = |s: &State, r: &mut Reach, q: &mut VecDeque<u32>| -> u32 {
@@ -87,6 +102,10 @@ pub fn reach(model: &Model, policy: &Policy, init: &[(f64, State)], limit: usize
         }
         let s = r.states[i as usize].clone();
         let Some(a) = policy.action(&s).filter(|&a| model.applicable(a, &s)) else {
+            model.applicable_actions(&s, &mut acts);
+            if !acts.is_empty() && !policy.stops(&s) {
+                r.open += 1;
+            }
             continue;
         };
         r.action[i as usize] = Some(a);
@@ -105,7 +124,8 @@ pub fn reach(model: &Model, policy: &Policy, init: &[(f64, State)], limit: usize
 }
 
 /// The probability that the policy reaches the goal, when its reachable graph has at most
-/// `limit` states (None otherwise). States that cannot reach a goal state in the graph get 0;
+/// `limit` states and the policy is closed (it has an action in every reachable non-goal
+/// state where one applies); None otherwise. States that cannot reach a goal state in the graph get 0;
 /// the rest are solved by Gauss–Seidel iteration to a residual of 1e-12.
 pub fn goal_probability(
     model: &Model,
@@ -114,7 +134,7 @@ pub fn goal_probability(
     limit: usize,
 ) -> Option<f64> {
     let r = reach(model, policy, init, limit);
-    if !r.complete {
+    if !r.complete || r.open > 0 {
         return None;
     }
     reach_goal_probability(&r)
