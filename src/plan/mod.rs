@@ -295,11 +295,7 @@ impl<'t> Planner<'t> {
                     ..self.model.task.clone()
                 };
                 let m = Model::new(&task);
-                let n = self
-                    .config
-                    .estimate_rounds
-                    .min(REPLAN_ESTIMATE_ROUNDS)
-                    .max(1);
+                let n = self.config.estimate_rounds.clamp(1, REPLAN_ESTIMATE_ROUNDS);
                 let seed = self.config.seed ^ 0x5eed;
                 let turns = self.config.estimate_turns;
                 let r = rounds::run_rounds_with(&m, n, turns, seed, |s| {
