@@ -93,7 +93,7 @@ fn every_problem_grounds() {
     for set in &sets {
         let (map, ids) = load(set);
         match ppddl::load_task_with_stats(&map, &ids) {
-            Ok((task, stats)) => {
+            Ok((task, stats, warnings)) => {
                 assert!(!task.init.is_empty(), "{set:?}: no initial state");
                 let total: f64 = task.init.iter().map(|(p, _)| p).sum();
                 assert!((total - 1.0).abs() < 1e-9, "{set:?}: init sums to {total}");
@@ -102,6 +102,9 @@ fn every_problem_grounds() {
                         let s: f64 = outs.iter().map(|o| o.prob).sum();
                         assert!((s - 1.0).abs() < 1e-9, "{}: outcomes sum to {s}", a.name);
                     }
+                }
+                for w in &warnings {
+                    println!("{}", tsc::diag::render_plain(&map, std::slice::from_ref(w)));
                 }
                 println!(
                     "{}: {} atoms, {} actions ({} / {} before pruning), {:.3} s",
@@ -135,4 +138,67 @@ fn the_broken_elevators_file_gets_a_precise_error() {
     let l = d.primary().unwrap();
     assert_eq!(map.line_col(l.file, l.span.start).0, 33);
     assert_eq!(&map.text(l.file)[l.span.clone()], "07");
+}
+
+#[test]
+fn print_then_parse_gives_the_same_ast() {
+    let Some(dir) = corpus() else { return };
+    let mut checked = 0;
+    for p in files_under(&dir) {
+        if is_known_broken(&p) {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        let parsed = ppddl::parse::parse_file(0, &text)
+            .unwrap_or_else(|e| panic!("{}: {:?}", p.display(), e[0].message));
+        let mut printed = String::new();
+        for d in &parsed.domains {
+            printed.push_str(&ppddl::print::domain(d));
+        }
+        for q in &parsed.problems {
+            printed.push_str(&ppddl::print::problem(q));
+        }
+        let again = ppddl::parse::parse_file(0, &printed).unwrap_or_else(|e| {
+            panic!(
+                "{}: printed text does not parse: {:?}\n{printed}",
+                p.display(),
+                e[0]
+            )
+        });
+        assert!(
+            again.domains == parsed.domains,
+            "{}: domains differ",
+            p.display()
+        );
+        assert!(
+            again.problems == parsed.problems,
+            "{}: problems differ",
+            p.display()
+        );
+        // the canonical form is a fixed point
+        let mut twice = String::new();
+        for d in &again.domains {
+            twice.push_str(&ppddl::print::domain(d));
+        }
+        for q in &again.problems {
+            twice.push_str(&ppddl::print::problem(q));
+        }
+        assert_eq!(printed, twice, "{}", p.display());
+        checked += 1;
+    }
+    assert!(checked >= 150, "only {checked} files");
+}
+
+#[test]
+fn every_file_checks_without_errors() {
+    let Some(dir) = corpus() else { return };
+    for set in problem_sets(&dir) {
+        let (map, ids) = load(&set);
+        let diags = ppddl::check_sources(&map, &ids);
+        assert!(
+            !tsc::diag::has_errors(&diags),
+            "{}",
+            tsc::diag::render_plain(&map, &diags)
+        );
+    }
 }

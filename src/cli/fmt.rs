@@ -1,14 +1,32 @@
-//! `tsc fmt FILE`: prints a PPDDL file in canonical form.
+//! `tsc fmt FILE`: prints a PPDDL file in canonical form (every definition, in file order).
 
+use super::{read_source, report, Format};
+use crate::diag::SourceMap;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The PPDDL file to print
     pub file: PathBuf,
+    /// Format of the diagnostics when the file does not parse
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args;
-    super::not_built("fmt")
+    let mut map = SourceMap::new();
+    let id = match read_source(&mut map, &args.file) {
+        Ok(id) => id,
+        Err(e) => return super::fail(e),
+    };
+    match crate::ppddl::format_source(map.text(id), id) {
+        Ok(text) => {
+            print!("{text}");
+            0
+        }
+        Err(diags) => {
+            report(&map, &diags, args.format);
+            1
+        }
+    }
 }

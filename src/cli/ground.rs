@@ -28,16 +28,12 @@ pub fn run(args: Args) -> u8 {
             Err(e) => return super::fail(e),
         }
     }
-    let warnings: Vec<_> = crate::ppddl::check_sources(&map, &ids)
-        .into_iter()
-        .filter(|d| !d.is_error())
-        .collect();
     match crate::ppddl::load_task_with_stats(&map, &ids) {
         Err(diags) => {
             report(&map, &diags, args.format);
             1
         }
-        Ok((task, stats)) => {
+        Ok((task, stats, warnings)) => {
             if args.format == Format::Text {
                 report(&map, &warnings, args.format);
             }

@@ -81,11 +81,12 @@ struct Grounder<'a> {
     domain: &'a Domain,
     problem: &'a Problem,
     objects: Vec<String>,
-    object_index: HashMap<&'a str, Obj>,
+    /// Names are case-insensitive (as in mdpsim): maps are keyed by lower-case names.
+    object_index: HashMap<String, Obj>,
     /// Objects of each type, subtypes included, in declaration order.
     of_type: HashMap<String, Vec<Obj>>,
     preds: Vec<Pred>,
-    pred_index: HashMap<&'a str, u32>,
+    pred_index: HashMap<String, u32>,
     /// Rigid atoms that hold, as keys.
     rigid_true: std::collections::HashSet<Vec<u32>>,
     /// Fluent atoms: key (predicate, args...) → id.
@@ -98,7 +99,19 @@ struct Grounder<'a> {
 type Env = Vec<(String, Obj)>;
 
 fn lookup(env: &Env, name: &str) -> Option<Obj> {
-    env.iter().rev().find(|(n, _)| n == name).map(|(_, o)| *o)
+    env.iter()
+        .rev()
+        .find(|(n, _)| n.eq_ignore_ascii_case(name))
+        .map(|(_, o)| *o)
+}
+
+/// A name in lower case, without copying when it already is.
+fn lc(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.bytes().any(|b| b.is_ascii_uppercase()) {
+        std::borrow::Cow::Owned(s.to_ascii_lowercase())
+    } else {
+        std::borrow::Cow::Borrowed(s)
+    }
 }
 
 impl<'a> Grounder<'a> {
@@ -149,9 +162,10 @@ impl<'a> Grounder<'a> {
         for schema in &domain.actions {
             self.ground_action(schema, &mut actions);
         }
+        // no goal: no state ends an episode (a pure reward problem)
         let goal = match &self.problem.goal {
             Some(f) => self.cond(f, &mut Vec::new(), false),
-            None => Cond::True,
+            None => Cond::False,
         };
         if crate::diag::has_errors(&self.diags) {
             return None;
@@ -175,24 +189,24 @@ impl<'a> Grounder<'a> {
     // ------------------------------------------------------------------ objects and types
 
     fn collect_objects(&mut self) {
-        // type → parents
-        let mut parents: HashMap<&str, Vec<&str>> = HashMap::new();
+        // type → parents, in lower case
+        let mut parents: HashMap<String, Vec<String>> = HashMap::new();
         for t in &self.domain.types {
-            let entry = parents.entry(t.name.text.as_str()).or_default();
+            let entry = parents.entry(t.name.text.to_ascii_lowercase()).or_default();
             if let Some(ty) = &t.ty {
                 for p in &ty.names {
-                    entry.push(p.text.as_str());
+                    entry.push(p.text.to_ascii_lowercase());
                 }
             }
         }
-        let ancestors = |t: &'a str| -> Vec<String> {
-            let mut out: Vec<String> = vec![t.to_string()];
+        let ancestors = |t: String| -> Vec<String> {
+            let mut out: Vec<String> = vec![t.clone()];
             let mut stack = vec![t];
             while let Some(x) = stack.pop() {
-                for p in parents.get(x).map(Vec::as_slice).unwrap_or(&[]) {
-                    if !out.iter().any(|o| o == p) {
-                        out.push(p.to_string());
-                        stack.push(p);
+                for p in parents.get(&x).map(Vec::as_slice).unwrap_or(&[]) {
+                    if !out.contains(p) {
+                        out.push(p.clone());
+                        stack.push(p.clone());
                     }
                 }
             }
@@ -208,23 +222,28 @@ impl<'a> Grounder<'a> {
             .chain(self.problem.objects.iter())
             .collect();
         for o in all {
-            let id = match self.object_index.get(o.name.text.as_str()) {
-                Some(&id) => id,
+            let (id, again) = match self.object_index.get(lc(&o.name.text).as_ref()) {
+                Some(&id) => (id, true),
                 None => {
                     let id = self.objects.len() as Obj;
                     self.objects.push(o.name.text.clone());
-                    self.object_index.insert(o.name.text.as_str(), id);
-                    id
+                    self.object_index.insert(lc(&o.name.text).into_owned(), id);
+                    (id, false)
                 }
             };
-            let declared: Vec<&'a str> = match &o.ty {
-                Some(ty) => ty.names.iter().map(|n| n.text.as_str()).collect(),
-                None => vec!["object"],
+            let declared: Vec<String> = match &o.ty {
+                Some(ty) => ty
+                    .names
+                    .iter()
+                    .map(|n| n.text.to_ascii_lowercase())
+                    .collect(),
+                None => vec!["object".into()],
             };
             for d in declared {
                 for t in ancestors(d) {
                     let list = self.of_type.entry(t).or_default();
-                    if !list.contains(&id) {
+                    // a first declaration is new to every list: no search needed
+                    if !again || !list.contains(&id) {
                         list.push(id);
                     }
                 }
@@ -238,18 +257,12 @@ impl<'a> Grounder<'a> {
             Some(t) => {
                 let mut out: Vec<Obj> = Vec::new();
                 for n in &t.names {
-                    for &o in self
-                        .of_type
-                        .get(n.text.as_str())
-                        .map(Vec::as_slice)
-                        .unwrap_or(&[])
-                    {
-                        if !out.contains(&o) {
-                            out.push(o);
-                        }
+                    if let Some(list) = self.of_type.get(lc(&n.text).as_ref()) {
+                        out.extend_from_slice(list);
                     }
                 }
                 out.sort_unstable();
+                out.dedup();
                 out
             }
         }
@@ -259,11 +272,11 @@ impl<'a> Grounder<'a> {
 
     fn collect_predicates(&mut self) {
         for p in &self.domain.predicates {
-            if self.pred_index.contains_key(p.name.text.as_str()) {
+            if self.pred_index.contains_key(lc(&p.name.text).as_ref()) {
                 continue;
             }
             self.pred_index
-                .insert(p.name.text.as_str(), self.preds.len() as u32);
+                .insert(lc(&p.name.text).into_owned(), self.preds.len() as u32);
             self.preds.push(Pred {
                 name: p.name.text.clone(),
                 arity: p.params.len(),
@@ -282,14 +295,14 @@ impl<'a> Grounder<'a> {
             }
         }
         for name in changed {
-            if let Some(&i) = self.pred_index.get(name.as_str()) {
+            if let Some(&i) = self.pred_index.get(lc(&name).as_ref()) {
                 self.preds[i as usize].rigid = false;
             }
         }
     }
 
     fn pred(&mut self, atom: &Atom) -> Option<u32> {
-        match self.pred_index.get(atom.predicate.text.as_str()) {
+        match self.pred_index.get(lc(&atom.predicate.text).as_ref()) {
             Some(&p) => {
                 if self.preds[p as usize].arity != atom.args.len() {
                     self.error(
@@ -330,7 +343,7 @@ impl<'a> Grounder<'a> {
                     None
                 }
             },
-            Term::Object(n) => match self.object_index.get(n.text.as_str()) {
+            Term::Object(n) => match self.object_index.get(lc(&n.text).as_ref()) {
                 Some(&o) => Some(o),
                 None => {
                     self.error(
@@ -551,7 +564,7 @@ impl<'a> Grounder<'a> {
                 }
             }
             EffectKind::Update(op, head, value) => {
-                if head.name.text != "reward" || !head.args.is_empty() {
+                if !head.name.text.eq_ignore_ascii_case("reward") || !head.args.is_empty() {
                     self.error(
                         head.span,
                         format!("cannot ground a change of `{}`", head.name.text),
@@ -605,7 +618,7 @@ impl<'a> Grounder<'a> {
             EffectKind::Add(a)
                 if self
                     .pred_index
-                    .get(a.predicate.text.as_str())
+                    .get(lc(&a.predicate.text).as_ref())
                     .is_some_and(|&p| self.preds[p as usize].rigid) =>
             {
                 if let Some(key) = self.key(a, &Vec::new()) {
@@ -633,7 +646,7 @@ impl<'a> Grounder<'a> {
                 let rigid = a.is_equality()
                     || self
                         .pred_index
-                        .get(a.predicate.text.as_str())
+                        .get(lc(&a.predicate.text).as_ref())
                         .is_some_and(|&p| self.preds[p as usize].rigid);
                 if !rigid {
                     continue;
@@ -642,7 +655,10 @@ impl<'a> Grounder<'a> {
                 let mut ok = true;
                 for t in &a.args {
                     if let Term::Var(v) = t {
-                        match params.iter().position(|p| p.name.text == v.text) {
+                        match params
+                            .iter()
+                            .position(|p| p.name.text.eq_ignore_ascii_case(&v.text))
+                        {
                             Some(i) => depth = depth.max(i + 1),
                             None => ok = false,
                         }

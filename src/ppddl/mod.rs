@@ -7,8 +7,10 @@
 //! CMU-CS-04-167, 2004) and is at least as strict as mdpsim, the IPPC's reference parser.
 
 pub mod ast;
+pub mod check;
 pub mod ground;
 pub mod parse;
+pub mod print;
 pub mod task;
 
 use crate::diag::{Diagnostic, FileId, SourceMap};
@@ -37,27 +39,42 @@ pub fn parse_sources(
 
 /// Parses and checks PPDDL files together (a problem may name a domain of another file).
 pub fn check_sources(map: &SourceMap, files: &[FileId]) -> Vec<Diagnostic> {
-    let (_, _, diags) = parse_sources(map, files);
+    let (domains, problems, mut diags) = parse_sources(map, files);
+    let complete = diags.is_empty();
+    diags.extend(check::check(&domains, &problems, complete));
+    sort_diagnostics(&mut diags);
     diags
+}
+
+/// Orders diagnostics by file and place (stable: one place keeps its order of discovery).
+pub fn sort_diagnostics(diags: &mut [Diagnostic]) {
+    diags.sort_by_key(|d| d.primary().map(|l| (l.file, l.span.start)));
 }
 
 /// Parses and checks the files, picks the problem (there must be exactly one) and its domain,
 /// and grounds them.
 pub fn load_task(map: &SourceMap, files: &[FileId]) -> Result<task::Task, Vec<Diagnostic>> {
-    load_task_with_stats(map, files).map(|(t, _)| t)
+    load_task_with_stats(map, files).map(|(t, _, _)| t)
 }
 
-/// [`load_task`], with the grounder's counts.
+/// [`load_task`], with the grounder's counts and the checker's warnings.
 pub fn load_task_with_stats(
     map: &SourceMap,
     files: &[FileId],
-) -> Result<(task::Task, ground::Stats), Vec<Diagnostic>> {
-    let (domains, problems, diags) = parse_sources(map, files);
+) -> Result<(task::Task, ground::Stats, Vec<Diagnostic>), Vec<Diagnostic>> {
+    let (domains, problems, mut diags) = parse_sources(map, files);
     if crate::diag::has_errors(&diags) {
         return Err(diags);
     }
     let (domain, problem) = pick(&domains, &problems, map, files)?;
-    ground::ground_with_stats(domain, problem)
+    diags.extend(check::check_domain(domain));
+    diags.extend(check::check_problem(domain, problem));
+    if crate::diag::has_errors(&diags) {
+        diags.retain(|d| d.is_error());
+        return Err(diags);
+    }
+    let (task, stats) = ground::ground_with_stats(domain, problem)?;
+    Ok((task, stats, diags))
 }
 
 /// The one problem of the files and the domain it names.
@@ -130,4 +147,26 @@ fn quote_list(names: &[&str]) -> String {
         .map(|n| format!("`{n}`"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// The canonical text of one file: its domains and problems in the order they were written.
+pub fn format_source(text: &str, file: FileId) -> Result<String, Vec<Diagnostic>> {
+    let parsed = parse::parse_file(file, text)?;
+    let mut defs: Vec<(usize, String)> = parsed
+        .domains
+        .iter()
+        .map(|d| (d.span.start, print::domain(d)))
+        .chain(
+            parsed
+                .problems
+                .iter()
+                .map(|p| (p.span.start, print::problem(p))),
+        )
+        .collect();
+    defs.sort_by_key(|(start, _)| *start);
+    Ok(defs
+        .into_iter()
+        .map(|(_, t)| t)
+        .collect::<Vec<_>>()
+        .join("\n"))
 }

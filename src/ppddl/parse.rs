@@ -139,17 +139,38 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     } else {
         format!("unexpected `{found}`")
     };
+    // the grammar's literal `)` is not among pest's expected rules: where a list of sections,
+    // conditions or effects may go on, it may also close
+    if expected.iter().any(|e| {
+        matches!(
+            *e,
+            "a section" | "a condition" | "an effect" | "an initial fact"
+        )
+    }) {
+        expected.push("`)`");
+    }
     let label = if expected.is_empty() {
         "not valid PPDDL here".to_string()
     } else {
         format!("expected {}", join_or(&expected))
     };
-    let span = if span.is_empty() && pos > 0 {
-        pos - 1..pos
+    let unclosed = if found.is_empty() {
+        innermost_unclosed(text)
+    } else {
+        None
+    };
+    let span = if found.is_empty() {
+        // at the end of the file: point at its last token
+        let end = text.trim_end().len();
+        let start = text[..end].char_indices().last().map_or(0, |(i, _)| i);
+        start..end
     } else {
         span
     };
     let mut d = Diagnostic::error("E0401", message).at(file, span, label);
+    if let Some(open) = unclosed {
+        d = d.also(file, open..open + 1, "this `(` is never closed");
+    }
     if found.is_empty() {
         d = d.with_help("a parenthesis may be missing: every `(` needs its `)`");
     } else if found == ")" {
@@ -160,6 +181,25 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         d = d.with_help("a number can stand only as a probability or in a numeric expression");
     }
     d
+}
+
+/// The position of the innermost `(` left open at the end of the text (comments skipped).
+fn innermost_unclosed(text: &str) -> Option<usize> {
+    let mut stack = Vec::new();
+    let mut in_comment = false;
+    for (i, c) in text.char_indices() {
+        match c {
+            '\n' => in_comment = false,
+            _ if in_comment => {}
+            ';' => in_comment = true,
+            '(' => stack.push(i),
+            ')' => {
+                stack.pop();
+            }
+            _ => {}
+        }
+    }
+    stack.pop()
 }
 
 fn join_or(items: &[&str]) -> String {
