@@ -9,6 +9,7 @@
 //! Pure: no I/O, all randomness from the seed (one stream per stage and partition, so the
 //! result does not depend on the number of threads).
 
+pub mod closed_loop;
 pub mod effect;
 pub mod emit;
 pub mod factor;
@@ -162,22 +163,33 @@ pub fn abstract_experience(
                 .iter()
                 .map(|&t| exp.transitions[t].state.as_slice())
                 .collect();
-            let mut neg: Vec<&[f64]> = exp
+            // Negatives in groups: where the option cannot start, then each other
+            // partition of the option (inert ones included).
+            let cannot: Vec<&[f64]> = exp
                 .initiation
                 .iter()
                 .filter(|s| (s.can_start >> o) & 1 == 0)
                 .map(|s| s.state.as_slice())
                 .collect();
-            for q in parts.iter().chain(&partitioning.inert).filter(|q| {
-                q.option == o && !(q.index == part.index && q.outcomes == part.outcomes)
-            }) {
-                neg.extend(
-                    q.transitions()
-                        .iter()
-                        .map(|&t| exp.transitions[t].state.as_slice()),
-                );
+            let mut others: Vec<Vec<&[f64]>> = Vec::new();
+            let all = parts
+                .iter()
+                .map(|x| (true, x))
+                .chain(partitioning.inert.iter().map(|x| (false, x)));
+            for (q, (active, other)) in all.enumerate() {
+                if other.option == o && !(active && q == p) {
+                    others.push(
+                        other
+                            .transitions()
+                            .iter()
+                            .map(|&t| exp.transitions[t].state.as_slice())
+                            .collect(),
+                    );
+                }
             }
-            precondition::learn(
+            let mut neg: Vec<&[&[f64]]> = vec![&cannot];
+            neg.extend(others.iter().map(|g| g.as_slice()));
+            precondition::learn_grouped(
                 &pos,
                 &neg,
                 &params.classifier,

@@ -3,8 +3,9 @@
 //! Takes the transitions of an [`Experience`]; gives [`Partition`]s, each one option with one
 //! initiation set and one or more outcomes (the abstract-subgoal property of Skills to
 //! Symbols, JAIR 2018, §4). Per option, transitions are grouped by exact mask, the masked next
-//! states of each group are clustered with DBSCAN (linfa-clustering; eps 0.05, 5 points, noise
-//! dropped, as in the reference implementation) and clusters whose start states overlap are
+//! states of each group are clustered with DBSCAN (linfa-clustering; 5 points, noise dropped,
+//! as in the reference implementation, but eps 0.01 rather than 0.05) and clusters whose start
+//! states overlap are
 //! merged into one probabilistic partition, an outcome's probability being its share of the
 //! partition's transitions.
 //!
@@ -38,7 +39,7 @@ pub struct PartitionParams {
 impl Default for PartitionParams {
     fn default() -> Self {
         PartitionParams {
-            eps: 0.05,
+            eps: 0.01,
             min_samples: 5,
             overlap_radius: 0.01,
             overlap_fraction: 0.5,

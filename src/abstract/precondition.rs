@@ -107,44 +107,58 @@ impl Precondition {
     }
 }
 
-/// Keeps at most `max` of the points: each class in proportion, except that a rare class
-/// keeps up to half of the sample (an initiation set met 40 times among 40,000 states would
-/// otherwise keep one point). The class weights are balanced anyway, and the sigmoid is fitted
-/// on this sample, so a probability reads "as likely inside as outside", not the base rate.
-fn subsample(
-    pos: &[&[f64]],
-    neg: &[&[f64]],
-    max: usize,
-    rng: &mut Rng,
-) -> (Vec<Vec<f64>>, Vec<bool>) {
-    let total = pos.len() + neg.len();
-    let (np, nn) = if total <= max {
-        (pos.len(), neg.len())
-    } else {
-        let share = |n: usize| (n as f64 * max as f64 / total as f64).round() as usize;
-        let half = max / 2;
-        let np = share(pos.len()).max(pos.len().min(half)).min(pos.len());
-        let nn = share(neg.len()).max(neg.len().min(half)).min(neg.len());
-        // Trim the larger class back to the budget.
-        if np + nn > max {
-            if np >= nn {
-                (max - nn, nn)
-            } else {
-                (np, max - np)
-            }
-        } else {
-            (np, nn)
+/// Keeps at most `max` of the points. `groups[0]` are the positives, the others groups of
+/// negatives. The positives keep their share, or up to half of the sample when rare (an
+/// initiation set met 40 times among 40,000 states would otherwise keep one point); the
+/// negatives' budget is shared equally among their groups, a small group keeping all of its
+/// points and leaving the rest to the others. Returns the points and each one's group.
+fn subsample(groups: &[&[&[f64]]], max: usize, rng: &mut Rng) -> (Vec<Vec<f64>>, Vec<usize>) {
+    let total: usize = groups.iter().map(|g| g.len()).sum();
+    let mut take: Vec<usize> = groups.iter().map(|g| g.len()).collect();
+    if total > max {
+        let npos = groups[0].len();
+        let share = (npos as f64 * max as f64 / total as f64).round() as usize;
+        let negs = total - npos;
+        let np = share
+            .max(npos.min(max / 2))
+            .min(npos)
+            .min(max.saturating_sub(negs.min(max / 2)));
+        take[0] = np;
+        // Water-filling of the negatives' budget.
+        let mut budget = max - np;
+        let mut open: Vec<usize> = (1..groups.len())
+            .filter(|&g| !groups[g].is_empty())
+            .collect();
+        for t in take.iter_mut().skip(1) {
+            *t = 0;
         }
-    };
-    let mut pts = Vec::with_capacity(np + nn);
-    let mut lab = Vec::with_capacity(np + nn);
-    for (set, k, l) in [(pos, np, true), (neg, nn, false)] {
-        for i in choose(set.len(), k, rng) {
-            pts.push(set[i].to_vec());
-            lab.push(l);
+        while budget > 0 && !open.is_empty() {
+            let each = (budget / open.len()).max(1);
+            let mut next = Vec::new();
+            for &g in &open {
+                if budget == 0 {
+                    break;
+                }
+                let room = groups[g].len() - take[g];
+                let add = room.min(each).min(budget);
+                take[g] += add;
+                budget -= add;
+                if take[g] < groups[g].len() {
+                    next.push(g);
+                }
+            }
+            open = next;
         }
     }
-    (pts, lab)
+    let mut pts = Vec::new();
+    let mut grp = Vec::new();
+    for (g, set) in groups.iter().enumerate() {
+        for i in choose(set.len(), take[g], rng) {
+            pts.push(set[i].to_vec());
+            grp.push(g);
+        }
+    }
+    (pts, grp)
 }
 
 /// `k` distinct indices of 0..n in increasing order (a partial Fisher–Yates shuffle).
@@ -162,32 +176,50 @@ pub fn choose(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
     out
 }
 
-/// A labelled sample with its stratified fold assignment.
+/// A labelled sample with its groups (0: positives) and a fold assignment stratified by group.
 struct Sample {
     points: Vec<Vec<f64>>,
     labels: Vec<bool>,
+    group: Vec<usize>,
     fold: Vec<usize>,
     folds: usize,
 }
 
+/// Per row of `rows`: n / (G × n_g), G the groups present among `rows`, n_g the rows of its group.
+fn group_weights(rows: &[usize], group: &[usize]) -> Vec<f64> {
+    let mut count: std::collections::BTreeMap<usize, usize> = Default::default();
+    for &r in rows {
+        *count.entry(group[r]).or_default() += 1;
+    }
+    let (n, g) = (rows.len() as f64, count.len() as f64);
+    rows.iter()
+        .map(|&r| n / (g * count[&group[r]] as f64))
+        .collect()
+}
+
 impl Sample {
-    fn new(points: Vec<Vec<f64>>, labels: Vec<bool>, folds: usize, rng: &mut Rng) -> Sample {
-        let mut fold = vec![0; labels.len()];
-        for class in [true, false] {
-            let mut members: Vec<usize> =
-                (0..labels.len()).filter(|&i| labels[i] == class).collect();
-            // Shuffle, then deal round-robin.
+    fn new(points: Vec<Vec<f64>>, group: Vec<usize>, folds: usize, rng: &mut Rng) -> Sample {
+        let mut fold = vec![0; group.len()];
+        let ngroups = group.iter().max().map_or(0, |m| m + 1);
+        let mut dealt = 0usize;
+        for g in 0..ngroups {
+            let mut members: Vec<usize> = (0..group.len()).filter(|&i| group[i] == g).collect();
+            // Shuffle, then deal round-robin (continuing across groups, so that small groups
+            // do not all start in fold 0).
             for i in (1..members.len()).rev() {
                 let j = rng::below(rng, (i + 1) as u64) as usize;
                 members.swap(i, j);
             }
-            for (r, &m) in members.iter().enumerate() {
-                fold[m] = r % folds;
+            for &m in &members {
+                fold[m] = dealt % folds;
+                dealt += 1;
             }
         }
+        let labels = group.iter().map(|&g| g == 0).collect();
         Sample {
             points,
             labels,
+            group,
             fold,
             folds,
         }
@@ -201,7 +233,7 @@ impl Sample {
         out
     }
 
-    /// Balanced accuracy of k-fold CV and the out-of-fold decision values.
+    /// Group-balanced accuracy of k-fold CV and the out-of-fold decision values.
     fn cv(&self, vars: &[usize], c: f64, gamma: f64) -> (f64, Vec<f64>) {
         let n = self.labels.len();
         let flat = self.flat(vars);
@@ -221,8 +253,9 @@ impl Sample {
                 }
                 continue;
             }
-            let p = SvmParams::new(c, gamma).balanced(&labels);
-            let (coef, rho) = svm::solve(&k, n, &train, &labels, &p);
+            let w = group_weights(&train, &self.group);
+            let (coef, rho) =
+                svm::solve_weighted(&k, n, &train, &labels, &w, &SvmParams::new(c, gamma));
             for i in (0..n).filter(|&i| self.fold[i] == f) {
                 let mut s = -rho;
                 for (t, &r) in train.iter().enumerate() {
@@ -233,8 +266,34 @@ impl Sample {
                 dec[i] = s;
             }
         }
-        (balanced_accuracy(&dec, &self.labels), dec)
+        (group_accuracy(&dec, &self.group), dec)
     }
+
+    /// The machine on the whole sample.
+    fn fit(&self, vars: &[usize], c: f64, gamma: f64) -> Svm {
+        let n = self.labels.len();
+        let flat = self.flat(vars);
+        let k = svm::kernel_matrix(&flat, vars.len(), gamma);
+        let rows: Vec<usize> = (0..n).collect();
+        let w = group_weights(&rows, &self.group);
+        let (coef, rho) =
+            svm::solve_weighted(&k, n, &rows, &self.labels, &w, &SvmParams::new(c, gamma));
+        Svm::from_solution(&flat, vars.len(), &rows, &coef, rho, gamma)
+    }
+}
+
+/// The mean over groups of the accuracy of the sign of `dec` (group 0 positive, others negative).
+pub fn group_accuracy(dec: &[f64], group: &[usize]) -> f64 {
+    let mut hit: std::collections::BTreeMap<usize, (usize, usize)> = Default::default();
+    for (d, &g) in dec.iter().zip(group) {
+        let e = hit.entry(g).or_default();
+        e.1 += 1;
+        e.0 += ((*d > 0.0) == (g == 0)) as usize;
+    }
+    if hit.is_empty() {
+        return 1.0;
+    }
+    hit.values().map(|&(h, n)| h as f64 / n as f64).sum::<f64>() / hit.len() as f64
 }
 
 /// Mean of the per-class accuracies of the sign of `dec`.
@@ -261,6 +320,21 @@ pub fn learn(
     params: &ClassifierParams,
     rng: &mut Rng,
 ) -> Precondition {
+    learn_grouped(pos, &[neg], params, rng)
+}
+
+/// Learns a precondition from positive states and groups of negative ones (where the option
+/// cannot start; each other partition's start states). Every group weighs the same in the
+/// machine's loss and in the cross-validation score, so that a few states of another
+/// partition that differ from the positives only in one variable (the bolt, with the agent
+/// at the same place) count as much as thousands of states far away: dropping that variable
+/// then costs a third of the score, not a fraction of a percent.
+pub fn learn_grouped(
+    pos: &[&[f64]],
+    neg: &[&[&[f64]]],
+    params: &ClassifierParams,
+    rng: &mut Rng,
+) -> Precondition {
     let constant = |p: f64| Precondition {
         variables: Vec::new(),
         model: Classifier::Constant(p),
@@ -271,12 +345,15 @@ pub fn learn(
     if pos.is_empty() {
         return constant(0.0);
     }
-    if neg.is_empty() {
+    let negatives: usize = neg.iter().map(|g| g.len()).sum();
+    if negatives == 0 {
         return constant(1.0);
     }
     let dim = pos[0].len();
-    let (pts, lab) = subsample(pos, neg, params.max_select_samples, rng);
-    let sel = Sample::new(pts, lab, params.folds, rng);
+    let mut groups: Vec<&[&[f64]]> = vec![pos];
+    groups.extend(neg.iter().copied().filter(|g| !g.is_empty()));
+    let (pts, grp) = subsample(&groups, params.max_select_samples, rng);
+    let sel = Sample::new(pts, grp, params.folds, rng);
     // Candidates: the variables that vary in the sample.
     let candidates: Vec<usize> = (0..dim)
         .filter(|&v| {
@@ -285,7 +362,7 @@ pub fn learn(
         })
         .collect();
     if candidates.is_empty() {
-        let share = pos.len() as f64 / (pos.len() + neg.len()) as f64;
+        let share = pos.len() as f64 / (pos.len() + negatives) as f64;
         return constant(share);
     }
     // Hyper-parameters on all candidates.
@@ -340,13 +417,11 @@ pub fn learn(
     }
     kept.sort_unstable();
     // Final fit: out-of-fold decisions for the sigmoid, then the machine on the whole sample.
-    let (pts, lab) = subsample(pos, neg, params.max_samples, rng);
-    let fin = Sample::new(pts, lab, params.folds, rng);
+    let (pts, grp) = subsample(&groups, params.max_samples, rng);
+    let fin = Sample::new(pts, grp, params.folds, rng);
     let (cv_score, dec) = fin.cv(&kept, c, gamma);
     let platt = Platt::fit(&dec, &fin.labels);
-    let flat = fin.flat(&kept);
-    let p = SvmParams::new(c, gamma).balanced(&fin.labels);
-    let svm = Svm::fit(&flat, kept.len(), &fin.labels, &p);
+    let svm = fin.fit(&kept, c, gamma);
     Precondition {
         variables: kept,
         model: Classifier::Svm { svm, platt },
@@ -402,6 +477,44 @@ mod tests {
         assert!(pre.probability(&[0.2, 0.1, 0.2, 0.5]) < 0.1);
     }
 
+    /// The agent at the same places, a bolt locked or not: the option ends elsewhere when it
+    /// is unlocked. A few such hard negatives among many easy ones must keep the bolt.
+    #[test]
+    fn a_few_hard_negatives_keep_their_variable() {
+        let mut r = rng::seeded(21);
+        let mut pos = Vec::new();
+        let mut hard = Vec::new();
+        let mut easy = Vec::new();
+        for i in 0..3000 {
+            let x = rng::unit(&mut r);
+            let bolt = if rng::chance(&mut r, 0.5) { 1.0 } else { 0.0 };
+            let p = vec![x, bolt, rng::unit(&mut r)];
+            if x < 0.3 {
+                if bolt == 0.0 {
+                    pos.push(p);
+                } else if i % 20 == 0 {
+                    hard.push(p);
+                }
+            } else {
+                easy.push(p);
+            }
+        }
+        fn refs(v: &[Vec<f64>]) -> Vec<&[f64]> {
+            v.iter().map(|p| p.as_slice()).collect()
+        }
+        let (p, h, e) = (refs(&pos), refs(&hard), refs(&easy));
+        assert!(h.len() < 40);
+        let pre = learn_grouped(
+            &p,
+            &[&e, &h],
+            &ClassifierParams::default(),
+            &mut rng::seeded(3),
+        );
+        assert_eq!(pre.variables, vec![0, 1]);
+        assert!(pre.probability(&[0.1, 1.0, 0.5]) < 0.5);
+        assert!(pre.probability(&[0.1, 0.0, 0.5]) > 0.5);
+    }
+
     #[test]
     fn one_class_gives_a_constant() {
         let (pts, _) = data(50, 2);
@@ -437,15 +550,19 @@ mod tests {
         let b: Vec<Vec<f64>> = (0..900).map(|i| vec![i as f64]).collect();
         let pa: Vec<&[f64]> = a.iter().map(|p| p.as_slice()).collect();
         let pb: Vec<&[f64]> = b.iter().map(|p| p.as_slice()).collect();
-        let (pts, lab) = subsample(&pa, &pb, 400, &mut rng::seeded(1));
+        let count = |g: &[usize], k: usize| g.iter().filter(|&&x| x == k).count();
+        let (pts, g) = subsample(&[&pa, &pb], 400, &mut rng::seeded(1));
         assert_eq!(pts.len(), 400);
-        assert_eq!(lab.iter().filter(|&&l| l).count(), 200);
-        // A common class keeps its share.
-        let (pts, lab) = subsample(&pa[..200], &pb, 400, &mut rng::seeded(1));
-        assert_eq!(pts.len(), 400);
-        assert_eq!(lab.iter().filter(|&&l| l).count(), 200);
-        let (_, lab) = subsample(&pa[..10], &pb, 400, &mut rng::seeded(1));
-        assert_eq!(lab.iter().filter(|&&l| l).count(), 10);
-        assert_eq!(lab.len(), 400);
+        assert_eq!(count(&g, 0), 200);
+        let (_, g) = subsample(&[&pa[..10], &pb], 400, &mut rng::seeded(1));
+        assert_eq!(count(&g, 0), 10);
+        assert_eq!(g.len(), 400);
+        // Negatives: a small group keeps all its points, the rest goes to the big one.
+        let (_, g) = subsample(
+            &[&pa[..100], &pb[..20], &pb[20..]],
+            400,
+            &mut rng::seeded(1),
+        );
+        assert_eq!((count(&g, 0), count(&g, 1), count(&g, 2)), (100, 20, 280));
     }
 }

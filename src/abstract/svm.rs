@@ -91,13 +91,27 @@ pub fn solve(
     labels: &[bool],
     p: &SvmParams,
 ) -> (Vec<f64>, f64) {
+    let weights: Vec<f64> = labels
+        .iter()
+        .map(|&l| if l { p.weight_pos } else { p.weight_neg })
+        .collect();
+    solve_weighted(k, n_all, rows, labels, &weights, p)
+}
+
+/// As [`solve`], with a weight per row on the box constraint (C × weight), instead of the
+/// class weights of `p`.
+pub fn solve_weighted(
+    k: &[f64],
+    n_all: usize,
+    rows: &[usize],
+    labels: &[bool],
+    weights: &[f64],
+    p: &SvmParams,
+) -> (Vec<f64>, f64) {
     let n = rows.len();
     debug_assert_eq!(labels.len(), n);
     let y: Vec<f64> = labels.iter().map(|&l| if l { 1.0 } else { -1.0 }).collect();
-    let cap: Vec<f64> = labels
-        .iter()
-        .map(|&l| p.c * if l { p.weight_pos } else { p.weight_neg })
-        .collect();
+    let cap: Vec<f64> = weights.iter().map(|w| p.c * w).collect();
     let kk = |a: usize, b: usize| k[rows[a] * n_all + rows[b]];
     let mut alpha = vec![0.0; n];
     let mut grad = vec![-1.0; n];

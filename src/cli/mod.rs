@@ -10,6 +10,7 @@ pub mod explore;
 pub mod fmt;
 pub mod ground;
 pub mod plan;
+pub mod plan_world;
 pub mod simulate;
 pub mod simulate_options;
 pub mod validate;
@@ -110,6 +111,7 @@ pub fn fail(message: impl std::fmt::Display) -> u8 {
     1
 }
 
+#[allow(dead_code)] // every subcommand is built now; kept for the next one
 pub(crate) fn not_built(what: &str) -> u8 {
     fail(format!("`tsc {what}` is not built yet"))
 }

@@ -36,6 +36,9 @@ pub struct Args {
     pub turns: usize,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// For a world: episodes to run the policy's options in the world itself
+    #[arg(long, default_value_t = 200)]
+    pub rollouts: usize,
     /// The cost of giving up in a dead end, in typical step costs (larger: the goal
     /// probability weighs more against the expected cost)
     #[arg(long, default_value_t = 1000.0, value_parser = parse_seconds)]
@@ -268,10 +271,14 @@ fn load_task(
 
 pub fn run(args: Args) -> u8 {
     if args.files.len() == 1 && args.files[0].extension().is_some_and(|e| e == "tw") {
-        return super::fail(format!(
-            "planning for a world (`{}`) is not built yet",
-            args.files[0].display()
-        ));
+        return super::plan_world::run(&super::plan_world::WorldArgs {
+            world: &args.files[0],
+            rollouts: args.rollouts,
+            seed: args.seed,
+            format: args.format,
+            time_limit: args.time_limit,
+            max_options: args.turns,
+        });
     }
     let (_map, task) = match load(&args.files, args.format) {
         Ok(x) => x,

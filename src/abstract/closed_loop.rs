@@ -1,0 +1,217 @@
+//! Running a plan's options in the world itself, closed loop.
+//!
+//! Takes a compiled world (its model, names and options), the grounded task of the emitted
+//! PPDDL and a way to choose an action in an abstract state (the planner's policy, replanning
+//! where it has none); gives a [`Rollout`]: whether the world's own goal was reached, and how.
+//! After each option the outcome that happened is decided from the observed state: among the
+//! operator's outcomes, the one whose symbols best explain the observation (the sum of the
+//! log densities, over the factors the operator may change, of the symbol each outcome leaves
+//! true there). When no outcome explains it (the observation lies outside the supports of
+//! every outcome's symbols), the abstract state is read from the observation afresh: on each
+//! factor, the symbol of highest density.
+
+use super::pipeline::Compiled;
+use crate::ppddl::task::{State, Task};
+use crate::rng::Rng;
+use crate::sim::Env;
+use std::collections::HashMap;
+
+/// How the symbols and operators of a compiled world map to a grounded task.
+pub struct Binding {
+    /// Per symbol: its atom in the task (None when the grounder dropped it).
+    pub atom_of_symbol: Vec<Option<u32>>,
+    /// Per task action: the operator.
+    pub operator_of_action: Vec<usize>,
+    pub notfailed: Option<u32>,
+}
+
+impl Binding {
+    pub fn new(c: &Compiled, task: &Task) -> Binding {
+        let atoms: HashMap<&str, u32> = task
+            .atoms
+            .iter()
+            .enumerate()
+            .map(|(i, a)| (a.as_str(), i as u32))
+            .collect();
+        let ops: HashMap<String, usize> = c
+            .names
+            .operators
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (format!("({n})"), i))
+            .collect();
+        Binding {
+            atom_of_symbol: c
+                .names
+                .symbols
+                .iter()
+                .map(|n| atoms.get(format!("({n})").as_str()).copied())
+                .collect(),
+            operator_of_action: task
+                .actions
+                .iter()
+                .map(|a| ops.get(&a.name).copied().unwrap_or(usize::MAX))
+                .collect(),
+            notfailed: atoms.get("(notfailed)").copied(),
+        }
+    }
+
+    /// The task state of a set of true symbols.
+    pub fn state(&self, task: &Task, symbols: &[usize]) -> State {
+        let mut atoms: Vec<u32> = symbols
+            .iter()
+            .filter_map(|&s| self.atom_of_symbol[s])
+            .collect();
+        atoms.extend(self.notfailed);
+        State::from_atoms(task.num_atoms(), &atoms)
+    }
+}
+
+/// One run in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rollout {
+    pub reached_goal: bool,
+    pub options: usize,
+    pub primitive_steps: usize,
+    /// Times the observation matched no outcome and the state was read afresh.
+    pub reread: usize,
+    /// Times the chosen option could not start in the world.
+    pub could_not_start: usize,
+}
+
+/// The symbol of highest density on each factor, for an observation.
+pub fn abstract_observation(c: &Compiled, obs: &[f64]) -> Vec<usize> {
+    let m = &c.model;
+    let mut out = Vec::new();
+    for (f, fac) in m.factors.iter().enumerate() {
+        let x: Vec<f64> = fac.variables.iter().map(|&v| obs[v]).collect();
+        let best = m.symbols.by_factor[f]
+            .iter()
+            .copied()
+            .map(|s| (m.symbols.symbols[s].density.log_density(&x), s))
+            .fold((f64::NEG_INFINITY, usize::MAX), |a, b| {
+                if b.0 > a.0 {
+                    b
+                } else {
+                    a
+                }
+            });
+        if best.1 != usize::MAX {
+            out.push(best.1);
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// The true symbols after operator `op` was run and `obs` observed (see the module docs);
+/// `None` when no outcome explains the observation.
+pub fn next_symbols(
+    c: &Compiled,
+    current: &[usize],
+    op: usize,
+    obs: &[f64],
+    support: f64,
+) -> Option<Vec<usize>> {
+    let m = &c.model;
+    let operator = &m.operators[op];
+    let syms = &m.symbols.symbols;
+    let on_factor = |set: &[usize], f: usize| set.iter().copied().find(|&s| syms[s].factor == f);
+    // The factors any outcome changes.
+    let mut factors: Vec<usize> = operator
+        .outcomes
+        .iter()
+        .flat_map(|o| o.add.iter().chain(&o.delete).map(|&s| syms[s].factor))
+        .collect();
+    factors.sort_unstable();
+    factors.dedup();
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    for o in operator.outcomes.iter().filter(|o| !o.failure) {
+        let mut next: Vec<usize> = current
+            .iter()
+            .copied()
+            .filter(|s| !o.delete.contains(s))
+            .collect();
+        next.extend(o.add.iter().copied());
+        next.sort_unstable();
+        next.dedup();
+        let mut score = 0.0;
+        let mut inside = true;
+        for &f in &factors {
+            let Some(s) = on_factor(&next, f) else {
+                inside = false;
+                break;
+            };
+            let d = &syms[s].density;
+            let x: Vec<f64> = m.factors[f].variables.iter().map(|&v| obs[v]).collect();
+            inside &= d.covers(&x, support);
+            score += d.log_density(&x);
+        }
+        if inside && best.as_ref().is_none_or(|(b, _)| score > *b) {
+            best = Some((score, next));
+        }
+    }
+    best.map(|(_, n)| n)
+}
+
+/// Runs one episode: reset, then options chosen by `act` until the world's goal holds, `act`
+/// gives none, or `max_options` were run.
+#[allow(clippy::too_many_arguments)]
+pub fn rollout<E: Env>(
+    env: &E,
+    c: &Compiled,
+    task: &Task,
+    binding: &Binding,
+    act: &mut dyn FnMut(&State) -> Option<usize>,
+    max_options: usize,
+    step_cap: usize,
+    rng: &mut Rng,
+) -> Rollout {
+    let mut s = env.reset(rng);
+    let mut obs = Vec::new();
+    env.observe(&s, &mut obs);
+    // The plan starts from the model's start symbols (the problem's init).
+    let mut symbols = c.model.init.clone();
+    let mut r = Rollout {
+        reached_goal: false,
+        options: 0,
+        primitive_steps: 0,
+        reread: 0,
+        could_not_start: 0,
+    };
+    while r.options < max_options {
+        if env.goal(&s) {
+            r.reached_goal = true;
+            break;
+        }
+        let state = binding.state(task, &symbols);
+        let Some(a) = act(&state) else { break };
+        let op = binding.operator_of_action[a];
+        if op == usize::MAX {
+            break;
+        }
+        let part = &c.model.partitioning.partitions[c.model.operators[op].partition];
+        let opt = c.options[part.option];
+        let run = crate::discover::execute(env, opt, &mut s, rng, step_cap);
+        r.options += 1;
+        r.primitive_steps += run.steps;
+        env.observe(&s, &mut obs);
+        if run.ended == crate::discover::Ended::CannotStart {
+            r.could_not_start += 1;
+            r.reread += 1;
+            symbols = abstract_observation(c, &obs);
+            continue;
+        }
+        match next_symbols(c, &symbols, op, &obs, 4.0) {
+            Some(n) => symbols = n,
+            None => {
+                r.reread += 1;
+                symbols = abstract_observation(c, &obs);
+            }
+        }
+    }
+    if !r.reached_goal && env.goal(&s) {
+        r.reached_goal = true;
+    }
+    r
+}
