@@ -1,0 +1,157 @@
+//! `tsc compile` and `tsc plan WORLD` through the binary: determinism, seeds, the Treasure
+//! Game's success rate in the world, and bad inputs.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn tsc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tsc"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tsc-compile-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const VAULT: &str = "tests/fixtures/compile/vault.tw";
+
+#[test]
+fn same_seed_same_domain_and_experience_round_trip() {
+    let d = temp("det");
+    let a = d.join("a.ppddl");
+    let b = d.join("b.ppddl");
+    let c = d.join("c.ppddl");
+    let r = tsc(&[
+        "compile",
+        VAULT,
+        "-o",
+        a.to_str().unwrap(),
+        "--seed",
+        "5",
+        "--emit",
+        "experience,report",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = tsc(&["compile", VAULT, "-o", b.to_str().unwrap(), "--seed", "5"]);
+    assert!(r.status.success());
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // Learning again from the written experience gives the same domain.
+    let exp = d.join("a.ppddl.experience");
+    let r = tsc(&[
+        "compile",
+        VAULT,
+        "-o",
+        c.to_str().unwrap(),
+        "--seed",
+        "5",
+        "--from-experience",
+        exp.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&c).unwrap());
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("a.ppddl.report.json")).unwrap()).unwrap();
+    assert_eq!(report["counts"]["options"], 10);
+    assert!(report["counts"]["operators"].as_u64().unwrap() > 0);
+    // Numeric names: same structure, the reference's names.
+    let n = d.join("n.ppddl");
+    let r = tsc(&[
+        "compile",
+        VAULT,
+        "-o",
+        n.to_str().unwrap(),
+        "--seed",
+        "5",
+        "--names",
+        "numeric",
+    ]);
+    assert!(r.status.success());
+    let text = std::fs::read_to_string(&n).unwrap();
+    assert!(text.contains("(symbol_0)"));
+    assert!(text.contains("_option-partition-"));
+    let readable = std::fs::read_to_string(&a).unwrap();
+    assert_eq!(
+        text.matches("(:action").count(),
+        readable.matches("(:action").count()
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn different_seeds_all_plan_to_the_goal_in_the_world() {
+    for seed in ["1", "2", "3"] {
+        let r = tsc(&[
+            "plan",
+            VAULT,
+            "--seed",
+            seed,
+            "--rollouts",
+            "50",
+            "--format",
+            "json",
+        ]);
+        assert!(
+            r.status.success(),
+            "seed {seed}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        assert!(
+            v["world_success_rate"].as_f64().unwrap() >= 0.9,
+            "seed {seed}: {v}"
+        );
+        assert!(!v["plan"].as_array().unwrap().is_empty());
+    }
+}
+
+#[test]
+fn the_treasure_game_is_fetched_and_brought_home() {
+    let r = tsc(&[
+        "plan",
+        "examples/treasure.tw",
+        "--rollouts",
+        "200",
+        "--format",
+        "json",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(v["rollouts"], 200);
+    let rate = v["world_success_rate"].as_f64().unwrap();
+    assert!(rate >= 0.9, "{v}");
+    let plan: Vec<&str> = v["plan"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_str().unwrap())
+        .collect();
+    // The plan pulls a lever, takes the key, opens the bolt and picks up the gold: four kinds
+    // of interaction (its names say which option and partition each step runs).
+    assert!(
+        plan.iter().filter(|p| p.starts_with("interact_")).count() >= 4,
+        "{plan:?}"
+    );
+    assert!(v["model_goal_probability"].as_f64().unwrap() > 0.5);
+}
+
+#[test]
+fn bad_inputs_get_diagnostics_not_panics() {
+    let r = tsc(&["compile", "no/such/world.tw"]);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("no/such/world.tw"), "{err}");
+    assert!(!err.contains("panicked"));
+    let d = temp("bad");
+    std::fs::write(d.join("run.json"), "{ not json").unwrap();
+    let r = tsc(&["compile", VAULT, "--from-experience", d.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(!String::from_utf8_lossy(&r.stderr).contains("panicked"));
+    let r = tsc(&["compile", VAULT, "--emit", "everything"]);
+    assert_eq!(r.status.code(), Some(2));
+    std::fs::remove_dir_all(&d).ok();
+}
