@@ -121,6 +121,56 @@ fn grid_section() {
     }
 }
 
+fn compile_section() {
+    let path = std::env::var("TSC_BENCH_WORLD").unwrap_or_else(|_| {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/examples/treasure.tw").to_string()
+    });
+    let (world, _map) = match tsc::world::load_path(std::path::Path::new(&path)) {
+        Ok(x) => x,
+        Err(_) => {
+            println!("compile: cannot load `{path}`, skipped");
+            return;
+        }
+    };
+    let sim = tsc::sim::Simulator::new(world);
+    let names = tsc::abstraction::naming::WorldNames::new(sim.world());
+    println!("compile: `{path}`, seed 0 (seconds per stage)");
+    for threads in [1usize, 2] {
+        let mut config = tsc::abstraction::pipeline::CompileConfig::default();
+        config.params.threads = threads;
+        let t = Instant::now();
+        let c = tsc::abstraction::pipeline::compile(
+            &sim,
+            &path,
+            &names,
+            &config,
+            0,
+            None,
+            &|_, _, _| {},
+        )
+        .expect("the world compiles");
+        let total = t.elapsed().as_secs_f64();
+        let stages: Vec<String> = c
+            .timings
+            .iter()
+            .map(|s| format!("{} {:.2}", s.stage, s.seconds))
+            .collect();
+        println!(
+            "  {threads} thread(s): total {total:.2} s: {}",
+            stages.join(", ")
+        );
+        println!(
+            "  counts: {} options, {} transitions, {} partitions, {} factors, {} symbols, {} operators",
+            c.experience.options.len(),
+            c.experience.transitions.len(),
+            c.model.partitioning.partitions.len(),
+            c.model.factors.len(),
+            c.model.symbols.symbols.len(),
+            c.model.operators.len()
+        );
+    }
+}
+
 fn main() {
     let filter: Vec<String> = std::env::args()
         .skip(1)
@@ -136,5 +186,8 @@ fn main() {
     }
     if want("grid") {
         grid_section();
+    }
+    if want("compile") {
+        compile_section();
     }
 }

@@ -67,6 +67,11 @@ impl Binding {
     }
 }
 
+/// Chooses a task action: given the abstract state, whether an action's option can start in
+/// the world now, and the surprises so far (see [`rollout`]).
+pub type Chooser<'a> =
+    dyn FnMut(&State, &dyn Fn(usize) -> bool, &[(State, usize)]) -> Option<usize> + 'a;
+
 /// One run in the world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rollout {
@@ -155,14 +160,19 @@ pub fn next_symbols(
 }
 
 /// Runs one episode: reset, then options chosen by `act` until the world's goal holds, `act`
-/// gives none, or `max_options` were run.
+/// gives none, or `max_options` were run. `act` gets the abstract state and a test of whether
+/// an action's option can start in the world where the agent stands (a symbol may hold states
+/// where it can and states where it cannot, the foot of a ladder and the floor beside it), and
+/// the surprises so far: the (abstract state, action) pairs whose run the model did not
+/// foresee (the option could not start, or no outcome explained what followed), so that the
+/// caller can plan around them.
 #[allow(clippy::too_many_arguments)]
 pub fn rollout<E: Env>(
     env: &E,
     c: &Compiled,
     task: &Task,
     binding: &Binding,
-    act: &mut dyn FnMut(&State) -> Option<usize>,
+    act: &mut Chooser,
     max_options: usize,
     step_cap: usize,
     rng: &mut Rng,
@@ -172,6 +182,8 @@ pub fn rollout<E: Env>(
     env.observe(&s, &mut obs);
     // The plan starts from the model's start symbols (the problem's init).
     let mut symbols = c.model.init.clone();
+    // (abstract state, action) pairs whose run the model did not foresee.
+    let mut surprises: Vec<(State, usize)> = Vec::new();
     let mut r = Rollout {
         reached_goal: false,
         options: 0,
@@ -185,13 +197,24 @@ pub fn rollout<E: Env>(
             break;
         }
         let state = binding.state(task, &symbols);
-        let Some(a) = act(&state) else { break };
+        // Whether task action `a`'s option can start in the world now.
+        let startable = |a: usize| {
+            let op = binding.operator_of_action[a];
+            op != usize::MAX && {
+                let part = &c.model.partitioning.partitions[c.model.operators[op].partition];
+                crate::discover::can_start(env, c.options[part.option], &s)
+            }
+        };
+        let Some(a) = act(&state, &startable, &surprises) else {
+            break;
+        };
         let op = binding.operator_of_action[a];
         if op == usize::MAX {
             break;
         }
         let part = &c.model.partitioning.partitions[c.model.operators[op].partition];
         let opt = c.options[part.option];
+        let part = part.clone();
         let run = crate::discover::execute(env, opt, &mut s, rng, step_cap);
         r.options += 1;
         r.primitive_steps += run.steps;
@@ -199,6 +222,7 @@ pub fn rollout<E: Env>(
         if run.ended == crate::discover::Ended::CannotStart {
             r.could_not_start += 1;
             r.reread += 1;
+            surprises.push((state.clone(), a));
             symbols = abstract_observation(c, &obs);
             continue;
         }
@@ -206,6 +230,19 @@ pub fn rollout<E: Env>(
             Some(n) => symbols = n,
             None => {
                 r.reread += 1;
+                // Every action of the same option from here would have done the same: those
+                // whose outcomes do not explain it either are surprises too.
+                for (b, &ob) in binding.operator_of_action.iter().enumerate() {
+                    if ob == usize::MAX || !task.actions[b].applicable(&state) {
+                        continue;
+                    }
+                    let same = c.model.partitioning.partitions[c.model.operators[ob].partition]
+                        .option
+                        == part.option;
+                    if b == a || (same && next_symbols(c, &symbols, ob, &obs, 4.0).is_none()) {
+                        surprises.push((state.clone(), b));
+                    }
+                }
                 symbols = abstract_observation(c, &obs);
             }
         }

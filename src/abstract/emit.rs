@@ -336,9 +336,6 @@ mod tests {
             let fp = map.add("p", e.problem.clone());
             let task = crate::ppddl::load_task(&map, &[fd, fp]).unwrap();
             assert_eq!(task.actions.len(), m.operators.len());
-            if std::env::var("TSC_SHOW").is_ok() {
-                println!("{}\n{}", e.domain, e.problem);
-            }
         }
     }
 

@@ -36,7 +36,7 @@ impl Default for ClassifierParams {
         ClassifierParams {
             grid: vec![(4.0, 8.0), (8.0, 16.0)],
             folds: 3,
-            max_samples: 1500,
+            max_samples: 1000,
             max_select_samples: 600,
             drop_threshold: 0.02,
             add_threshold: 0.001,

@@ -5,6 +5,7 @@ use super::Format;
 use crate::abstraction::closed_loop::{self, Binding};
 use crate::abstraction::naming::Style;
 use crate::plan::{Budget, Planner, PlannerConfig};
+use crate::ppddl::task::{Cond, State, Task};
 use serde_json::json;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -20,6 +21,20 @@ pub struct WorldArgs<'a> {
     pub time_limit: f64,
     /// Options one rollout may run at most.
     pub max_options: usize,
+}
+
+/// Surprises a rollout replans around at most.
+const MAX_SURPRISES: usize = 64;
+
+/// `task` with each action of `surprises` forbidden in the state where it surprised.
+fn forbid(task: &Task, surprises: &[(State, usize)]) -> Task {
+    let mut t = task.clone();
+    for (s, a) in surprises {
+        let here = Cond::And(s.atoms().map(Cond::Atom).collect());
+        let pre = std::mem::replace(&mut t.actions[*a].precondition, Cond::True);
+        t.actions[*a].precondition = Cond::And(vec![pre, Cond::Not(Box::new(here))]);
+    }
+    t
 }
 
 pub fn run(a: &WorldArgs) -> u8 {
@@ -69,9 +84,50 @@ pub fn run(a: &WorldArgs) -> u8 {
     let step_cap = crate::discover::DEFAULT_STEP_CAP;
     for r in 0..a.rollouts {
         let mut rng = crate::abstraction::stream(a.seed, 100, r as u64);
-        let mut act = |s: &crate::ppddl::task::State| {
-            planner.act(s, &Budget::new(Some(Duration::from_millis(500))))
-        };
+        // Replanning around surprises: the task with each surprising action forbidden in
+        // the abstract state where it surprised (one slot per number of surprises).
+        let slots: Vec<std::cell::OnceCell<Task>> = (0..MAX_SURPRISES)
+            .map(|_| std::cell::OnceCell::new())
+            .collect();
+        let mut replanner: Option<(usize, Planner)> = None;
+        let mut act =
+            |s: &State, startable: &dyn Fn(usize) -> bool, surprises: &[(State, usize)]| {
+                let budget = Budget::new(Some(Duration::from_millis(500)));
+                let k = surprises.len().min(MAX_SURPRISES);
+                let a = if k == 0 {
+                    planner.act(s, &budget)
+                } else {
+                    if replanner.as_ref().map(|r| r.0) != Some(k) {
+                        let t = slots[k - 1].get_or_init(|| forbid(&task, &surprises[..k]));
+                        replanner = Some((k, Planner::new(t, &config)));
+                    }
+                    let p = &mut replanner.as_mut().expect("just set").1;
+                    p.act(s, &budget)
+                };
+                if let Some(a) = a.filter(|&a| startable(a)) {
+                    return Some(a);
+                }
+                // No choice that can start here: of the actions the model allows whose options
+                // can, the one whose outcomes lead to the lowest expected cost-to-go.
+                let mut best: Option<(f64, usize)> = None;
+                for (i, action) in task.actions.iter().enumerate() {
+                    if !action.applicable(s)
+                        || !startable(i)
+                        || surprises.iter().any(|(q, b)| q == s && *b == i)
+                    {
+                        continue;
+                    }
+                    let q: f64 = action
+                        .outcomes(s)
+                        .iter()
+                        .map(|o| o.prob * planner.value(&[(1.0, o.apply(s))]))
+                        .sum();
+                    if best.is_none_or(|(b, _)| q < b) {
+                        best = Some((q, i));
+                    }
+                }
+                best.map(|(_, i)| i)
+            };
         let out = closed_loop::rollout(
             &sim,
             &c,
