@@ -14,7 +14,42 @@
 use super::ast::*;
 use super::task::{self, Cond, Metric, State, Task};
 use crate::diag::Diagnostic;
-use std::collections::HashMap;
+use std::collections::{HashMap as StdHashMap, HashSet as StdHashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast hash for the grounder's small integer and name keys (the multiply-rotate scheme
+/// of rustc's FxHasher); the maps are only looked up, never iterated, so order is not at stake.
+#[derive(Default, Clone, Copy)]
+struct FastHasher(u64);
+
+impl Hasher for FastHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(w));
+        }
+    }
+
+    fn write_u32(&mut self, n: u32) {
+        self.write_u64(u64::from(n));
+    }
+
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_usize(&mut self, n: usize) {
+        self.write_u64(n as u64);
+    }
+}
+
+type HashMap<K, V> = StdHashMap<K, V, BuildHasherDefault<FastHasher>>;
+type HashSet<K> = StdHashSet<K, BuildHasherDefault<FastHasher>>;
 
 /// Above this many outcomes an action keeps its effect tree only (no precomputed list).
 const MAX_STATIC_OUTCOMES: f64 = 65536.0;
@@ -88,17 +123,26 @@ struct Grounder<'a> {
     preds: Vec<Pred>,
     pred_index: HashMap<String, u32>,
     /// Rigid atoms that hold, as keys.
-    rigid_true: std::collections::HashSet<Vec<u32>>,
+    rigid_true: HashSet<Vec<u32>>,
     /// Fluent atoms: key (predicate, args...) → id.
     atom_index: HashMap<Vec<u32>, u32>,
     atom_keys: Vec<Vec<u32>>,
+    /// AST atom (by address) → index into `resolved_atoms`
+    resolved: HashMap<usize, usize>,
+    resolved_atoms: Vec<Option<(u32, Vec<Slot>)>>,
     diags: Vec<Diagnostic>,
 }
 
-/// Variable bindings in scope: name → object, innermost last.
-type Env = Vec<(String, Obj)>;
+/// An argument of an atom once names are resolved.
+enum Slot {
+    Obj(Obj),
+    Var(String),
+}
 
-fn lookup(env: &Env, name: &str) -> Option<Obj> {
+/// Variable bindings in scope: name → object, innermost last.
+type Env<'e> = Vec<(&'e str, Obj)>;
+
+fn lookup(env: &[(&str, Obj)], name: &str) -> Option<Obj> {
     env.iter()
         .rev()
         .find(|(n, _)| n.eq_ignore_ascii_case(name))
@@ -120,13 +164,15 @@ impl<'a> Grounder<'a> {
             domain,
             problem,
             objects: Vec::new(),
-            object_index: HashMap::new(),
-            of_type: HashMap::new(),
+            object_index: HashMap::default(),
+            of_type: HashMap::default(),
             preds: Vec::new(),
-            pred_index: HashMap::new(),
+            pred_index: HashMap::default(),
             rigid_true: Default::default(),
-            atom_index: HashMap::new(),
+            atom_index: HashMap::default(),
             atom_keys: Vec::new(),
+            resolved: HashMap::default(),
+            resolved_atoms: Vec::new(),
             diags: Vec::new(),
         }
     }
@@ -190,7 +236,7 @@ impl<'a> Grounder<'a> {
 
     fn collect_objects(&mut self) {
         // type → parents, in lower case
-        let mut parents: HashMap<String, Vec<String>> = HashMap::new();
+        let mut parents: HashMap<String, Vec<String>> = HashMap::default();
         for t in &self.domain.types {
             let entry = parents.entry(t.name.text.to_ascii_lowercase()).or_default();
             if let Some(ty) = &t.ty {
@@ -330,7 +376,7 @@ impl<'a> Grounder<'a> {
         }
     }
 
-    fn resolve(&mut self, t: &Term, env: &Env) -> Option<Obj> {
+    fn resolve(&mut self, t: &Term, env: &[(&str, Obj)]) -> Option<Obj> {
         match t {
             Term::Var(v) => match lookup(env, &v.text) {
                 Some(o) => Some(o),
@@ -358,7 +404,46 @@ impl<'a> Grounder<'a> {
     }
 
     /// The key of a ground atom, or None after a reported error. Equality gives key [u32::MAX, a, b].
-    fn key(&mut self, atom: &Atom, env: &Env) -> Option<Vec<u32>> {
+    fn key(&mut self, atom: &Atom, env: &[(&str, Obj)]) -> Option<Vec<u32>> {
+        // an atom of the AST is resolved once (predicate, objects); only variables vary
+        let ptr = atom as *const Atom as usize;
+        let slot = match self.resolved.get(&ptr) {
+            Some(&i) => i,
+            None => {
+                let r = self.resolve_atom(atom);
+                self.resolved_atoms.push(r);
+                let i = self.resolved_atoms.len() - 1;
+                self.resolved.insert(ptr, i);
+                i
+            }
+        };
+        let (p, args) = self.resolved_atoms[slot].as_ref()?;
+        let mut key = Vec::with_capacity(args.len() + 1);
+        key.push(*p);
+        let mut missing = None;
+        for (i, a) in args.iter().enumerate() {
+            match a {
+                Slot::Obj(o) => key.push(*o),
+                Slot::Var(name) => match lookup(env, name) {
+                    Some(o) => key.push(o),
+                    None => {
+                        missing = Some(i);
+                        break;
+                    }
+                },
+            }
+        }
+        match missing {
+            None => Some(key),
+            Some(i) => {
+                self.resolve(&atom.args[i], env);
+                None
+            }
+        }
+    }
+
+    /// The predicate and the argument slots of an atom, or None after reporting an error.
+    fn resolve_atom(&mut self, atom: &Atom) -> Option<(u32, Vec<Slot>)> {
         let p = if atom.is_equality() {
             if atom.args.len() != 2 {
                 self.error(atom.span, "`=` takes 2 arguments".into(), "here");
@@ -368,12 +453,14 @@ impl<'a> Grounder<'a> {
         } else {
             self.pred(atom)?
         };
-        let mut key = Vec::with_capacity(atom.args.len() + 1);
-        key.push(p);
+        let mut slots = Vec::with_capacity(atom.args.len());
         for t in &atom.args {
-            key.push(self.resolve(t, env)?);
+            slots.push(match t {
+                Term::Var(v) => Slot::Var(v.text.to_ascii_lowercase()),
+                Term::Object(_) => Slot::Obj(self.resolve(t, &[])?),
+            });
         }
-        Some(key)
+        Some((p, slots))
     }
 
     fn intern(&mut self, key: Vec<u32>) -> u32 {
@@ -400,7 +487,7 @@ impl<'a> Grounder<'a> {
     // --------------------------------------------------------------------------- formulas
 
     /// A ground condition in negation normal form; `neg` asks for the negation of `f`.
-    fn cond(&mut self, f: &Formula, env: &mut Env, neg: bool) -> Cond {
+    fn cond(&mut self, f: &'a Formula, env: &mut Env<'a>, neg: bool) -> Cond {
         match &f.kind {
             FormulaKind::Atom(a) => {
                 let Some(key) = self.key(a, env) else {
@@ -471,25 +558,25 @@ impl<'a> Grounder<'a> {
     /// Calls `f` once per binding of `vars` (in order), with the bindings pushed on `env`.
     fn each_binding(
         &mut self,
-        vars: &[Typed],
-        env: &mut Env,
-        f: &mut dyn FnMut(&mut Self, &mut Env),
+        vars: &'a [Typed],
+        env: &mut Env<'a>,
+        f: &mut dyn FnMut(&mut Self, &mut Env<'a>),
     ) {
         let domains: Vec<Vec<Obj>> = vars.iter().map(|v| self.objects_of(&v.ty)).collect();
-        fn rec<G>(
+        fn rec<'v, G>(
             g: &mut G,
-            vars: &[Typed],
+            vars: &'v [Typed],
             domains: &[Vec<Obj>],
             i: usize,
-            env: &mut Env,
-            f: &mut dyn FnMut(&mut G, &mut Env),
+            env: &mut Env<'v>,
+            f: &mut dyn FnMut(&mut G, &mut Env<'v>),
         ) {
             if i == vars.len() {
                 f(g, env);
                 return;
             }
             for &o in &domains[i] {
-                env.push((vars[i].name.text.clone(), o));
+                env.push((vars[i].name.text.as_str(), o));
                 rec(g, vars, domains, i + 1, env, f);
                 env.pop();
             }
@@ -499,7 +586,7 @@ impl<'a> Grounder<'a> {
 
     // ---------------------------------------------------------------------------- effects
 
-    fn effect(&mut self, e: &Effect, env: &mut Env) -> task::Effect {
+    fn effect(&mut self, e: &'a Effect, env: &mut Env<'a>) -> task::Effect {
         match &e.kind {
             EffectKind::Add(a) | EffectKind::Del(a) => {
                 let add = matches!(e.kind, EffectKind::Add(_));
@@ -606,7 +693,7 @@ impl<'a> Grounder<'a> {
     }
 
     /// Rigid atoms go to `rigid_true`; the rest becomes part of the initial effect.
-    fn init_element(&mut self, e: &Effect, parts: &mut Vec<task::Effect>) {
+    fn init_element(&mut self, e: &'a Effect, parts: &mut Vec<task::Effect>) {
         match &e.kind {
             // fluent values: only `(reward)` is grounded, and it starts at 0
             EffectKind::Update(..) => {}
@@ -677,7 +764,7 @@ impl<'a> Grounder<'a> {
         self.bind(schema, &domains, &checks, 0, &mut env, out);
     }
 
-    fn checks_hold(&mut self, checks: &[(&Atom, bool)], env: &Env) -> bool {
+    fn checks_hold(&mut self, checks: &[(&Atom, bool)], env: &[(&str, Obj)]) -> bool {
         for (a, neg) in checks {
             let Some(key) = self.key(a, env) else {
                 return false;
@@ -700,7 +787,7 @@ impl<'a> Grounder<'a> {
         domains: &[Vec<Obj>],
         checks: &[Vec<(&'a Atom, bool)>],
         i: usize,
-        env: &mut Env,
+        env: &mut Env<'a>,
         out: &mut Vec<task::Action>,
     ) {
         if crate::diag::has_errors(&self.diags) {
@@ -711,7 +798,7 @@ impl<'a> Grounder<'a> {
             return;
         }
         for &o in &domains[i] {
-            env.push((schema.parameters[i].name.text.clone(), o));
+            env.push((schema.parameters[i].name.text.as_str(), o));
             if self.checks_hold(&checks[i + 1], env) {
                 self.bind(schema, domains, checks, i + 1, env, out);
             }
@@ -719,7 +806,7 @@ impl<'a> Grounder<'a> {
         }
     }
 
-    fn instantiate(&mut self, schema: &Action, env: &mut Env, out: &mut Vec<task::Action>) {
+    fn instantiate(&mut self, schema: &'a Action, env: &mut Env<'a>, out: &mut Vec<task::Action>) {
         let precondition = match &schema.precondition {
             Some(f) => self.cond(f, env, false),
             None => Cond::True,
@@ -964,8 +1051,9 @@ fn and(parts: Vec<Cond>) -> Cond {
             Cond::True => {}
             Cond::False => return Cond::False,
             Cond::And(qs) => out.extend(qs),
+            // duplicates are dropped from short lists, where the search is cheap
             p => {
-                if !out.contains(&p) {
+                if out.len() > 32 || !out.contains(&p) {
                     out.push(p)
                 }
             }
@@ -986,8 +1074,9 @@ fn or(parts: Vec<Cond>) -> Cond {
             Cond::False => {}
             Cond::True => return Cond::True,
             Cond::Or(qs) => out.extend(qs),
+            // duplicates are dropped from short lists, where the search is cheap
             p => {
-                if !out.contains(&p) {
+                if out.len() > 32 || !out.contains(&p) {
                     out.push(p)
                 }
             }

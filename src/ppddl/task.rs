@@ -190,7 +190,8 @@ fn flatten_into(effect: &Effect, state: Option<&State>, out: &mut Vec<Outcome>) 
     }
 }
 
-/// Sorts and dedups each outcome's atoms, drops zero-probability outcomes, merges equal ones.
+/// Sorts and dedups each outcome's atoms, drops zero-probability outcomes, merges equal ones
+/// (the merged list keeps the order in which outcomes first appear).
 pub fn merge_outcomes(mut outs: Vec<Outcome>) -> Vec<Outcome> {
     for o in &mut outs {
         o.add.sort_unstable();
@@ -199,13 +200,17 @@ pub fn merge_outcomes(mut outs: Vec<Outcome>) -> Vec<Outcome> {
         o.del.dedup();
     }
     let mut merged: Vec<Outcome> = Vec::new();
+    let mut index: std::collections::HashMap<(Vec<Atom>, Vec<Atom>, u64), usize> =
+        std::collections::HashMap::new();
     for o in outs.into_iter().filter(|o| o.prob > 0.0) {
-        match merged
-            .iter_mut()
-            .find(|m| m.add == o.add && m.del == o.del && m.reward == o.reward)
-        {
-            Some(m) => m.prob += o.prob,
-            None => merged.push(o),
+        // + 0.0 makes -0 and +0 one key
+        let key = (o.add.clone(), o.del.clone(), (o.reward + 0.0).to_bits());
+        match index.get(&key) {
+            Some(&i) => merged[i].prob += o.prob,
+            None => {
+                index.insert(key, merged.len());
+                merged.push(o);
+            }
         }
     }
     merged
