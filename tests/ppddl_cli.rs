@@ -1,0 +1,142 @@
+//! `tsc check`, `tsc fmt` and `tsc ground` on PPDDL files, through the built binary: exit
+//! codes, JSON output, warnings denied, byte-identical output on a second run.
+
+use std::process::Command;
+
+const OK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/ppddl/ok");
+const BAD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/ppddl");
+
+fn tsc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tsc"))
+        .args(args)
+        .output()
+        .expect("tsc runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn ok(name: &str) -> String {
+    format!("{OK}/{name}")
+}
+
+fn bad(name: &str) -> String {
+    format!("{BAD}/{name}")
+}
+
+#[test]
+fn a_valid_domain_and_problem_check_silently() {
+    let (code, out, err) = tsc(&["check", &ok("rooms-domain.ppddl"), &ok("rooms-problem.ppddl")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.is_empty() && err.is_empty(), "{out}{err}");
+}
+
+#[test]
+fn an_error_exits_with_1_and_says_where() {
+    let (code, _, err) = tsc(&["check", &bad("wrong_arity.ppddl")]);
+    assert_eq!(code, 1);
+    assert!(err.contains("error[E0426]"), "{err}");
+    assert!(err.contains("wrong_arity.ppddl:4:48"), "{err}");
+}
+
+#[test]
+fn json_diagnostics_are_one_object_a_line() {
+    let (code, out, _) = tsc(&["check", "--format", "json", &bad("unknown_predicate.ppddl")]);
+    assert_eq!(code, 1);
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON object"))
+        .collect();
+    assert_eq!(lines.len(), 1);
+    assert_eq!(lines[0]["code"], "E0430");
+    assert_eq!(lines[0]["line"], 4);
+    assert_eq!(lines[0]["level"], "error");
+    assert_eq!(lines[0]["help"], "did you mean `holding`?");
+}
+
+#[test]
+fn warnings_pass_unless_denied() {
+    let file = bad("missing_requirement.ppddl");
+    let (code, _, err) = tsc(&["check", &file]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning[W0401]"), "{err}");
+    let (code, _, err) = tsc(&["check", "--deny-warnings", &file]);
+    assert_eq!(code, 1);
+    assert!(err.contains("error[W0401]"), "{err}");
+}
+
+#[test]
+fn fmt_prints_canonical_text_that_checks_and_is_a_fixed_point() {
+    let (code, once, err) = tsc(&["fmt", &ok("rooms-domain.ppddl")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(once.starts_with("(define (domain rooms)\n"), "{once}");
+    assert!(!once.contains(';'), "comments are not kept: {once}");
+    let dir = std::env::temp_dir().join(format!("tsc-fmt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("rooms.ppddl");
+    std::fs::write(&path, &once).unwrap();
+    let (code, twice, _) = tsc(&["fmt", path.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert_eq!(once, twice);
+    let (code, _, err) = tsc(&["check", path.to_str().unwrap(), &ok("rooms-problem.ppddl")]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn fmt_of_a_broken_file_is_a_diagnostic() {
+    let (code, out, err) = tsc(&["fmt", &bad("syntax_unclosed.ppddl")]);
+    assert_eq!(code, 1);
+    assert!(out.is_empty());
+    assert!(err.contains("error[E0401]: unexpected end of file"), "{err}");
+}
+
+#[test]
+fn ground_reports_counts_in_text_and_json() {
+    let files = [ok("rooms-domain.ppddl"), ok("rooms-problem.ppddl")];
+    let (code, out, err) = tsc(&["ground", &files[0], &files[1]]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("problem `two-rooms` of domain `rooms`"), "{out}");
+    assert!(out.contains("initial states: 2"), "{out}");
+    let (code, out, _) = tsc(&["ground", "--format", "json", "--list", &files[0], &files[1]]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["problem"], "two-rooms");
+    assert_eq!(v["metric"], "maximize reward");
+    assert_eq!(v["goal_reward"], 50.0);
+    assert_eq!(v["init_states"], 2);
+    let actions: Vec<&str> = v["action_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    // r3 has no door: nothing can reach it, so no action about it survives pruning
+    assert!(actions.contains(&"(walk hall r1)"), "{actions:?}");
+    assert!(actions.contains(&"(switch r1)"), "{actions:?}");
+    assert!(!actions.iter().any(|a| a.contains("r3")), "{actions:?}");
+    assert!(!actions.contains(&"(walk r1 r1)"));
+    assert_eq!(v["actions"], actions.len());
+}
+
+#[test]
+fn ground_is_deterministic() {
+    let files = [ok("rooms-domain.ppddl"), ok("rooms-problem.ppddl")];
+    let run = || {
+        let (_, out, _) = tsc(&["ground", "--list", &files[0], &files[1]]);
+        out.lines()
+            .filter(|l| !l.starts_with("time:"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn ground_of_a_problem_without_its_domain_is_a_diagnostic() {
+    let (code, _, err) = tsc(&["ground", &ok("rooms-problem.ppddl")]);
+    assert_eq!(code, 1);
+    assert!(err.contains("domain `rooms`, which is not given"), "{err}");
+}
