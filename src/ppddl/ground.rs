@@ -72,13 +72,29 @@ pub struct Stats {
     pub seconds: f64,
 }
 
-/// Grounds a problem with its domain.
+/// Checks a problem with its domain (errors only: warnings do not stop grounding) and grounds
+/// them. A domain built by a program goes through the same checks as a parsed one.
 pub fn ground(domain: &Domain, problem: &Problem) -> Result<Task, Vec<Diagnostic>> {
     ground_with_stats(domain, problem).map(|(t, _)| t)
 }
 
 /// [`ground`], with the sizes before and after pruning.
 pub fn ground_with_stats(
+    domain: &Domain,
+    problem: &Problem,
+) -> Result<(Task, Stats), Vec<Diagnostic>> {
+    let mut errors = super::check::check_domain(domain);
+    errors.extend(super::check::check_problem(domain, problem));
+    errors.retain(Diagnostic::is_error);
+    if !errors.is_empty() {
+        super::sort_diagnostics(&mut errors);
+        return Err(errors);
+    }
+    ground_checked(domain, problem)
+}
+
+/// Grounds a problem its caller has checked.
+pub(crate) fn ground_checked(
     domain: &Domain,
     problem: &Problem,
 ) -> Result<(Task, Stats), Vec<Diagnostic>> {
@@ -1494,5 +1510,46 @@ mod tests {
         );
         let e = crate::ppddl::load_task(&map, &[f]).unwrap_err();
         assert!(e[0].message.contains("`b`"), "{:?}", e[0]);
+    }
+}
+
+#[cfg(test)]
+mod built_tests {
+    use super::*;
+
+    #[test]
+    fn a_domain_built_by_a_program_grounds_and_is_checked_first() {
+        let mut d = Domain::new("built");
+        d.requirements = vec![
+            Requirement::new("probabilistic-effects"),
+            Requirement::new("rewards"),
+        ];
+        d.predicates = vec![Signature::new("a", vec![]), Signature::new("b", vec![])];
+        let mut act = Action::new("go");
+        act.precondition = Some(Formula::atom(Atom::new("a", &[])));
+        act.effect = Some(Effect::prob(vec![
+            (0.25, Effect::add(Atom::new("b", &[]))),
+            (0.5, Effect::reward(-2.0)),
+        ]));
+        d.actions.push(act);
+        let mut p = Problem::new("p", "built");
+        p.init = vec![Effect::add(Atom::new("a", &[]))];
+        p.goal = Some(Formula::atom(Atom::new("b", &[])));
+        let t = ground(&d, &p).unwrap();
+        let outs = t.actions[0].static_outcomes.as_ref().unwrap();
+        assert_eq!(outs.len(), 3);
+        assert!(outs
+            .iter()
+            .any(|o| o.reward == -2.0 && (o.prob - 0.5).abs() < 1e-12));
+        // the same domain with an impossible probability is refused before grounding
+        if let Some(Effect {
+            kind: EffectKind::Prob(bs),
+            ..
+        }) = &mut d.actions[0].effect
+        {
+            bs[0].0 = Number::from_f64(0.75);
+        }
+        let e = ground(&d, &p).unwrap_err();
+        assert_eq!(e[0].code, "E0437");
     }
 }

@@ -69,11 +69,12 @@ pub fn load_task_with_stats(
     let (domain, problem) = pick(&domains, &problems, map, files)?;
     diags.extend(check::check_domain(domain));
     diags.extend(check::check_problem(domain, problem));
+    sort_diagnostics(&mut diags);
     if crate::diag::has_errors(&diags) {
         diags.retain(|d| d.is_error());
         return Err(diags);
     }
-    let (task, stats) = ground::ground_with_stats(domain, problem)?;
+    let (task, stats) = ground::ground_checked(domain, problem)?;
     Ok((task, stats, diags))
 }
 

@@ -22,6 +22,16 @@ pub struct Parsed {
 
 /// Parses one file. On a syntax error nothing of the file is returned.
 pub fn parse_file(file: FileId, text: &str) -> Result<Parsed, Vec<Diagnostic>> {
+    if let Some(at) = too_deep(text) {
+        return Err(vec![Diagnostic::error(
+            "E0404",
+            format!("parentheses nest more than {MAX_DEPTH} deep"),
+        )
+        .at(file, at..at + 1, "this `(` is too deep")
+        .with_help(
+            "no PPDDL form needs this depth; a generator may have run away",
+        )]);
+    }
     let pairs = match PpddlParser::parse(Rule::file, text) {
         Ok(p) => p,
         Err(e) => return Err(vec![syntax_error(file, text, e)]),
@@ -181,6 +191,31 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         d = d.with_help("a number can stand only as a probability or in a numeric expression");
     }
     d
+}
+
+/// Deeper nesting is refused before parsing, so that no recursion can exhaust the stack.
+pub const MAX_DEPTH: usize = 500;
+
+/// The first `(` that opens a level deeper than [`MAX_DEPTH`] (comments skipped).
+fn too_deep(text: &str) -> Option<usize> {
+    let mut depth = 0usize;
+    let mut in_comment = false;
+    for (i, c) in text.char_indices() {
+        match c {
+            '\n' => in_comment = false,
+            _ if in_comment => {}
+            ';' => in_comment = true,
+            '(' => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Some(i);
+                }
+            }
+            ')' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
 }
 
 /// The position of the innermost `(` left open at the end of the text (comments skipped).
@@ -749,6 +784,27 @@ mod tests {
         let e = parse_file(0, src).unwrap_err();
         assert_eq!(e[0].message, "unexpected `07`");
         assert_eq!(e[0].labels[0].span, 42..44);
+    }
+
+    #[test]
+    fn deep_nesting_is_a_diagnostic_not_a_stack_overflow() {
+        let mut src =
+            String::from("(define (domain d) (:predicates (p)) (:action a :precondition ");
+        for _ in 0..100_000 {
+            src.push_str("(not ");
+        }
+        src.push_str("(p)");
+        src.push_str(&")".repeat(100_000));
+        src.push_str("))");
+        let e = parse_file(0, &src).unwrap_err();
+        assert_eq!(e[0].code, "E0404");
+        // a deep but allowed nesting parses
+        let mut ok = String::from("(define (domain d) (:predicates (p)) (:action a :precondition ");
+        ok.push_str(&"(not ".repeat(400));
+        ok.push_str("(p)");
+        ok.push_str(&")".repeat(400));
+        ok.push_str("))");
+        assert!(parse_file(0, &ok).is_ok());
     }
 
     #[test]
