@@ -47,6 +47,63 @@ pub struct Simulator {
     tile_empty: Vec<bool>,
     /// Observe entries that can be read back into the state (for `goal_of_observation`).
     inverse: Vec<Option<(Target, Affine)>>,
+    /// Pixel → column and pixel → row, to avoid dividing by the cell size.
+    col_of: Vec<u16>,
+    row_of: Vec<u16>,
+    width_px: i32,
+    height_px: i32,
+    /// Per object: its radius when it is a constant (squared), else NaN.
+    radius2: Vec<f64>,
+    /// Per expression: its memo slot when it is shared, deterministic and not trivial.
+    memo_of: Vec<u8>,
+}
+
+const NO_MEMO: u8 = u8::MAX;
+
+/// The sub-expressions of `e`.
+fn children(e: &E) -> Vec<ExprId> {
+    match e {
+        E::Not(a) | E::Neg(a) | E::F1(_, a) => vec![*a],
+        E::Bin(_, a, b) | E::F2(_, a, b) => vec![*a, *b],
+        E::If(c, a, b) => vec![*c, *a, *b],
+        _ => vec![],
+    }
+}
+
+/// Shared, deterministic, non-trivial expressions get a memo slot (at most 64).
+fn memo_slots(w: &World) -> Vec<u8> {
+    let n = w.exprs.len();
+    let mut refs = vec![0u32; n];
+    for e in &w.exprs {
+        for c in children(e) {
+            refs[c as usize] += 1;
+        }
+    }
+    for p in &w.primitives {
+        refs[p.available as usize] += 1;
+    }
+    // random: draws from the RNG, directly or below
+    let mut random = vec![false; n];
+    for i in 0..n {
+        let e = &w.exprs[i];
+        random[i] = matches!(
+            e,
+            E::F1(Fn1::Chance, _) | E::F2(Fn2::Uniform | Fn2::Normal, _, _)
+        ) || children(e).iter().any(|&c| random[c as usize]);
+    }
+    let mut out = vec![NO_MEMO; n];
+    let mut next = 0u8;
+    for i in 0..n {
+        let trivial = matches!(
+            w.exprs[i],
+            E::Const(_) | E::AgentX | E::AgentY | E::Var(_) | E::Has(_) | E::OnMap(_) | E::Gone(_)
+        );
+        if refs[i] >= 2 && !random[i] && !trivial && next < 64 {
+            out[i] = next;
+            next += 1;
+        }
+    }
+    out
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,6 +127,15 @@ struct Run<'r> {
     dx: i32,
     dy: i32,
     propagate: bool,
+    /// Values of shared sub-expressions already computed in this state (see `memo_of`).
+    memo: Option<&'r mut Memo>,
+}
+
+/// At most 64 shared sub-expressions (the `let`s used in several places) are remembered
+/// while one state's availability is computed.
+struct Memo {
+    done: u64,
+    vals: [f64; 64],
 }
 
 impl Simulator {
@@ -98,7 +164,22 @@ impl Simulator {
             .iter()
             .map(|(_, e)| invert(&world, *e, Affine { add: 0.0, mul: 1.0 }))
             .collect();
+        let width_px = world.cols * world.cell;
+        let height_px = world.rows * world.cell;
+        let col_of = (0..width_px).map(|x| (x / world.cell) as u16).collect();
+        let row_of = (0..height_px).map(|y| (y / world.cell) as u16).collect();
+        let radius2 = world
+            .objects
+            .iter()
+            .map(|o| {
+                o.radius
+                    .and_then(|r| crate::world::check::fold(&world.exprs, r))
+                    .map_or(f64::NAN, |r| r * r)
+            })
+            .collect();
+        let memo_of = memo_slots(&world);
         Simulator {
+            memo_of,
             world,
             prims,
             vars,
@@ -106,6 +187,11 @@ impl Simulator {
             tile_solid,
             tile_empty,
             inverse,
+            col_of,
+            row_of,
+            width_px,
+            height_px,
+            radius2,
         }
     }
 
@@ -155,11 +241,13 @@ impl Simulator {
 
     #[inline]
     fn cell_of(&self, px: i32, py: i32) -> Option<usize> {
-        let w = &self.world;
-        if px < 0 || py < 0 || px >= w.cols * w.cell || py >= w.rows * w.cell {
+        if px < 0 || py < 0 || px >= self.width_px || py >= self.height_px {
             return None;
         }
-        Some(((py / w.cell) * w.cols + px / w.cell) as usize)
+        Some(
+            self.row_of[py as usize] as usize * self.world.cols as usize
+                + self.col_of[px as usize] as usize,
+        )
     }
 
     #[inline]
@@ -196,14 +284,13 @@ impl Simulator {
     /// Rows of cells covering the pixels `py0..=py1` (clipped to the map).
     #[inline]
     fn cell_rows(&self, py0: i32, py1: i32) -> std::ops::RangeInclusive<i32> {
-        let w = &self.world;
-        let r0 = py0.max(0) / w.cell;
-        let r1 = py1.min(w.rows * w.cell - 1);
-        if r1 < 0 || py0 > r1 {
+        let p0 = py0.max(0);
+        let p1 = py1.min(self.height_px - 1);
+        if p1 < 0 || p0 > p1 {
             #[allow(clippy::reversed_empty_ranges)]
             return 1..=0;
         }
-        r0..=r1 / w.cell
+        self.row_of[p0 as usize] as i32..=self.row_of[p1 as usize] as i32
     }
 
     fn in_reach(&self, s: &State, o: u32) -> bool {
@@ -218,11 +305,15 @@ impl Simulator {
         let cy = (s.slots[b + slot::ROW as usize] + 0.5) * c;
         let ax = s.x as f64;
         let ay = s.y as f64 + w.agent_h as f64 / 2.0;
-        let r = match ob.radius {
-            Some(r) => self.eval(s, r, &mut Run::pure()),
-            None => return false,
+        let r2 = match (self.radius2[o as usize], ob.radius) {
+            (r2, _) if !r2.is_nan() => r2,
+            (_, Some(r)) => {
+                let r = self.eval(s, r, &mut Run::pure());
+                r * r
+            }
+            (_, None) => return false,
         };
-        (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy) < r * r
+        (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy) < r2
     }
 
     fn update_solid(&self, s: &mut State, o: usize) {
@@ -241,6 +332,26 @@ impl Simulator {
     // ---- evaluation ---------------------------------------------------------------------
 
     fn eval(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
+        if run.memo.is_some() {
+            let m = self.memo_of[id as usize];
+            if m != NO_MEMO {
+                if let Some(memo) = run.memo.as_deref() {
+                    if memo.done & (1 << m) != 0 {
+                        return memo.vals[m as usize];
+                    }
+                }
+                let v = self.eval_node(s, id, run);
+                let memo = run.memo.as_deref_mut().unwrap();
+                memo.done |= 1 << m;
+                memo.vals[m as usize] = v;
+                return v;
+            }
+        }
+        self.eval_node(s, id, run)
+    }
+
+    #[inline]
+    fn eval_node(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         let w = &self.world;
         match &w.exprs[id as usize] {
@@ -295,7 +406,7 @@ impl Simulator {
             E::F1(f, a) => {
                 let a = self.eval(s, *a, run);
                 match f {
-                    Fn1::Round => a.round(),
+                    Fn1::Round => round(a),
                     Fn1::Floor => a.floor(),
                     Fn1::Abs => a.abs(),
                     Fn1::Chance => match run.rng.as_deref_mut() {
@@ -363,8 +474,8 @@ impl Simulator {
                 S::SetAgentX(e) => s.x = self.eval(s, *e, run).round() as i32,
                 S::SetAgentY(e) => s.y = self.eval(s, *e, run).round() as i32,
                 S::Move(dx, dy) => {
-                    run.dx += self.eval(s, *dx, run).round() as i32;
-                    run.dy += self.eval(s, *dy, run).round() as i32;
+                    run.dx += round(self.eval(s, *dx, run)) as i32;
+                    run.dy += round(self.eval(s, *dy, run)) as i32;
                 }
                 S::Interact => {
                     for &o in &self.interactive {
@@ -460,6 +571,7 @@ impl Run<'_> {
             dx: 0,
             dy: 0,
             propagate: true,
+            memo: None,
         }
     }
 }
@@ -494,6 +606,7 @@ impl Env for Simulator {
             dx: 0,
             dy: 0,
             propagate: false,
+            memo: None,
         };
         self.exec(&mut s, &w.init, &mut run);
         self.exec(&mut s, &w.start, &mut run);
@@ -506,9 +619,20 @@ impl Env for Simulator {
     }
 
     fn available(&self, s: &State) -> PrimSet {
+        let mut memo = Memo {
+            done: 0,
+            vals: [0.0; 64],
+        };
+        let mut run = Run {
+            rng: None,
+            dx: 0,
+            dy: 0,
+            propagate: true,
+            memo: Some(&mut memo),
+        };
         let mut m = 0;
         for (i, p) in self.world.primitives.iter().enumerate() {
-            if self.eval(s, p.available, &mut Run::pure()) != 0.0 {
+            if self.eval(s, p.available, &mut run) != 0.0 {
                 m |= 1 << i;
             }
         }
@@ -522,6 +646,7 @@ impl Env for Simulator {
             dx: 0,
             dy: 0,
             propagate: true,
+            memo: None,
         };
         self.exec(s, &w.primitives[p].effect, &mut run);
         if !w.every.is_empty() {
@@ -597,6 +722,23 @@ impl Env for Simulator {
             }
         }
         self.eval_partial(&p, w.goal).map(|v| v != 0.0)
+    }
+}
+
+/// Rounds half away from zero, like `f64::round`, without a library call.
+#[inline]
+fn round(x: f64) -> f64 {
+    if !(x.abs() < 4.0e15) {
+        return x;
+    }
+    let t = x as i64 as f64;
+    let d = x - t;
+    if d >= 0.5 {
+        t + 1.0
+    } else if d <= -0.5 {
+        t - 1.0
+    } else {
+        t
     }
 }
 

@@ -1,0 +1,66 @@
+//! Primitive steps per second on `examples/treasure.tw` (one core).
+//!
+//! `cargo bench --bench sim` prints two figures: a random walk (each step: `available`, a
+//! uniform choice among the available primitives, `step`), and `step` alone.
+
+use std::hint::black_box;
+use std::time::Instant;
+use tsc::rng;
+use tsc::sim::{Env, Simulator};
+
+fn main() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/treasure.tw");
+    let (w, _) = tsc::world::load_path(std::path::Path::new(path)).expect("treasure.tw loads");
+    let sim = Simulator::new(w);
+    let n: u64 = std::env::var("TSC_BENCH_STEPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_000_000);
+
+    // random walk: available + choice + step, restarting every 10 000 steps
+    let mut rng = rng::seeded(1);
+    let mut s = sim.reset(&mut rng);
+    let t = Instant::now();
+    for i in 0..n {
+        if i % 10_000 == 0 {
+            s = sim.reset(&mut rng);
+        }
+        let av = sim.available(&s);
+        let k = rng::below(&mut rng, av.count_ones() as u64) as u32;
+        let mut m = av;
+        for _ in 0..k {
+            m &= m - 1;
+        }
+        sim.step(&mut s, m.trailing_zeros() as usize, &mut rng);
+    }
+    black_box(&s);
+    let dt = t.elapsed().as_secs_f64();
+    println!(
+        "random walk (available + step): {n} steps in {dt:.3} s = {:.2} M steps/s",
+        n as f64 / dt / 1e6
+    );
+
+    // step alone: go_left / go_right in the corridor of floor 1, turning at the walls
+    let mut rng = rng::seeded(2);
+    let mut s = sim.reset(&mut rng);
+    let down = sim.primitive_index("go_down").unwrap();
+    while sim.is_available(&s, down) {
+        sim.step(&mut s, down, &mut rng);
+    }
+    let left = sim.primitive_index("go_left").unwrap();
+    let right = sim.primitive_index("go_right").unwrap();
+    let t = Instant::now();
+    let mut p = left;
+    for i in 0..n {
+        if i % 64 == 0 {
+            p = if s.x < 200 { right } else { left };
+        }
+        sim.step(&mut s, p, &mut rng);
+    }
+    black_box(&s);
+    let dt = t.elapsed().as_secs_f64();
+    println!(
+        "step alone:                     {n} steps in {dt:.3} s = {:.2} M steps/s",
+        n as f64 / dt / 1e6
+    );
+}
