@@ -728,7 +728,7 @@ impl Env for Simulator {
 /// Rounds half away from zero, like `f64::round`, without a library call.
 #[inline]
 fn round(x: f64) -> f64 {
-    if !(x.abs() < 4.0e15) {
+    if x.is_nan() || x.abs() >= 4.0e15 {
         return x;
     }
     let t = x as i64 as f64;
