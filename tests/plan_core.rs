@@ -347,9 +347,15 @@ fn heuristics_on_blocks_have_known_values() {
     // which needs (clear a) (after pick-up b a: 1), so pick-up-from-table a at 2, put-on a b
     // at 3; (on-table c) holds.
     assert_eq!(h(HeuristicKind::Max), 3.0);
-    assert_eq!(h(HeuristicKind::Add), 2.0 + 3.0);
+    // h_add and h_ff count a pick-up (3/4) as 4/3 steps: (on b c) costs 4/3 + 1, (holding a)
+    // 4/3 + 4/3, (on a b) 8/3 + 1.
+    let close = |x: f64, y: f64| (x - y).abs() < 1e-9;
+    assert!(close(h(HeuristicKind::Add), 7.0 / 3.0 + 11.0 / 3.0));
     // The relaxed plan: pick-up b a, put-on b c, pick-up-from-table a, put-on a b.
-    assert_eq!(h(HeuristicKind::Ff), 4.0);
+    assert!(close(
+        h(HeuristicKind::Ff),
+        4.0 / 3.0 + 1.0 + 4.0 / 3.0 + 1.0
+    ));
     assert_eq!(h(HeuristicKind::Zero), 0.0);
 }
 
@@ -474,4 +480,51 @@ fn the_policy_graph_prints_as_dot() {
     assert!(dot.contains("(goal)"));
     // 3 steps, each with 2 outcomes
     assert_eq!(dot.matches(" -> ").count(), 6);
+}
+
+#[test]
+fn determinise_and_replan_solves_blocks_and_estimates_its_probability() {
+    let t = blocks();
+    let c = PlannerConfig {
+        algorithm: Algorithm::Replan,
+        ..PlannerConfig::default()
+    };
+    let r = plan::solve(&t, &c);
+    assert!(!r.exact);
+    assert_eq!(r.goal_probability, 1.0);
+    let names: Vec<&str> = r.plan.iter().map(|&a| t.actions[a].name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "(pick-up b a)",
+            "(put-on b c)",
+            "(pick-up-from-table a)",
+            "(put-on a b)"
+        ]
+    );
+    // Replanning is what the rounds need: the path alone leaves the policy when a pick-up fails.
+    let mut planner = plan::Planner::new(&t, &c);
+    let m = plan::model::Model::new(&t);
+    let rep = plan::rounds::run_rounds_with(&m, 100, 100, 5, |s| {
+        planner.act(s, &plan::Budget::unlimited())
+    });
+    assert_eq!(rep.reached_goal, 100);
+}
+
+#[test]
+fn replanning_takes_the_gamble_that_lrtdp_avoids() {
+    // The determinisation sees the shortcut's good outcome at cost 2 (1 / 0.5), cheaper
+    // than the four sure steps: the known weakness of determinise-and-replan.
+    let t = trap();
+    let c = PlannerConfig {
+        algorithm: Algorithm::Replan,
+        ..PlannerConfig::default()
+    };
+    let r = plan::solve(&t, &c);
+    assert_eq!(r.plan, vec![0]);
+    assert!(
+        (r.goal_probability - 0.5).abs() < 0.15,
+        "{}",
+        r.goal_probability
+    );
 }
