@@ -101,6 +101,18 @@ fn describe(rule: &Rule) -> Option<&'static str> {
     })
 }
 
+/// Parses again with pest's parse-attempt tracking on. The switch is process-wide and slows
+/// every parse while on, so it is on only for this parse, under a lock that every user of the
+/// switch takes: the result does not depend on other threads.
+fn detailed_error(text: &str) -> Option<pest::error::Error<Rule>> {
+    static DETAIL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _guard = DETAIL.lock().unwrap_or_else(|e| e.into_inner());
+    pest::set_error_detail(true);
+    let error = PpddlParser::parse(Rule::file, text).err();
+    pest::set_error_detail(false);
+    error
+}
+
 /// The token that starts at `pos`: a parenthesis, or a run of non-space, non-paren text.
 fn token_at(text: &str, pos: usize) -> std::ops::Range<usize> {
     let rest = &text[pos..];
@@ -123,23 +135,54 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         pest::error::InputLocation::Pos(p) => p,
         pest::error::InputLocation::Span((s, _)) => s,
     };
-    let pos = pos.min(text.len());
+    let mut pos = pos.min(text.len());
     let mut expected: Vec<&str> = match &e.variant {
         pest::error::ErrorVariant::ParsingError { positives, .. } => {
-            let mut v: Vec<&str> = positives.iter().filter_map(describe).collect();
-            if v.is_empty() && !positives.is_empty() {
-                // only punctuation was expected there: say which
-                let next = &text[pos..];
-                if next.starts_with('(') || next.is_empty() {
-                    v.push("`)`");
-                } else {
-                    v.push("`(` or `)`");
-                }
-            }
-            v
+            positives.iter().filter_map(describe).collect()
         }
         pest::error::ErrorVariant::CustomError { .. } => vec![],
     };
+    // pest's rule-level error stops at the last rule that failed; its parse attempts (kept
+    // only on request, so asked for on this second, failing parse alone) go on to the
+    // furthest token, `(` and `)` included
+    let attempts = detailed_error(text).and_then(|e| e.parse_attempts());
+    let mut precise = false;
+    // at pest's own position, the attempts still say whether a `)` could close the form
+    let closes_here = attempts
+        .as_ref()
+        .map(|a| a.max_position == pos && a.expected_tokens().iter().any(|t| t.to_string() == ")"));
+    if let Some(a) = attempts.filter(|a| a.max_position > pos && a.max_position <= text.len()) {
+        precise = true;
+        pos = a.max_position;
+        expected = a
+            .call_stacks()
+            .iter()
+            .filter_map(|cs| {
+                cs.deepest
+                    .get_rule()
+                    .and_then(describe)
+                    .or_else(|| cs.parent.as_ref().and_then(describe))
+            })
+            .collect();
+        let described = !expected.is_empty();
+        for tok in a.expected_tokens() {
+            match tok.to_string().as_str() {
+                // every described form starts with `(`: name the parenthesis alone only
+                "(" if !described => expected.push("`(`"),
+                ")" => expected.push("`)`"),
+                "-" => expected.push("`-`"),
+                _ => {}
+            }
+        }
+    }
+    if expected.is_empty() {
+        let next = &text[pos..];
+        if next.starts_with('(') || next.is_empty() {
+            expected.push("`)`");
+        } else {
+            expected.push("`(` or `)`");
+        }
+    }
     expected.sort_unstable();
     expected.dedup();
     let span = token_at(text, pos);
@@ -151,12 +194,13 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     };
     // the grammar's literal `)` is not among pest's expected rules: where a list of sections,
     // conditions or effects may go on, it may also close
-    if expected.iter().any(|e| {
+    let list_may_close = expected.iter().any(|e| {
         matches!(
             *e,
             "a section" | "a condition" | "an effect" | "an initial fact"
         )
-    }) {
+    });
+    if !precise && closes_here.unwrap_or(list_may_close) && !expected.contains(&"`)`") {
         expected.push("`)`");
     }
     let label = if expected.is_empty() {
