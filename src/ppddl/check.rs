@@ -578,13 +578,16 @@ impl<'a> Checker<'a> {
         for f in &domain.functions {
             let key = lc(&f.name.text);
             if RESERVED_FUNCTIONS.contains(&key.as_str()) {
+                // mdpsim ignores such a declaration with a warning
                 self.diags.push(
-                    err(
-                        "E0425",
-                        format!("`{}` is a reserved function", f.name.text),
-                        f.name.span,
-                        "cannot be declared",
+                    Diagnostic::warning(
+                        "W0406",
+                        format!(
+                            "`{}` is a reserved function: its declaration is ignored",
+                            f.name.text
+                        ),
                     )
+                    .at(f.name.span.file, f.name.span.range(), "reserved")
                     .with_help("remove this declaration: PPDDL declares it already"),
                 );
                 continue;
@@ -1121,6 +1124,16 @@ impl<'a> Checker<'a> {
             return;
         }
         self.f_head(head, vars, None);
+        if !is_reward && self.funcs.contains_key(&lc(&head.name.text)) {
+            self.diags.push(
+                Diagnostic::warning(
+                    "W0407",
+                    format!("changes of `{}` are dropped when grounding", head.name.text),
+                )
+                .at(e.span.file, e.span.range(), "no plan will see this change")
+                .with_help("the grounder keeps only `(reward)` among numeric fluents; a condition on another fluent cannot be grounded"),
+            );
+        }
         if is_reward {
             if op == UpdateOp::Assign {
                 self.diags.push(

@@ -668,11 +668,8 @@ impl<'a> Grounder<'a> {
             }
             EffectKind::Update(op, head, value) => {
                 if !head.name.text.eq_ignore_ascii_case("reward") || !head.args.is_empty() {
-                    self.error(
-                        head.span,
-                        format!("cannot ground a change of `{}`", head.name.text),
-                        "the grounder handles no numeric fluent but `(reward)`",
-                    );
+                    // another numeric fluent (the checker warns): no condition can read it
+                    // once grounded, so its changes do not change the task
                     return task::Effect::And(vec![]);
                 }
                 let Some(v) = const_value(value) else {
