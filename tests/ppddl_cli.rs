@@ -129,6 +129,21 @@ fn ground_reports_counts_in_text_and_json() {
     assert!(!actions.iter().any(|a| a.contains("r3")), "{actions:?}");
     assert!(!actions.contains(&"(walk r1 r1)"));
     assert_eq!(v["actions"], actions.len());
+    assert_eq!(v["diagnostics"].as_array().map(Vec::len), Some(0));
+}
+
+#[test]
+fn ground_json_carries_the_warnings() {
+    let (code, out, _) = tsc(&[
+        "ground",
+        "--format",
+        "json",
+        &bad("negative_initial_fact.ppddl"),
+    ]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["diagnostics"][0]["code"], "W0403");
+    assert_eq!(v["diagnostics"][0]["level"], "warning");
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! `tsc ground DOMAIN PROBLEM`: the propositional task and its size.
 //!
 //! Prints the counts before and after relaxed-reachability pruning and the time grounding
-//! took; `--list` also prints every ground atom and action; `--format json` one JSON object.
+//! took; `--list` also prints every ground atom and action; `--format json` one JSON object
+//! (with the checker's warnings under `diagnostics`). Errors: diagnostics and exit code 1.
 
 use super::{read_source, report, Format};
 use crate::diag::SourceMap;
@@ -39,7 +40,16 @@ pub fn run(args: Args) -> u8 {
             }
             match args.format {
                 Format::Text => print!("{}", text(&task, &stats, args.list)),
-                Format::Json => println!("{}", json(&task, &stats, args.list)),
+                Format::Json => {
+                    let mut v = json(&task, &stats, args.list);
+                    // the checker's warnings, in the same form as `tsc check --format json`
+                    v["diagnostics"] = warnings
+                        .iter()
+                        .map(|d| crate::diag::to_json(&map, d))
+                        .collect::<Vec<_>>()
+                        .into();
+                    println!("{v}");
+                }
             }
             0
         }
