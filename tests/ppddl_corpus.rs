@@ -202,3 +202,35 @@ fn every_file_checks_without_errors() {
         );
     }
 }
+
+/// The fixtures hold forms the corpus lacks (functions, `either`, goal rewards, metrics,
+/// probabilistic initial states): they too print and parse back to the same AST.
+#[test]
+fn fixtures_print_then_parse_to_the_same_ast() {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/ppddl"));
+    let mut files = files_under(&dir);
+    files.retain(|p| p.extension().is_some_and(|e| e == "ppddl"));
+    let mut checked = 0;
+    for p in files {
+        let text = std::fs::read_to_string(&p).unwrap();
+        let Ok(parsed) = ppddl::parse::parse_file(0, &text) else {
+            continue; // a syntax-error fixture
+        };
+        let printed = ppddl::format_source(&text, 0).unwrap();
+        let again = ppddl::parse::parse_file(0, &printed)
+            .unwrap_or_else(|e| panic!("{}: {:?}\n{printed}", p.display(), e[0]));
+        assert!(
+            again.domains == parsed.domains,
+            "{}: domains differ\n{printed}",
+            p.display()
+        );
+        assert!(
+            again.problems == parsed.problems,
+            "{}: problems differ\n{printed}",
+            p.display()
+        );
+        assert_eq!(ppddl::format_source(&printed, 0).unwrap(), printed);
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} fixtures parsed");
+}
