@@ -1180,6 +1180,24 @@ impl<'a> Checker<'a> {
 
     fn metric(&mut self, m: &MetricSpec) {
         self.f_exp(&m.expr, &[], None);
+        let head = match &m.expr.kind {
+            FExpKind::Head(h) if h.args.is_empty() => lc(&h.name.text),
+            _ => String::new(),
+        };
+        let plannable = matches!(
+            (m.optimization, head.as_str()),
+            (Optimization::Maximize, "reward" | "goal-achieved")
+                | (Optimization::Minimize, "total-time")
+        );
+        if !plannable {
+            self.diags.push(
+                Diagnostic::warning("W0408", "the bundled planner cannot optimise this metric")
+                    .at(m.span.file, m.span.range(), "valid PPDDL, but `tsc ground` refuses it")
+                    .with_help(
+                        "use `(:metric maximize (reward))`, `(:metric maximize (goal-achieved))` or `(:metric minimize (total-time))`",
+                    ),
+            );
+        }
     }
 }
 
