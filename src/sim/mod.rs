@@ -474,8 +474,8 @@ impl Simulator {
                 S::SetAgentX(e) => s.x = self.eval(s, *e, run).round() as i32,
                 S::SetAgentY(e) => s.y = self.eval(s, *e, run).round() as i32,
                 S::Move(dx, dy) => {
-                    run.dx += round(self.eval(s, *dx, run)) as i32;
-                    run.dy += round(self.eval(s, *dy, run)) as i32;
+                    run.dx = run.dx.saturating_add(round(self.eval(s, *dx, run)) as i32);
+                    run.dy = run.dy.saturating_add(round(self.eval(s, *dy, run)) as i32);
                 }
                 S::Interact => {
                     for &o in &self.interactive {
@@ -658,6 +658,9 @@ impl Env for Simulator {
             let (amount, _) = w.gravity.unwrap();
             dy = self.eval(s, amount, &mut run).round() as i32;
         }
+        // nothing moves further than across the map in one step
+        let dx = dx.clamp(-self.width_px, self.width_px);
+        let dy = dy.clamp(-self.height_px, self.height_px);
         s.x = (s.x + dx).clamp(0, w.cols * w.cell - 1);
         if dy > 0 && w.gravity.is_some() && self.gravity_holds(s) {
             for _ in 0..dy {

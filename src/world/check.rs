@@ -11,6 +11,8 @@ pub struct Parsed {
     pub file: FileId,
     pub ast: ast::File,
     pub is_world: bool,
+    /// Length of the source text (missing items are reported at its end).
+    pub len: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -65,6 +67,8 @@ enum LetState {
 struct Ck<'a> {
     diags: Vec<Diagnostic>,
     world_file: FileId,
+    /// The end of the world file: where a missing item would go.
+    world_end: Span,
     exprs: Vec<E>,
     tiles: Vec<Tile>,
     tile_names: HashMap<String, u8>,
@@ -76,9 +80,13 @@ struct Ck<'a> {
     param_cache: HashMap<(usize, String), Val>,
     objects: Vec<ObjInfo<'a>>,
     object_names: HashMap<String, usize>,
+    /// Objects whose placement failed (unknown kind): their uses are not reported again.
+    poisoned: std::collections::HashSet<String>,
     agent_vars: Vec<(String, Ty)>,
     agent_var_names: HashMap<String, usize>,
     kind_sets: HashMap<(usize, String), (FileId, &'a ast::Expr)>,
+    /// How many `let`s are being lowered inside each other.
+    let_depth: usize,
     cell: i32,
     cols: i32,
     rows: i32,
@@ -123,6 +131,26 @@ fn dup(file: FileId, what: &str, name: &Ident, prev: Option<(FileId, Span)>) -> 
     d.with_help("give one of them another name, or remove one")
 }
 
+/// A near name: within the edit distance of `did_you_mean`, or one swap of neighbouring letters
+/// away. Names of one or two letters get no suggestion (every short name is near them).
+fn suggest<'c>(name: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    if name.chars().count() <= 2 {
+        return None;
+    }
+    if let Some(c) = candidates.iter().find(|c| {
+        let (a, b): (Vec<char>, Vec<char>) = (name.chars().collect(), c.chars().collect());
+        a.len() == b.len()
+            && (0..a.len().saturating_sub(1)).any(|i| {
+                let mut t = a.clone();
+                t.swap(i, i + 1);
+                t == b
+            })
+    }) {
+        return Some(c);
+    }
+    did_you_mean(name, candidates.iter().copied())
+}
+
 fn unknown(
     code: &str,
     what: &str,
@@ -136,7 +164,28 @@ fn unknown(
         name.span.clone(),
         label,
     );
-    if let Some(c) = did_you_mean(&name.name, candidates.iter().copied()) {
+    if let Some(c) = suggest(&name.name, &candidates) {
+        d = d.with_help(format!("did you mean `{c}`?"));
+    }
+    d
+}
+
+/// `OWNER has no WHAT `NAME``, with a "did you mean".
+fn no_member(
+    code: &str,
+    owner: &str,
+    what: &str,
+    file: FileId,
+    name: &Ident,
+    candidates: Vec<&str>,
+    label: &str,
+) -> Diagnostic {
+    let mut d = Diagnostic::error(code, format!("{owner} has no {what} `{}`", name.name)).at(
+        file,
+        name.span.clone(),
+        label,
+    );
+    if let Some(c) = suggest(&name.name, &candidates) {
         d = d.with_help(format!("did you mean `{c}`?"));
     }
     d
@@ -145,9 +194,11 @@ fn unknown(
 /// Checks parsed files (the world first) and lowers them. Errors come back all together.
 pub fn check(files: &[Parsed]) -> (Option<World>, Vec<Diagnostic>) {
     let world_file = files.iter().find(|p| p.is_world).map_or(0, |p| p.file);
+    let end = files.iter().find(|p| p.is_world).map_or(0, |p| p.len);
     let mut ck = Ck {
         diags: vec![],
         world_file,
+        world_end: end..end,
         exprs: vec![],
         tiles: vec![],
         tile_names: HashMap::new(),
@@ -159,9 +210,11 @@ pub fn check(files: &[Parsed]) -> (Option<World>, Vec<Diagnostic>) {
         param_cache: HashMap::new(),
         objects: vec![],
         object_names: HashMap::new(),
+        poisoned: Default::default(),
         agent_vars: vec![],
         agent_var_names: HashMap::new(),
         kind_sets: HashMap::new(),
+        let_depth: 0,
         cell: 48,
         cols: 0,
         rows: 0,
@@ -362,13 +415,17 @@ impl<'a> Ck<'a> {
             }
         }
 
+        let has_world = files.iter().any(|p| p.is_world);
+        if !has_world {
+            return self.check_modules(&prim_decls, &every, gravity_module);
+        }
         // ---- the map --------------------------------------------------------------------
         let Some((mf, m)) = map else {
             self.err(
                 Diagnostic::error("E0005", "the world has no `map`")
                     .at(
                         self.world_file,
-                        0..0,
+                        self.world_end.clone(),
                         "expected a `map { cell … legend { … } rows { … } }`",
                     )
                     .with_help("every world needs a map; see docs/language.md"),
@@ -463,6 +520,7 @@ impl<'a> Ck<'a> {
                 let names: Vec<&str> = self.kind_names.keys().map(String::as_str).collect();
                 let d = unknown("E0101", "kind", *f, &p.kind, names, "no kind of this name");
                 self.err(d);
+                self.poisoned.insert(p.name.name.clone());
                 continue;
             };
             let base = self.n_slots;
@@ -535,9 +593,10 @@ impl<'a> Ck<'a> {
             let kd = self.kinds[k].decl;
             if !kd.params.iter().any(|p| p.name.name == s.path.field.name) {
                 let names: Vec<&str> = kd.params.iter().map(|p| p.name.name.as_str()).collect();
-                let d = unknown(
+                let d = no_member(
                     "E0108",
-                    &format!("parameter of kind `{}`", kd.name.name),
+                    &format!("kind `{}`", kd.name.name),
+                    "parameter",
                     *f,
                     &s.path.field,
                     names,
@@ -590,6 +649,7 @@ impl<'a> Ck<'a> {
                 Some(e) => {
                     let v = self.expr(*f, Ctx::World, e);
                     self.want(*f, e, v, Ty::Bool, "an `available` condition");
+                    self.no_chance(*f, e, v, "an `available` condition");
                     v.id
                 }
                 None => self.push(E::Const(1.0)),
@@ -638,10 +698,27 @@ impl<'a> Ck<'a> {
                 }
             }
         }
+        if prim_decls.len() > 64 {
+            let (f, p) = prim_decls[64];
+            self.err(
+                Diagnostic::error(
+                    "E0005",
+                    format!(
+                        "a world has at most 64 primitives, and this one has {}",
+                        prim_decls.len()
+                    ),
+                )
+                .at(f, p.name.span.clone(), "the 65th"),
+            );
+        }
         if prim_decls.is_empty() {
             self.err(
                 Diagnostic::error("E0005", "the world has no primitives")
-                    .at(self.world_file, 0..0, "nothing for the agent to do")
+                    .at(
+                        self.world_file,
+                        self.world_end.clone(),
+                        "nothing for the agent to do",
+                    )
                     .with_help("`use platform` and `use objects` bring the Treasure Game's five"),
             );
         }
@@ -679,9 +756,10 @@ impl<'a> Ck<'a> {
                     let mut names: Vec<&str> =
                         kd.states.iter().map(|s| s.name.name.as_str()).collect();
                     names.extend(kd.params.iter().map(|s| s.name.name.as_str()));
-                    let d = unknown(
+                    let d = no_member(
                         "E0104",
-                        &format!("variable of kind `{}`", kd.name.name),
+                        &format!("kind `{}`", kd.name.name),
+                        "state or parameter",
                         wf,
                         n,
                         names,
@@ -722,11 +800,13 @@ impl<'a> Ck<'a> {
             let radius = kd.radius.as_ref().map(|e| {
                 let v = self.expr(kf, ctx, e);
                 self.want(kf, e, v, Ty::Num, "a radius");
+                self.no_chance(kf, e, v, "a radius");
                 v.id
             });
             let solid = kd.solid.as_ref().map(|e| {
                 let v = self.expr(kf, ctx, e);
                 self.want(kf, e, v, Ty::Bool, "a `solid when` condition");
+                self.no_chance(kf, e, v, "a `solid when` condition");
                 v.id
             });
             let mut interact = vec![];
@@ -734,6 +814,7 @@ impl<'a> Ck<'a> {
                 let guard = h.guard.as_ref().map(|e| {
                     let v = self.expr(kf, ctx, e);
                     self.want(kf, e, v, Ty::Bool, "a `when` condition");
+                    self.no_chance(kf, e, v, "a `when` condition");
                     v.id
                 });
                 let body = self.block(kf, ctx, &h.body, Where::Handler);
@@ -754,9 +835,10 @@ impl<'a> Ck<'a> {
                                 None => {
                                     let names: Vec<&str> =
                                         kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                                    let d = unknown(
+                                    let d = no_member(
                                         "E0104",
-                                        &format!("state of kind `{}`", kd.name.name),
+                                        &format!("kind `{}`", kd.name.name),
+                                        "state",
                                         kf,
                                         v,
                                         names,
@@ -877,7 +959,7 @@ impl<'a> Ck<'a> {
             None => {
                 self.err(
                     Diagnostic::error("E0005", "the world has no `start`")
-                        .at(self.world_file, 0..0, "where does the agent start?")
+                        .at(self.world_file, self.world_end.clone(), "where does the agent start?")
                         .with_help("add `start { agent.x = …  agent.y = … }` (pixels; `x` is the agent's centre, `y` its top)"),
                 );
                 vec![]
@@ -887,12 +969,17 @@ impl<'a> Ck<'a> {
             Some((f, e)) => {
                 let v = self.expr(f, Ctx::World, e);
                 self.want(f, e, v, Ty::Bool, "the goal");
+                self.no_chance(f, e, v, "the goal");
                 v.id
             }
             None => {
                 self.err(
                     Diagnostic::error("E0005", "the world has no `goal`")
-                        .at(self.world_file, 0..0, "what should the agent achieve?")
+                        .at(
+                            self.world_file,
+                            self.world_end.clone(),
+                            "what should the agent achieve?",
+                        )
                         .with_help("add e.g. `goal has(gold) && agent.row == 0`"),
                 );
                 self.push(E::Const(0.0))
@@ -910,6 +997,7 @@ impl<'a> Ck<'a> {
                     }
                     seen.insert(&n.name, n.span.clone());
                     let v = self.expr(f, Ctx::World, e);
+                    self.no_chance(f, e, v, "a state variable");
                     if v.ty == Ty::Bool || v.ty == Ty::Num || v.ty == Ty::Error {
                         obs.push((n.name.clone(), v.id));
                     } else {
@@ -939,7 +1027,7 @@ impl<'a> Ck<'a> {
             None => {
                 self.err(
                     Diagnostic::error("E0005", "the world has no `observe` block")
-                        .at(self.world_file, 0..0, "what does the learner see?")
+                        .at(self.world_file, self.world_end.clone(), "what does the learner see?")
                         .with_help("add `observe { playerx = agent.x / width  playery = agent.y / height … }`"),
                 );
             }
@@ -949,6 +1037,7 @@ impl<'a> Ck<'a> {
             self.want(f, &g.amount, a, Ty::Num, "a fall in pixels");
             let w = self.expr(f, Ctx::World, &g.when);
             self.want(f, &g.when, w, Ty::Bool, "a `when` condition");
+            self.no_chance(f, &g.when, w, "the gravity condition");
             (a.id, w.id)
         });
         let mut every_s = vec![];
@@ -956,6 +1045,19 @@ impl<'a> Ck<'a> {
             every_s.extend(self.block(*f, Ctx::World, b, Where::Every));
         }
 
+        // every `let` is checked, used or not
+        let mut names: Vec<String> = self.lets.keys().cloned().collect();
+        names.sort();
+        for n in names {
+            if !self.let_state.contains_key(&n) {
+                let (lf, l) = self.lets[&n];
+                let id = Ident {
+                    name: n.clone(),
+                    span: l.name.span.clone(),
+                };
+                let _ = self.name(lf, Ctx::World, &id);
+            }
+        }
         if !map_ok {
             return None;
         }
@@ -988,6 +1090,79 @@ impl<'a> Ck<'a> {
             couplings,
             slot_obj,
         })
+    }
+
+    /// Checks module files alone (no world): their lets, primitives, gravity and `every step`
+    /// blocks, with the default cell size. Kinds are checked when a world places them.
+    fn check_modules(
+        &mut self,
+        prims: &[(FileId, &'a ast::PrimDecl)],
+        every: &[(FileId, &'a ast::Block)],
+        gravity: Option<(FileId, &'a ast::GravityDecl)>,
+    ) -> Option<World> {
+        let names: HashMap<&str, ()> = prims
+            .iter()
+            .map(|(_, p)| (p.name.name.as_str(), ()))
+            .collect();
+        for (f, p) in prims {
+            if let Some(r) = &p.reverse {
+                if !names.contains_key(r.name.as_str()) {
+                    let d = unknown(
+                        "E0105",
+                        "primitive",
+                        *f,
+                        r,
+                        names.keys().copied().collect(),
+                        "no primitive of this name",
+                    );
+                    self.err(d);
+                }
+            }
+            for e in &p.available {
+                let v = self.expr(*f, Ctx::World, e);
+                self.want(*f, e, v, Ty::Bool, "an `available` condition");
+                self.no_chance(*f, e, v, "an `available` condition");
+            }
+            for b in &p.effect {
+                self.block(*f, Ctx::World, b, Where::Effect);
+            }
+        }
+        for (f, b) in every {
+            self.block(*f, Ctx::World, b, Where::Every);
+        }
+        if let Some((f, g)) = gravity {
+            let a = self.expr(f, Ctx::World, &g.amount);
+            self.want(f, &g.amount, a, Ty::Num, "a fall in pixels");
+            let w = self.expr(f, Ctx::World, &g.when);
+            self.want(f, &g.when, w, Ty::Bool, "a `when` condition");
+        }
+        let mut lets: Vec<String> = self.lets.keys().cloned().collect();
+        lets.sort();
+        for n in lets {
+            if !self.let_state.contains_key(&n) {
+                let (lf, l) = self.lets[&n];
+                let id = Ident {
+                    name: n.clone(),
+                    span: l.name.span.clone(),
+                };
+                let _ = self.name(lf, Ctx::World, &id);
+            }
+        }
+        None
+    }
+
+    /// Conditions and observations must not draw random numbers: `available`, the goal and
+    /// the state vector are read without a random stream.
+    fn no_chance(&mut self, f: FileId, e: &ast::Expr, v: Val, what: &str) {
+        if draws(&self.exprs, v.id) {
+            self.err(
+                Diagnostic::error("E0203", format!("{what} cannot depend on chance"))
+                    .at(f, e.span.clone(), "draws a random number")
+                    .with_help(
+                        "randomness belongs in effects, handlers, `start` and initial values",
+                    ),
+            );
+        }
     }
 
     fn reserved_type(&mut self, f: FileId, n: &Ident) {
@@ -1056,6 +1231,7 @@ impl<'a> Ck<'a> {
                     legend.insert(e.ch, t);
                 }
                 None => {
+                    legend.insert(e.ch, 0);
                     let names: Vec<&str> = self.tile_names.keys().map(String::as_str).collect();
                     let mut d = unknown("E0102", "tile", f, &e.tile, names, "no tile of this name");
                     if self.tiles.is_empty() {
@@ -1113,8 +1289,13 @@ impl<'a> Ck<'a> {
                         }
                         reported.push(ch);
                         let start = sp.start + bi;
-                        let keys: Vec<String> =
-                            m.legend.iter().map(|e| format!("`{}`", e.ch)).collect();
+                        let mut keys: Vec<String> = vec![];
+                        for e in &m.legend {
+                            let k = format!("`{}`", e.ch);
+                            if !keys.contains(&k) {
+                                keys.push(k);
+                            }
+                        }
                         self.err(
                             Diagnostic::error("E0301", format!("unknown map character `{ch}`"))
                                 .at(f, start..start + ch.len_utf8(), "not in the legend")
@@ -1170,6 +1351,9 @@ impl<'a> Ck<'a> {
     }
 
     fn bool_state_slot(&mut self, f: FileId, p: &ast::VarPath) -> Option<u32> {
+        if self.poisoned.contains(&p.object.name) {
+            return None;
+        }
         let Some(&oi) = self.object_names.get(&p.object.name) else {
             let names: Vec<&str> = self.object_names.keys().map(String::as_str).collect();
             let d = unknown(
@@ -1206,9 +1390,10 @@ impl<'a> Ck<'a> {
             }
             None => {
                 let names: Vec<&str> = kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                let d = unknown(
+                let d = no_member(
                     "E0104",
-                    &format!("state of `{}`", p.object.name),
+                    &format!("`{}`", p.object.name),
+                    "state",
                     f,
                     &p.field,
                     names,
@@ -1275,9 +1460,12 @@ impl<'a> Ck<'a> {
     }
 
     /// Checks that a value has the wanted type.
-    fn want(&mut self, f: FileId, e: &ast::Expr, v: Val, ty: Ty, what: &str) {
-        if v.ty == Ty::Error || ty == Ty::Error || v.ty == ty {
-            return;
+    fn want(&mut self, f: FileId, e: &ast::Expr, v: Val, ty: Ty, what: &str) -> bool {
+        if v.ty == Ty::Error || ty == Ty::Error {
+            return false;
+        }
+        if v.ty == ty {
+            return true;
         }
         let d = Diagnostic::error(
             "E0200",
@@ -1289,6 +1477,7 @@ impl<'a> Ck<'a> {
         )
         .at(f, e.span.clone(), self.ty_name(v.ty));
         self.err(d);
+        false
     }
 
     fn ty_name(&self, t: Ty) -> String {
@@ -1355,50 +1544,35 @@ impl<'a> Ck<'a> {
                 let id = self.push(out);
                 Val {
                     id,
-                    ty: if v.ty == Ty::Error { Ty::Error } else { want },
+                    ty: if v.ty == want { want } else { Ty::Error },
                     obj: 0,
                 }
             }
             ExprKind::Binary(op, a, b) => {
                 let va = self.expr(f, ctx, a);
                 let vb = self.expr(f, ctx, b);
+                let sym = format!("an operand of `{}`", op.symbol());
                 let out_ty = match op {
                     BinOp::Or | BinOp::And => {
-                        self.want(
-                            f,
-                            a,
-                            va,
-                            Ty::Bool,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        self.want(
-                            f,
-                            b,
-                            vb,
-                            Ty::Bool,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        Ty::Bool
+                        let x = self.want(f, a, va, Ty::Bool, &sym);
+                        let y = self.want(f, b, vb, Ty::Bool, &sym);
+                        if x && y {
+                            Ty::Bool
+                        } else {
+                            Ty::Error
+                        }
                     }
                     BinOp::Eq | BinOp::Ne => {
                         let ok = |t: Ty| t == Ty::Bool || t == Ty::Num || t == Ty::Error;
                         if !ok(va.ty) {
-                            self.want(
-                                f,
-                                a,
-                                va,
-                                Ty::Num,
-                                &format!("an operand of `{}`", op.symbol()),
-                            );
+                            self.want(f, a, va, Ty::Num, &sym);
+                            Ty::Error
                         } else if !ok(vb.ty) {
-                            self.want(
-                                f,
-                                b,
-                                vb,
-                                Ty::Num,
-                                &format!("an operand of `{}`", op.symbol()),
-                            );
-                        } else if va.ty != Ty::Error && vb.ty != Ty::Error && va.ty != vb.ty {
+                            self.want(f, b, vb, Ty::Num, &sym);
+                            Ty::Error
+                        } else if va.ty == Ty::Error || vb.ty == Ty::Error {
+                            Ty::Error
+                        } else if va.ty != vb.ty {
                             let d = Diagnostic::error(
                                 "E0200",
                                 format!(
@@ -1413,42 +1587,24 @@ impl<'a> Ck<'a> {
                                 "compare numbers with numbers and truth values with truth values",
                             );
                             self.err(d);
+                            Ty::Error
+                        } else {
+                            Ty::Bool
                         }
-                        Ty::Bool
-                    }
-                    BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
-                        self.want(
-                            f,
-                            a,
-                            va,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        self.want(
-                            f,
-                            b,
-                            vb,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        Ty::Bool
                     }
                     _ => {
-                        self.want(
-                            f,
-                            a,
-                            va,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        self.want(
-                            f,
-                            b,
-                            vb,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        Ty::Num
+                        let x = self.want(f, a, va, Ty::Num, &sym);
+                        let y = self.want(f, b, vb, Ty::Num, &sym);
+                        let out = if matches!(op, BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge) {
+                            Ty::Bool
+                        } else {
+                            Ty::Num
+                        };
+                        if x && y {
+                            out
+                        } else {
+                            Ty::Error
+                        }
                     }
                 };
                 let id = self.push(E::Bin(*op, va.id, vb.id));
@@ -1705,7 +1861,7 @@ impl<'a> Ck<'a> {
                     None => {
                         let mut names = AGENT_FIELDS.to_vec();
                         names.extend(self.agent_var_names.keys().map(String::as_str));
-                        let d = unknown("E0104", "field of `agent`", f, field, names, "the agent has no such field")
+                        let d = no_member("E0104", "the agent", "field", f, field, names, "not a field of the agent")
                             .with_note("agent fields: x, y (pixels), row, col (its cell), w, h, and the `var`s of `agent` blocks");
                         self.err(d);
                         return self.error_val();
@@ -1761,9 +1917,10 @@ impl<'a> Ck<'a> {
                 let mut names = OBJECT_FIELDS.to_vec();
                 names.extend(kd.states.iter().map(|s| s.name.name.as_str()));
                 names.extend(kd.params.iter().map(|s| s.name.name.as_str()));
-                let d = unknown(
+                let d = no_member(
                     "E0104",
-                    &format!("field of `{}`", self.objects[oi].place.name.name),
+                    &format!("`{}`", self.objects[oi].place.name.name),
+                    "field",
                     f,
                     field,
                     names,
@@ -1857,12 +2014,25 @@ impl<'a> Ck<'a> {
                     return v;
                 }
                 None => {
+                    if self.let_depth >= 64 {
+                        self.err(
+                            Diagnostic::error("E0700", "definitions nested more than 64 deep")
+                                .at(f, n.span.clone(), "one `let` too many in this chain")
+                                .with_help("shorten the chain of `let`s that use each other"),
+                        );
+                        return self.error_val();
+                    }
                     self.let_state.insert(n.name.clone(), LetState::InProgress);
+                    self.let_depth += 1;
                     let v = self.expr(lf, Ctx::World, &l.value);
+                    self.let_depth -= 1;
                     self.let_state.insert(n.name.clone(), LetState::Done(v));
                     return v;
                 }
             }
+        }
+        if self.poisoned.contains(&n.name) {
+            return self.error_val();
         }
         let c = match n.name.as_str() {
             "width" => Some((self.cols * self.cell) as f64),
@@ -2217,6 +2387,17 @@ fn signature(name: &str) -> String {
         _ => "see docs/language.md",
     };
     s.to_string()
+}
+
+/// Whether an expression draws random numbers.
+fn draws(exprs: &[E], id: ir::ExprId) -> bool {
+    match &exprs[id as usize] {
+        E::F1(Fn1::Chance, _) | E::F2(Fn2::Uniform | Fn2::Normal, _, _) => true,
+        E::Not(a) | E::Neg(a) | E::F1(_, a) => draws(exprs, *a),
+        E::Bin(_, a, b) | E::F2(_, a, b) => draws(exprs, *a) || draws(exprs, *b),
+        E::If(c, a, b) => draws(exprs, *c) || draws(exprs, *a) || draws(exprs, *b),
+        _ => false,
+    }
 }
 
 /// Folds an expression without state or chance to a number.

@@ -37,6 +37,37 @@ pub fn load(map: &mut SourceMap, file: FileId) -> Result<World, Vec<Diagnostic>>
 
 /// Loads a world and gives its warnings too: the world is `None` when there is an error.
 pub fn load_with_warnings(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnostic>) {
+    let (w, mut diags, module) = load_inner(map, file);
+    if module && w.is_none() && !crate::diag::has_errors(&diags) {
+        let name = map.name(file).to_string();
+        diags.push(
+            Diagnostic::error("E0006", format!("`{name}` is a module, not a world"))
+                .at(file, 0..0, "no `map`, `start`, `goal` or `observe` here")
+                .with_help("a world uses modules (`use platform`) and adds a map, objects, a start, a goal and a state vector"),
+        );
+    }
+    (w, diags)
+}
+
+/// Whether a parsed file says anything only a world says.
+fn is_world_file(f: &ast::File) -> bool {
+    f.items.iter().any(|it| {
+        matches!(
+            it,
+            ast::Item::Map(_)
+                | ast::Item::Place(_)
+                | ast::Item::Couple(_)
+                | ast::Item::Set(_)
+                | ast::Item::Start(_)
+                | ast::Item::Goal(_)
+                | ast::Item::Observe(_)
+        )
+    })
+}
+
+/// Loads a world, or checks a module: (world, diagnostics, whether the file is a module).
+fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnostic>, bool) {
+    let mut module = false;
     let mut diags = vec![];
     let mut parsed = vec![];
     let mut loaded: Vec<String> = vec![];
@@ -45,6 +76,12 @@ pub fn load_with_warnings(map: &mut SourceMap, file: FileId) -> (Option<World>, 
         let text = map.text(f).to_string();
         match parse::parse(f, &text) {
             Ok(ast) => {
+                let is_world = if f == file {
+                    module = !is_world_file(&ast);
+                    !module
+                } else {
+                    is_world
+                };
                 for it in &ast.items {
                     let ast::Item::Use(m) = it else { continue };
                     if loaded.contains(&m.name) {
@@ -80,32 +117,38 @@ pub fn load_with_warnings(map: &mut SourceMap, file: FileId) -> (Option<World>, 
                     file: f,
                     ast,
                     is_world,
+                    len: text.len(),
                 });
             }
             Err(d) => diags.push(d),
         }
     }
-    if crate::diag::has_errors(&diags) {
-        return (None, diags);
+    // A syntax error leaves nothing to check; an unknown module does not stop the check of
+    // the rest (its missing names are reported with a hint to the `use`).
+    if diags.iter().any(|d| d.code == "E0001") {
+        return (None, diags, module);
     }
     // Modules first (in load order), the world last: declarations from modules come first.
     parsed.sort_by_key(|p| (p.is_world, p.file));
     let (world, more) = check::check(&parsed);
     diags.extend(more);
+    // In source order: by file (the world first), then position.
+    diags.sort_by_key(|d| d.primary().map(|l| (l.file, l.span.start)));
     let world = world.map(|mut w| {
         w.name = map.name(file).to_string();
         w
     });
     if crate::diag::has_errors(&diags) {
-        (None, diags)
+        (None, diags, module)
     } else {
-        (world, diags)
+        (world, diags, module)
     }
 }
 
-/// Checks one `.tw` file (loading the stdlib modules it uses into `map`); all its diagnostics.
+/// Checks one `.tw` file, a world or a module (loading the stdlib modules it uses into `map`);
+/// all its diagnostics.
 pub fn check_source(map: &mut SourceMap, file: FileId) -> Vec<Diagnostic> {
-    load_with_warnings(map, file).1
+    load_inner(map, file).1
 }
 
 /// Reads and loads a world from a path (for the CLI and tests).

@@ -13,8 +13,24 @@ struct TwParser;
 #[allow(clippy::result_large_err)]
 /// Parses one file. A syntax error stops the parse: one diagnostic, at the place it was found.
 pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
+    if let Some(pos) = too_deep(text) {
+        return Err(Diagnostic::error(
+            "E0001",
+            format!("syntax error: brackets nested more than {MAX_DEPTH} deep"),
+        )
+        .at(file, pos..pos + 1, "too deep")
+        .with_help("split the expression with `let` definitions"));
+    }
     let mut pairs = TwParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
     let root = pairs.next().expect("file rule");
+    if let Some(sp) = too_long(root.clone()) {
+        return Err(Diagnostic::error(
+            "E0001",
+            format!("syntax error: an expression with more than {MAX_OPERANDS} operands or {MAX_PREFIX} signs in a row"),
+        )
+        .at(file, sp.start..sp.start + 1, "this expression is too long")
+        .with_help("split the expression with `let` definitions"));
+    }
     let mut items = Vec::new();
     for p in root.into_inner() {
         if p.as_rule() == Rule::EOI {
@@ -23,6 +39,74 @@ pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
         items.push(item(p));
     }
     Ok(File { items })
+}
+
+const MAX_DEPTH: usize = 32;
+const MAX_OPERANDS: usize = 256;
+const MAX_PREFIX: usize = 16;
+
+/// The position of the first bracket nested deeper than `MAX_DEPTH` (outside quotes and
+/// comments), which would make the parser and the checker recurse too far.
+fn too_deep(text: &str) -> Option<usize> {
+    let b = text.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'"' | b'\'' => {
+                let q = b[i];
+                i += 1;
+                while i < b.len() && b[i] != q && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'(' | b'{' | b'[' => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Some(i);
+                }
+            }
+            b')' | b'}' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+/// The span of the first expression with too many operands or prefix signs in a row.
+fn too_long(p: Pair<Rule>) -> Option<Span> {
+    let mut stack = vec![p];
+    while let Some(p) = stack.pop() {
+        if p.as_rule() == Rule::expr {
+            let mut operands = 0;
+            let mut run = 0;
+            for q in p.clone().into_inner() {
+                match q.as_rule() {
+                    Rule::not_op | Rule::neg_op => {
+                        run += 1;
+                        if run > MAX_PREFIX {
+                            return Some(span(&p));
+                        }
+                    }
+                    _ => {
+                        run = 0;
+                        operands += 1;
+                    }
+                }
+            }
+            if operands > 2 * MAX_OPERANDS {
+                return Some(span(&p));
+            }
+        }
+        stack.extend(p.into_inner());
+    }
+    None
 }
 
 fn human(rule: &Rule) -> Option<&'static str> {
@@ -129,6 +213,15 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     };
     expected.sort();
     expected.dedup();
+    // the parts of an expression say less than "an expression"
+    if expected.contains(&"an expression") {
+        expected.retain(|e| {
+            !matches!(
+                *e,
+                "`!`" | "`-`" | "`true` or `false`" | "a name" | "a number"
+            )
+        });
+    }
     let label = if expected.is_empty() {
         "I did not expect this here".to_string()
     } else {
@@ -141,9 +234,34 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     );
     if rest.starts_with('"') || rest.starts_with('\'') {
         d = d.with_help("a quoted text must end on the same line");
+    } else if ITEM_WORDS.contains(&&rest[..len]) && expected.contains(&"an expression") {
+        d = d.with_help("the expression before it is not finished");
+    } else if ITEM_WORDS.contains(&&rest[..len]) && pos > 0 {
+        d = d.with_help(format!(
+            "`{}` starts a new item here; is a `}}` or `)` missing before it?",
+            &rest[..len]
+        ));
     }
     d
 }
+
+const ITEM_WORDS: &[&str] = &[
+    "use",
+    "tile",
+    "kind",
+    "primitive",
+    "let",
+    "map",
+    "agent",
+    "place",
+    "couple",
+    "set",
+    "start",
+    "goal",
+    "observe",
+    "gravity",
+    "every",
+];
 
 fn join_or(items: &[&str]) -> String {
     match items.len() {
