@@ -7,9 +7,9 @@
 //! language (`stdlib/platform.tw`), the engine only answers geometric questions.
 //!
 //! One step of primitive `p`:
-//! 1. run `p`'s effect, then the `every step` blocks; `move(dx, dy)` adds to the step's motion;
-//! 2. if the gravity condition holds (before moving), the vertical motion becomes the fall
-//!    amount;
+//! 1. decide whether the agent falls: the gravity condition, on the state the step starts from;
+//! 2. run `p`'s effect, then the `every step` blocks; `move(dx, dy)` adds to the step's motion;
+//!    when the agent falls, the vertical motion becomes the fall amount;
 //! 3. move horizontally; then, if the agent is unsupported and moving down, descend pixel by
 //!    pixel while the gravity condition holds (it lands on floors, not in them); otherwise
 //!    move vertically;
@@ -648,12 +648,13 @@ impl Env for Simulator {
             propagate: true,
             memo: None,
         };
+        // gravity is decided by the state the step starts from
+        let falling = self.gravity_holds(s);
         self.exec(s, &w.primitives[p].effect, &mut run);
         if !w.every.is_empty() {
             self.exec(s, &w.every, &mut run);
         }
         let (dx, mut dy) = (run.dx, run.dy);
-        let falling = self.gravity_holds(s);
         if falling {
             let (amount, _) = w.gravity.unwrap();
             dy = self.eval(s, amount, &mut run).round() as i32;
