@@ -5,6 +5,30 @@
 
 use std::hint::black_box;
 use std::time::Instant;
+
+/// Nanoseconds this thread has spent on a CPU (Linux), to tell a loaded machine from a slow
+/// program: the figures are given per wall second and per on-CPU second.
+fn cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+fn report(what: &str, n: u64, t: Instant, c0: Option<u64>) {
+    let dt = t.elapsed().as_secs_f64();
+    let cpu = c0.and_then(|c0| cpu_ns().map(|c1| (c1 - c0) as f64 / 1e9));
+    print!(
+        "{what}: {n} steps in {dt:.3} s = {:.2} M steps/s",
+        n as f64 / dt / 1e6
+    );
+    if let Some(c) = cpu {
+        print!(
+            " ({:.2} M steps per on-CPU second; on a CPU {:.0}% of the time)",
+            n as f64 / c / 1e6,
+            100.0 * c / dt
+        );
+    }
+    println!();
+}
 use tsc::rng;
 use tsc::sim::{Env, Simulator};
 
@@ -20,6 +44,7 @@ fn main() {
     // random walk: available + choice + step, restarting every 10 000 steps
     let mut rng = rng::seeded(1);
     let mut s = sim.reset(&mut rng);
+    let c0 = cpu_ns();
     let t = Instant::now();
     for i in 0..n {
         if i % 10_000 == 0 {
@@ -34,11 +59,7 @@ fn main() {
         sim.step(&mut s, m.trailing_zeros() as usize, &mut rng);
     }
     black_box(&s);
-    let dt = t.elapsed().as_secs_f64();
-    println!(
-        "random walk (available + step): {n} steps in {dt:.3} s = {:.2} M steps/s",
-        n as f64 / dt / 1e6
-    );
+    report("random walk (available + step)", n, t, c0);
 
     // step alone: go_left / go_right in the corridor of floor 1, turning at the walls
     let mut rng = rng::seeded(2);
@@ -49,6 +70,7 @@ fn main() {
     }
     let left = sim.primitive_index("go_left").unwrap();
     let right = sim.primitive_index("go_right").unwrap();
+    let c0 = cpu_ns();
     let t = Instant::now();
     let mut p = left;
     for i in 0..n {
@@ -58,9 +80,5 @@ fn main() {
         sim.step(&mut s, p, &mut rng);
     }
     black_box(&s);
-    let dt = t.elapsed().as_secs_f64();
-    println!(
-        "step alone:                     {n} steps in {dt:.3} s = {:.2} M steps/s",
-        n as f64 / dt / 1e6
-    );
+    report("step alone", n, t, c0);
 }

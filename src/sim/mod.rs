@@ -63,14 +63,37 @@ const NO_MEMO: u8 = u8::MAX;
 /// The sub-expressions of `e`.
 fn children(e: &E) -> Vec<ExprId> {
     match e {
-        E::Not(a) | E::Neg(a) | E::F1(_, a) => vec![*a],
+        E::Not(a) | E::Neg(a) | E::F1(_, a) | E::BinC(_, a, _) => vec![*a],
         E::Bin(_, a, b) | E::F2(_, a, b) => vec![*a, *b],
         E::If(c, a, b) => vec![*c, *a, *b],
         _ => vec![],
     }
 }
 
-/// Shared, deterministic, non-trivial expressions get a memo slot (at most 64).
+/// Rewrites nodes with constant operands into their constant forms (fewer nodes to visit).
+fn peephole(exprs: &mut [E]) {
+    for i in 0..exprs.len() {
+        let konst = |id: ExprId| match exprs[id as usize] {
+            E::Const(c) => Some(c),
+            _ => None,
+        };
+        let new = match &exprs[i] {
+            E::F2(Fn2::Uniform, a, b) => match (konst(*a), konst(*b)) {
+                (Some(a), Some(b)) => Some(E::UniformC(a, b)),
+                _ => None,
+            },
+            E::Bin(op, a, b) if !matches!(op, BinOp::And | BinOp::Or) => {
+                konst(*b).map(|c| E::BinC(*op, *a, c))
+            }
+            _ => None,
+        };
+        if let Some(n) = new {
+            exprs[i] = n;
+        }
+    }
+}
+
+/// Shared, deterministic, non-trivial expressions get a memo slot (at most `MEMO`).
 fn memo_slots(w: &World) -> Vec<u8> {
     let n = w.exprs.len();
     let mut refs = vec![0u32; n];
@@ -98,7 +121,7 @@ fn memo_slots(w: &World) -> Vec<u8> {
             w.exprs[i],
             E::Const(_) | E::AgentX | E::AgentY | E::Var(_) | E::Has(_) | E::OnMap(_) | E::Gone(_)
         );
-        if refs[i] >= 2 && !random[i] && !trivial && next < 64 {
+        if refs[i] >= 2 && !random[i] && !trivial && (next as usize) < MEMO {
             out[i] = next;
             next += 1;
         }
@@ -131,12 +154,14 @@ struct Run<'r> {
     memo: Option<&'r mut Memo>,
 }
 
-/// At most 64 shared sub-expressions (the `let`s used in several places) are remembered
+/// At most `MEMO` shared sub-expressions (the `let`s used in several places) are remembered
 /// while one state's availability is computed.
 struct Memo {
     done: u64,
-    vals: [f64; 64],
+    vals: [f64; MEMO],
 }
+
+const MEMO: usize = 24;
 
 impl Simulator {
     pub fn new(world: World) -> Simulator {
@@ -177,6 +202,8 @@ impl Simulator {
                     .map_or(f64::NAN, |r| r * r)
             })
             .collect();
+        let mut world = world;
+        peephole(&mut world.exprs);
         let memo_of = memo_slots(&world);
         Simulator {
             memo_of,
@@ -331,6 +358,7 @@ impl Simulator {
 
     // ---- evaluation ---------------------------------------------------------------------
 
+    #[inline(always)]
     fn eval(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
         if run.memo.is_some() {
             let m = self.memo_of[id as usize];
@@ -350,7 +378,6 @@ impl Simulator {
         self.eval_node(s, id, run)
     }
 
-    #[inline]
     fn eval_node(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         let w = &self.world;
@@ -448,6 +475,14 @@ impl Simulator {
                 b(self
                     .cell_rows(py0, py1)
                     .all(|r| self.empty_at(s, px, r * w.cell)))
+            }
+            E::UniformC(lo, hi) => match run.rng.as_deref_mut() {
+                Some(r) => rng::uniform(r, *lo, *hi),
+                None => (lo + hi) / 2.0,
+            },
+            E::BinC(op, x, y) => {
+                let (x, y) = (self.eval(s, *x, run), *y);
+                binop(*op, x, y)
             }
             E::Interactable => b(self.interactive.iter().any(|&o| {
                 self.in_reach(s, o)
@@ -621,7 +656,7 @@ impl Env for Simulator {
     fn available(&self, s: &State) -> PrimSet {
         let mut memo = Memo {
             done: 0,
-            vals: [0.0; 64],
+            vals: [0.0; MEMO],
         };
         let mut run = Run {
             rng: None,
@@ -729,6 +764,25 @@ impl Env for Simulator {
     }
 }
 
+#[inline(always)]
+fn binop(op: BinOp, x: f64, y: f64) -> f64 {
+    let b = |x: bool| if x { 1.0 } else { 0.0 };
+    match op {
+        BinOp::Add => x + y,
+        BinOp::Sub => x - y,
+        BinOp::Mul => x * y,
+        BinOp::Div => x / y,
+        BinOp::Lt => b(x < y),
+        BinOp::Le => b(x <= y),
+        BinOp::Gt => b(x > y),
+        BinOp::Ge => b(x >= y),
+        BinOp::Eq => b(x == y),
+        BinOp::Ne => b(x != y),
+        BinOp::And => b(x != 0.0 && y != 0.0),
+        BinOp::Or => b(x != 0.0 || y != 0.0),
+    }
+}
+
 /// Rounds half away from zero, like `f64::round`, without a library call.
 #[inline]
 fn round(x: f64) -> f64 {
@@ -811,6 +865,7 @@ impl Simulator {
                     self.eval_partial(p, *y)?
                 }
             }
+            E::BinC(op, x, c) => binop(*op, self.eval_partial(p, *x)?, *c),
             E::F1(Fn1::Round, a) => self.eval_partial(p, *a)?.round(),
             E::F1(Fn1::Floor, a) => self.eval_partial(p, *a)?.floor(),
             E::F1(Fn1::Abs, a) => self.eval_partial(p, *a)?.abs(),

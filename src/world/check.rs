@@ -2392,8 +2392,8 @@ fn signature(name: &str) -> String {
 /// Whether an expression draws random numbers.
 fn draws(exprs: &[E], id: ir::ExprId) -> bool {
     match &exprs[id as usize] {
-        E::F1(Fn1::Chance, _) | E::F2(Fn2::Uniform | Fn2::Normal, _, _) => true,
-        E::Not(a) | E::Neg(a) | E::F1(_, a) => draws(exprs, *a),
+        E::F1(Fn1::Chance, _) | E::F2(Fn2::Uniform | Fn2::Normal, _, _) | E::UniformC(..) => true,
+        E::Not(a) | E::Neg(a) | E::F1(_, a) | E::BinC(_, a, _) => draws(exprs, *a),
         E::Bin(_, a, b) | E::F2(_, a, b) => draws(exprs, *a) || draws(exprs, *b),
         E::If(c, a, b) => draws(exprs, *c) || draws(exprs, *a) || draws(exprs, *b),
         _ => false,

@@ -91,6 +91,10 @@ pub enum E {
     /// Some object on the map within its radius of the agent's centre has an interact
     /// handler whose guard holds.
     Interactable,
+    /// `uniform(lo, hi)` with constant bounds (made by the simulator's peephole pass).
+    UniformC(f64, f64),
+    /// A binary operation with a constant right operand (made by the simulator's peephole pass).
+    BinC(BinOp, ExprId, f64),
 }
 
 #[derive(Debug, Clone, PartialEq)]
