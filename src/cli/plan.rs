@@ -75,6 +75,8 @@ impl Options {
                 time_limit: Some(time_limit.mul_f64(0.6)),
                 seed: a.seed,
                 dead_end_penalty: a.dead_end_penalty,
+                // The rounds below estimate the goal probability when it cannot be exact.
+                estimate_rounds: 0,
                 ..PlannerConfig::default()
             },
             time_limit,
@@ -89,7 +91,7 @@ impl Options {
 pub struct Outcome {
     pub result: PlanResult,
     pub rounds: RoundsReport,
-    /// How many states of the rounds the search had not solved and planned from anew.
+    /// How many deterministic searches determinise-and-replan ran (planning and rounds).
     pub replans: usize,
     /// The policy graph in dot, when asked for.
     pub dot: Option<String>,
@@ -104,8 +106,7 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
     let result = planner.solve_starts(&task.init);
     let dot = want_dot
         .then(|| crate::plan::policy::to_dot(&planner.model, &result.policy, &task.init, 2000));
-    let slice = opts.time_limit.mul_f64(0.01);
-    let mut replans = 0usize;
+    let slice = opts.time_limit.mul_f64(0.05);
     let model = crate::plan::model::Model::new(task);
     let rounds = crate::plan::rounds::run_rounds_with(
         &model,
@@ -113,29 +114,27 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         opts.turns,
         opts.config.seed,
         |s| {
-            let known = planner
-                .space
-                .index
-                .get(s)
-                .is_some_and(|&id| planner.space.nodes[id as usize].solved);
-            if !known {
-                replans += 1;
-            }
             let left = deadline.saturating_duration_since(Instant::now());
             planner.act(s, &Budget::new(Some(left.min(slice))))
         },
     );
+    let mut result = result;
+    if !result.exact && rounds.rounds > 0 {
+        result.goal_probability = rounds.reached_goal as f64 / rounds.rounds as f64;
+        result.estimated_from = rounds.rounds;
+        result.solved = rounds.reached_goal > 0;
+    }
     Outcome {
         result,
         rounds,
-        replans,
+        replans: planner.replans(),
         dot,
         time: t0.elapsed(),
     }
 }
 
 /// The report, as text or as one JSON object.
-pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> String {
+pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
     let r = &o.result;
     let plan: Vec<&str> = r
         .plan
@@ -186,10 +185,7 @@ pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> Strin
                 if r.exact {
                     "exact, over the policy's reachable graph".to_string()
                 } else {
-                    format!(
-                        "estimated from {} simulated rounds of the policy",
-                        opts.config.estimate_rounds
-                    )
+                    format!("estimated from the {} rounds", r.estimated_from)
                 }
             ));
             s.push_str(&format!(
@@ -215,7 +211,7 @@ pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> Strin
             ));
             if o.replans > 0 {
                 s.push_str(&format!(
-                    "replanned:        from {} states the search had not solved\n",
+                    "replanned:        {} deterministic searches\n",
                     o.replans
                 ));
             }
@@ -250,20 +246,13 @@ pub fn load(files: &[PathBuf], format: Format) -> Result<(SourceMap, Task), u8> 
             Err(e) => return Err(super::fail(e)),
         }
     }
-    match load_task(&map, &ids) {
+    match crate::ppddl::load_task(&map, &ids) {
         Ok(t) => Ok((map, t)),
         Err(d) => {
             report(&map, &d, format);
             Err(1)
         }
     }
-}
-
-fn load_task(
-    map: &SourceMap,
-    ids: &[crate::diag::FileId],
-) -> Result<Task, Vec<crate::diag::Diagnostic>> {
-    Err(crate::ppddl::check_sources(map, ids))
 }
 
 pub fn run(args: Args) -> u8 {
@@ -284,7 +273,7 @@ pub fn run(args: Args) -> u8 {
             return super::fail(format!("cannot write `{}`: {e}", path.display()));
         }
     }
-    print!("{}", render(&task, &opts, &outcome, args.format));
+    print!("{}", render(&task, &outcome, args.format));
     if outcome.result.solved {
         0
     } else {

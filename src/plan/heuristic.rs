@@ -54,6 +54,8 @@ pub struct Relaxed {
     add_start: Vec<u32>,
     add: Vec<u32>,
     cost: Vec<f64>,
+    /// The ground action each operator relaxes (`NONE` for the goal operators).
+    action: Vec<u32>,
     /// For each atom, the operators with it in their precondition.
     uses_start: Vec<u32>,
     uses: Vec<u32>,
@@ -140,7 +142,7 @@ impl Relaxed {
         let task = model.task;
         let n = task.num_atoms();
         let goal_atom = n;
-        let mut ops: Vec<(Vec<Atom>, Vec<Atom>, f64)> = Vec::new();
+        let mut ops: Vec<(Vec<Atom>, Vec<Atom>, f64, u32)> = Vec::new();
         for (i, a) in task.actions.iter().enumerate() {
             let pres = relaxed_dnf(&a.precondition);
             if pres.is_empty() {
@@ -209,7 +211,7 @@ impl Relaxed {
                     add.dedup();
                     add.retain(|x| pre.binary_search(x).is_err());
                     if !add.is_empty() {
-                        ops.push((pre, add, *c));
+                        ops.push((pre, add, *c, i as u32));
                     }
                 }
             }
@@ -217,7 +219,7 @@ impl Relaxed {
         for mut d in relaxed_dnf(&task.goal) {
             d.sort_unstable();
             d.dedup();
-            ops.push((d, vec![goal_atom as Atom], 0.0));
+            ops.push((d, vec![goal_atom as Atom], 0.0, NONE));
         }
         let num_atoms = n + 1;
         let mut r = Relaxed {
@@ -229,6 +231,7 @@ impl Relaxed {
             add_start: vec![0],
             add: Vec::new(),
             cost: Vec::new(),
+            action: Vec::new(),
             uses_start: Vec::new(),
             uses: Vec::new(),
             free_ops: Vec::new(),
@@ -241,7 +244,8 @@ impl Relaxed {
             heap: BinaryHeap::new(),
         };
         let mut uses: Vec<Vec<u32>> = vec![Vec::new(); num_atoms];
-        for (i, (pre, add, c)) in ops.iter().enumerate() {
+        for (i, (pre, add, c, act)) in ops.iter().enumerate() {
+            r.action.push(*act);
             r.pre.extend_from_slice(pre);
             r.pre_start.push(r.pre.len() as u32);
             r.add.extend_from_slice(add);
@@ -288,6 +292,25 @@ impl Relaxed {
                 }
             }
         }
+    }
+
+    /// After [`Relaxed::eval`] with h_ff: the ground actions of the relaxed plan's operators
+    /// that apply in `s` (FF's helpful actions), sorted.
+    pub fn helpful_actions(&self, s: &State, out: &mut Vec<u32>) {
+        out.clear();
+        if self.kind != HeuristicKind::Ff {
+            return;
+        }
+        for op in 0..self.cost.len() {
+            if self.marked[op] && self.action[op] != NONE {
+                let (a, b) = (self.pre_start[op] as usize, self.pre_start[op + 1] as usize);
+                if self.pre[a..b].iter().all(|&x| s.get(x)) {
+                    out.push(self.action[op]);
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
     }
 
     /// Whether the relaxation reaches the goal from `s` (false: `s` is a dead end).

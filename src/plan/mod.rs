@@ -97,9 +97,6 @@ impl Default for PlannerConfig {
     }
 }
 
-/// Simulated rounds for the goal probability of determinise-and-replan (each may search).
-const REPLAN_ESTIMATE_ROUNDS: usize = 100;
-
 /// A point in time after which the search stops.
 #[derive(Debug, Clone, Copy)]
 pub struct Budget {
@@ -129,8 +126,9 @@ pub struct PlanResult {
     /// The probability that the policy reaches the goal from the start.
     pub goal_probability: f64,
     /// Whether `goal_probability` is exact (the policy graph was evaluated) or estimated
-    /// from `estimate_rounds` simulated rounds.
+    /// from `estimated_from` simulated rounds (acting as [`Planner::act`] does).
     pub exact: bool,
+    pub estimated_from: usize,
     /// The most likely successful run's actions (indices into `task.actions`).
     pub plan: Vec<usize>,
     /// The policy reaches the goal with positive probability.
@@ -214,19 +212,21 @@ impl<'t> Planner<'t> {
         self.replanner.as_ref().map_or(0, |r| r.searches)
     }
 
-    /// The greedy action in `s`, searching from it first (within `budget`) unless its value
-    /// is already labelled solved. None at a goal or a dead end.
+    /// The action in `s`: the greedy one where the search labelled `s` solved; elsewhere
+    /// that of determinise-and-replan (with `fallback`), or the greedy one after searching
+    /// from `s` within `budget`. None at a goal or a dead end.
     pub fn act(&mut self, s: &State, budget: &Budget) -> Option<usize> {
         if self.config.algorithm == Algorithm::Replan {
             return self.replan_act(s, budget);
         }
         let id = self.space.node(&self.model, s);
         if !self.space.nodes[id as usize].solved {
-            self.search(&[(1.0, s.clone())], budget);
-            if self.config.fallback && !self.space.nodes[id as usize].solved {
+            if self.config.fallback && !self.space.nodes[id as usize].terminal() {
                 if let Some(a) = self.replan_act(s, budget) {
                     return Some(a);
                 }
+            } else {
+                self.search(&[(1.0, s.clone())], budget);
             }
         }
         self.space.expand(&self.model, id);
@@ -277,6 +277,39 @@ impl<'t> Planner<'t> {
             .sum()
     }
 
+    /// The fraction of simulated rounds (acting with [`Planner::act`], so replanning where
+    /// the search did not converge) that reach the goal, and how many rounds ran: up to
+    /// `estimate_rounds`, as many as fit in the time limit (at least one).
+    pub fn estimate(&mut self, starts: &[(f64, State)]) -> (f64, usize) {
+        let n = self.config.estimate_rounds;
+        if n == 0 || starts.is_empty() {
+            return (0.0, 0);
+        }
+        let limit = self.config.time_limit.unwrap_or(Duration::from_secs(60));
+        let deadline = Instant::now() + limit;
+        let slice = limit.mul_f64(0.05);
+        let task = Task {
+            init: starts.to_vec(),
+            ..self.model.task.clone()
+        };
+        let m = Model::new(&task);
+        let mut reached = 0;
+        let mut ran = 0;
+        for k in 0..n {
+            if k > 0 && Instant::now() >= deadline {
+                break;
+            }
+            let seed = self.config.seed ^ 0x5eed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            let r = rounds::run_rounds_with(&m, 1, self.config.estimate_turns, seed, |s| {
+                let left = deadline.saturating_duration_since(Instant::now());
+                self.act(s, &Budget::new(Some(left.min(slice))))
+            });
+            reached += r.reached_goal;
+            ran += 1;
+        }
+        (reached as f64 / ran as f64, ran)
+    }
+
     /// Searches from `starts` and sums up the result.
     pub fn solve_starts(&mut self, starts: &[(f64, State)]) -> PlanResult {
         let t0 = Instant::now();
@@ -287,39 +320,11 @@ impl<'t> Planner<'t> {
             Algorithm::Replan => None,
             _ => policy::goal_probability(&self.model, &policy, starts, self.config.exact_limit),
         };
-        let (goal_probability, exact) = match exact {
-            Some(p) => (p, true),
-            None if self.config.algorithm == Algorithm::Replan => {
-                let task = Task {
-                    init: starts.to_vec(),
-                    ..self.model.task.clone()
-                };
-                let m = Model::new(&task);
-                let n = self.config.estimate_rounds.clamp(1, REPLAN_ESTIMATE_ROUNDS);
-                let seed = self.config.seed ^ 0x5eed;
-                let turns = self.config.estimate_turns;
-                let r = rounds::run_rounds_with(&m, n, turns, seed, |s| {
-                    self.replan_act(s, &Budget::new(Some(Duration::from_secs(1))))
-                });
-                (r.reached_goal as f64 / n as f64, false)
-            }
+        let (goal_probability, exact, estimated_from) = match exact {
+            Some(p) => (p, true, 0),
             None => {
-                let task = Task {
-                    init: starts.to_vec(),
-                    ..self.model.task.clone()
-                };
-                let m = Model::new(&task);
-                let r = rounds::run_rounds_with(
-                    &m,
-                    self.config.estimate_rounds,
-                    self.config.estimate_turns,
-                    self.config.seed ^ 0x5eed,
-                    |s| policy.action(s),
-                );
-                (
-                    r.reached_goal as f64 / self.config.estimate_rounds.max(1) as f64,
-                    false,
-                )
+                let (p, n) = self.estimate(starts);
+                (p, false, n)
             }
         };
         let plan = policy::most_likely_plan(&self.model, &policy, starts, self.config.exact_limit);
@@ -331,6 +336,7 @@ impl<'t> Planner<'t> {
         PlanResult {
             goal_probability,
             exact,
+            estimated_from,
             plan,
             solved: goal_probability > 0.0,
             converged,

@@ -3,9 +3,10 @@
 //! a deterministic planner finds a path to the goal, the agent follows it while the world
 //! does what the path expected, and plans again from wherever it lands otherwise.
 //!
-//! The deterministic planner is weighted A* (f = g + 2h) guided by h_ff. Unlike FF-Replan,
-//! an outcome of probability p costs c / p, so the paths it finds lean on likely outcomes
-//! (FF-Replan's paths may hinge on a one-in-ten success). It does not reason about dead ends
+//! The deterministic planner is greedy best-first search guided by h_ff with helpful actions.
+//! Unlike FF-Replan, an outcome of probability p costs c / p (in the heuristic and in the
+//! tie-breaks), so the paths it finds lean on likely outcomes (FF-Replan's paths may hinge on
+//! a one-in-ten success). It does not reason about dead ends
 //! beyond pruning relaxed-unreachable states, so it is the scalable fallback, not the default.
 
 use super::heuristic::{HeuristicKind, Relaxed};
@@ -23,8 +24,6 @@ pub struct Replanner {
     pub max_nodes: usize,
     pub searches: usize,
 }
-
-const WEIGHT: f64 = 2.0;
 
 impl Replanner {
     pub fn new(model: &Model) -> Self {
@@ -52,7 +51,11 @@ impl Replanner {
         self.path_actions.get(s).copied()
     }
 
-    /// Weighted A* in the all-outcomes determinisation; the path as (state, action) pairs.
+    /// Greedy best-first search in the all-outcomes determinisation, with deferred
+    /// evaluation (a state is evaluated when it is taken from the open list, its children
+    /// queued under its value) and two open lists taken in turn: every successor, and those
+    /// reached by helpful actions (the first steps of the relaxed plan), as FF and Fast
+    /// Downward do. Ties go to the cheaper path (an outcome of probability p costs c / p).
     pub fn search(
         &mut self,
         model: &Model,
@@ -60,27 +63,40 @@ impl Replanner {
         budget: &Budget,
     ) -> Option<Vec<(State, usize)>> {
         self.searches += 1;
-        let h0 = self.heuristic.eval(start);
-        if !h0.is_finite() {
-            return None;
-        }
-        // node: state, parent, action from parent, g
         let mut states: Vec<State> = vec![start.clone()];
         let mut parent: Vec<(u32, usize)> = vec![(u32::MAX, usize::MAX)];
         let mut g: Vec<f64> = vec![0.0];
         let mut closed: Vec<bool> = vec![false];
-        let mut hv: Vec<f64> = vec![h0];
         let mut index: HashMap<State, u32> = HashMap::new();
         index.insert(start.clone(), 0);
-        let mut open: BinaryHeap<Reverse<(u64, u64, u32)>> = BinaryHeap::new();
+        // (h of the parent, g, tie) → node
+        let mut open: [BinaryHeap<Reverse<(u64, u64, u64, u32)>>; 2] =
+            [BinaryHeap::new(), BinaryHeap::new()];
         let mut tick: u64 = 0;
-        open.push(Reverse((key(WEIGHT * h0), tick, 0)));
+        open[0].push(Reverse((0, 0, 0, 0)));
         let mut acts = Vec::new();
-        while let Some(Reverse((_, _, i))) = open.pop() {
+        let mut helpful = Vec::new();
+        let mut turn = 0usize;
+        let mut pops = 0u64;
+        loop {
+            // Alternate between the lists, falling back to the other one when empty.
+            let q = if open[turn].is_empty() {
+                1 - turn
+            } else {
+                turn
+            };
+            turn = 1 - turn;
+            let Some(Reverse((_, _, _, i))) = open[q].pop() else {
+                return None;
+            };
             if closed[i as usize] {
                 continue;
             }
             closed[i as usize] = true;
+            pops += 1;
+            if pops % 32 == 0 && budget.expired() || states.len() > self.max_nodes {
+                return None;
+            }
             let s = states[i as usize].clone();
             if model.is_goal(&s) {
                 let mut path = Vec::new();
@@ -93,11 +109,14 @@ impl Replanner {
                 path.reverse();
                 return Some(path);
             }
-            if states.len() > self.max_nodes || (tick % 64 == 0 && budget.expired()) {
-                return None;
+            let h = self.heuristic.eval(&s);
+            if !h.is_finite() {
+                continue;
             }
+            self.heuristic.helpful_actions(&s, &mut helpful);
             model.applicable_actions(&s, &mut acts);
             for &a in &acts {
+                let preferred = helpful.binary_search(&a).is_ok();
                 let outs = model.outcomes(a as usize, &s);
                 for o in outs.iter() {
                     if o.prob <= 0.0 {
@@ -110,7 +129,7 @@ impl Replanner {
                     let ng = g[i as usize] + model.outcome_cost(o) / o.prob;
                     let j = match index.get(&t) {
                         Some(&j) => {
-                            if ng >= g[j as usize] - 1e-12 || closed[j as usize] {
+                            if closed[j as usize] || ng >= g[j as usize] - 1e-12 {
                                 continue;
                             }
                             g[j as usize] = ng;
@@ -123,22 +142,19 @@ impl Replanner {
                             states.push(t);
                             parent.push((i, a as usize));
                             g.push(ng);
-                            let h = self.heuristic.eval(&states[j as usize]);
-                            closed.push(!h.is_finite());
-                            hv.push(h);
-                            if !h.is_finite() {
-                                continue;
-                            }
+                            closed.push(false);
                             j
                         }
                     };
-                    let h = hv[j as usize];
                     tick += 1;
-                    open.push(Reverse((key(ng + WEIGHT * h), tick, j)));
+                    let entry = Reverse((key(h), key(ng), tick, j));
+                    if preferred {
+                        open[1].push(entry);
+                    }
+                    open[0].push(entry);
                 }
             }
         }
-        None
     }
 }
 
