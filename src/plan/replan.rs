@@ -70,8 +70,7 @@ impl Replanner {
         let mut index: HashMap<State, u32> = HashMap::new();
         index.insert(start.clone(), 0);
         // (h of the parent, g, tie) → node
-        let mut open: [BinaryHeap<Reverse<(u64, u64, u64, u32)>>; 2] =
-            [BinaryHeap::new(), BinaryHeap::new()];
+        let mut open: [OpenList; 2] = [BinaryHeap::new(), BinaryHeap::new()];
         let mut tick: u64 = 0;
         open[0].push(Reverse((0, 0, 0, 0)));
         let mut acts = Vec::new();
@@ -86,9 +85,7 @@ impl Replanner {
                 turn
             };
             turn = 1 - turn;
-            let Some(Reverse((_, _, _, i))) = open[q].pop() else {
-                return None;
-            };
+            let Reverse((_, _, _, i)) = open[q].pop()?;
             if closed[i as usize] {
                 continue;
             }
@@ -157,6 +154,9 @@ impl Replanner {
         }
     }
 }
+
+/// Entries (h of the parent, g, insertion order, node), smallest first.
+type OpenList = BinaryHeap<Reverse<(u64, u64, u64, u32)>>;
 
 fn key(f: f64) -> u64 {
     f.max(0.0).to_bits()
