@@ -316,9 +316,13 @@ impl<'t> Planner<'t> {
         let budget = Budget::new(self.config.time_limit);
         let converged = self.search(starts, &budget);
         let policy = self.policy();
+        // Exact only for a converged search: elsewhere [`Planner::act`] does not follow the
+        // policy's unconverged greedy actions (it replans), so the estimate says what it does.
         let exact = match self.config.algorithm {
-            Algorithm::Replan => None,
-            _ => policy::goal_probability(&self.model, &policy, starts, self.config.exact_limit),
+            Algorithm::Lrtdp | Algorithm::Ilao if converged => {
+                policy::goal_probability(&self.model, &policy, starts, self.config.exact_limit)
+            }
+            _ => None,
         };
         let (goal_probability, exact, estimated_from) = match exact {
             Some(p) => (p, true, 0),
