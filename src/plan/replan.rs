@@ -62,6 +62,9 @@ impl Replanner {
         start: &State,
         budget: &Budget,
     ) -> Option<Vec<(State, usize)>> {
+        if budget.expired() {
+            return None;
+        }
         self.searches += 1;
         let mut states: Vec<State> = vec![start.clone()];
         let mut parent: Vec<(u32, usize)> = vec![(u32::MAX, usize::MAX)];
@@ -91,7 +94,7 @@ impl Replanner {
             }
             closed[i as usize] = true;
             pops += 1;
-            if pops % 32 == 0 && budget.expired() || states.len() > self.max_nodes {
+            if pops % 8 == 0 && budget.expired() || states.len() > self.max_nodes {
                 return None;
             }
             let s = states[i as usize].clone();
