@@ -177,13 +177,20 @@ fn emit_policy_writes_a_graphviz_graph() {
     let dir = std::env::temp_dir().join(format!("tsc-plan-cli-c-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let dot = dir.join("policy.dot");
+    let plan = dir.join("roads.plan");
     let (code, _, _) = tsc(&[
         "plan",
         &path("roads.ppddl"),
         "--emit-policy",
         &dot.display().to_string(),
+        "--save-plan",
+        &plan.display().to_string(),
     ]);
     assert_eq!(code, 0);
+    assert_eq!(
+        std::fs::read_to_string(&plan).unwrap(),
+        "(drive a b)\n(drive b c)\n"
+    );
     let text = std::fs::read_to_string(&dot).unwrap();
     assert!(text.starts_with("digraph {"));
     assert!(text.contains("(drive a b) p=0.9"));

@@ -40,6 +40,9 @@ pub struct Args {
     /// probability weighs more against the expected cost)
     #[arg(long, default_value_t = 1000.0, value_parser = parse_seconds)]
     pub dead_end_penalty: f64,
+    /// Write the plan (the most likely run) to this file, one action a line, for `tsc validate`
+    #[arg(long, value_name = "FILE")]
+    pub save_plan: Option<PathBuf>,
     /// Write the policy graph to this file (Graphviz dot)
     #[arg(long, value_name = "FILE.dot")]
     pub emit_policy: Option<PathBuf>,
@@ -270,6 +273,16 @@ pub fn run(args: Args) -> u8 {
     let outcome = plan_task(&task, &opts, args.emit_policy.is_some());
     if let (Some(path), Some(dot)) = (&args.emit_policy, &outcome.dot) {
         if let Err(e) = std::fs::write(path, dot) {
+            return super::fail(format!("cannot write `{}`: {e}", path.display()));
+        }
+    }
+    if let Some(path) = &args.save_plan {
+        let mut text = String::new();
+        for &a in &outcome.result.plan {
+            text.push_str(&task.actions[a].name);
+            text.push('\n');
+        }
+        if let Err(e) = std::fs::write(path, text) {
             return super::fail(format!("cannot write `{}`: {e}", path.display()));
         }
     }
