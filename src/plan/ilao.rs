@@ -29,6 +29,7 @@ impl Ilao {
             pass += 1;
             let mut expanded = 0usize;
             let mut max_res: f64 = 0.0;
+            let mut backups = 0usize;
             // Explicit DFS: (node, next successor position to visit).
             let mut stack: Vec<(u32, usize)> = Vec::new();
             for &(r, _) in roots {
@@ -47,7 +48,7 @@ impl Ilao {
                         space.backup(x);
                         expanded += 1;
                         stack.pop();
-                        if expanded % 256 == 0 && budget.expired() {
+                        if expanded % 16 == 0 && budget.expired() {
                             return false;
                         }
                         continue;
@@ -76,6 +77,10 @@ impl Ilao {
                         None => {
                             max_res = max_res.max(space.backup(x));
                             stack.pop();
+                            backups += 1;
+                            if backups % 256 == 0 && budget.expired() {
+                                return false;
+                            }
                         }
                     }
                 }

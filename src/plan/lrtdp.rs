@@ -51,7 +51,7 @@ impl Lrtdp {
             if space.nodes[s as usize].solved || space.hopeless(s) {
                 break;
             }
-            if visited.len() >= self.max_depth || visited.len() % 256 == 0 && budget.expired() {
+            if visited.len() >= self.max_depth || visited.len() % 16 == 0 && budget.expired() {
                 break;
             }
             let Some(e) = space.best_edge(s) else { break };
@@ -96,7 +96,7 @@ impl Lrtdp {
                     }
                 }
             }
-            if closed.len() % 1024 == 0 && budget.expired() {
+            if closed.len() % 16 == 0 && budget.expired() {
                 rv = false;
                 break;
             }

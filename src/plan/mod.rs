@@ -97,6 +97,9 @@ impl Default for PlannerConfig {
     }
 }
 
+/// The most states the search for the most likely successful run may take.
+const PLAN_SEARCH_LIMIT: usize = 20_000;
+
 /// A point in time after which the search stops.
 #[derive(Debug, Clone, Copy)]
 pub struct Budget {
@@ -331,7 +334,7 @@ impl<'t> Planner<'t> {
                 (p, false, n)
             }
         };
-        let plan = policy::most_likely_plan(&self.model, &policy, starts, self.config.exact_limit);
+        let plan = policy::most_likely_plan(&self.model, &policy, starts, PLAN_SEARCH_LIMIT);
         let policy = if self.config.algorithm == Algorithm::Replan {
             self.policy()
         } else {
