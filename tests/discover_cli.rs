@@ -213,3 +213,70 @@ fn a_missing_world_is_an_error_not_a_panic() {
         "{err}"
     );
 }
+
+#[test]
+fn simulate_counts_successes_over_many_runs() {
+    let o = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--options",
+        "examples/plans/paper.options",
+        "--runs",
+        "200",
+        "--format",
+        "json",
+    ]);
+    // some runs fail (a flip fails with probability 0.2), so the exit code is 1
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (runs, ok) = (
+        v["runs"].as_u64().unwrap(),
+        v["successes"].as_u64().unwrap(),
+    );
+    assert_eq!(runs, 200);
+    assert!((60..=140).contains(&ok), "{v}");
+    let broke: u64 = v["broke_at"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["runs"].as_u64().unwrap())
+        .sum();
+    assert!(broke <= runs - ok, "{v}");
+}
+
+#[test]
+fn bad_explore_flags_are_errors() {
+    let dir = tmp("bad-flags");
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--change-tolerance",
+        "NaN",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains("`--change-tolerance NaN`"), "{err}");
+    // an output path that is a file
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("file");
+    std::fs::write(&file, "x").unwrap();
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--episodes",
+        "1",
+        "--options-per-episode",
+        "5",
+        "-o",
+        file.to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("cannot write") && !err.contains("panicked"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -39,7 +39,7 @@ pub fn run_options<E: Env>(env: &E, map: &mut SourceMap, run: &OptionRun<'_>) ->
         match run.format {
             Format::Text => {
                 println!(
-                    "the goal held in {} of {} runs ({}) of {} options in `{}`",
+                    "the goal held in {} of {} runs ({:.3}) of {} options in `{}`",
                     r.successes,
                     r.runs,
                     r.rate(),
