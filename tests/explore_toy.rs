@@ -327,3 +327,76 @@ fn the_options_of_an_experience_read_back_as_options() {
     let (env, opts, exp) = corridor_experience(6, 1, 10);
     assert_eq!(explore::options_of(&exp, env.primitives()).unwrap(), opts);
 }
+
+#[test]
+fn no_edit_of_the_files_makes_the_reader_panic() {
+    let (_, _, e) = corridor_experience(7, 2, 30);
+    let clean = tmp("mutate-clean");
+    explore::write_dir(&e, &clean).unwrap();
+    let files = [
+        "run.json",
+        "transitions.csv",
+        "initiation.csv",
+        "starts.csv",
+    ];
+    let texts: Vec<Vec<u8>> = files
+        .iter()
+        .map(|f| std::fs::read(clean.join(f)).unwrap())
+        .collect();
+    let dir = tmp("mutate");
+    std::fs::create_dir_all(&dir).unwrap();
+    let pieces: [&[u8]; 8] = [
+        b"\"",
+        b",",
+        b"\n",
+        "é".as_bytes(),
+        b"-",
+        b"1e999",
+        b"\"\"x",
+        &[0xff],
+    ];
+    let mut r = rng::seeded(11);
+    let mut errors = 0;
+    for _ in 0..400 {
+        for (f, t) in files.iter().zip(&texts) {
+            std::fs::write(dir.join(f), t).unwrap();
+        }
+        let k = rng::below(&mut r, files.len() as u64) as usize;
+        let mut t = texts[k].clone();
+        for _ in 0..=rng::below(&mut r, 3) {
+            let at = rng::below(&mut r, t.len() as u64 + 1) as usize;
+            match rng::below(&mut r, 3) {
+                0 => t.truncate(at),
+                1 => {
+                    let end = (at + 1 + rng::below(&mut r, 8) as usize).min(t.len());
+                    t.drain(at..end);
+                }
+                _ => {
+                    let p = pieces[rng::below(&mut r, pieces.len() as u64) as usize];
+                    t.splice(at..at, p.iter().copied());
+                }
+            }
+        }
+        std::fs::write(dir.join(files[k]), &t).unwrap();
+        let got = std::panic::catch_unwind(|| explore::read_dir(&dir));
+        match got {
+            Ok(Err(err)) => {
+                errors += 1;
+                // an edit of the run description may show in the tables it describes
+                assert!(
+                    err.path.ends_with(files[k]) || k == 0,
+                    "{err} (edited {})",
+                    files[k]
+                );
+                let mut map = tsc::diag::SourceMap::new();
+                let d = err.to_diagnostic(&mut map);
+                let _ = tsc::diag::render_plain(&map, &[d]);
+            }
+            Ok(Ok(_)) => {}
+            Err(_) => panic!("the reader panicked on an edit of {}", files[k]),
+        }
+    }
+    assert!(errors > 300, "{errors}");
+    let _ = std::fs::remove_dir_all(dir);
+    let _ = std::fs::remove_dir_all(clean);
+}

@@ -394,7 +394,10 @@ impl<'a> Table<'a> {
                 .unwrap_or(&text[start..end]);
             rows.push(Row {
                 fields: split_fields(line, start).map_err(|at| {
-                    self.err(at..at + 1, "a quoted field is not closed on its line")
+                    self.err(
+                        at..at + 1,
+                        "a quoted field is not closed before the next comma",
+                    )
                 })?,
                 span: start..end,
             });
@@ -483,7 +486,8 @@ impl<'a> Table<'a> {
     }
 }
 
-/// Fields of one line with their byte spans (offset `base`); `Err(at)` for an open quote.
+/// Fields of one line with their byte spans (offset `base`); `Err(at)` where a quoted field
+/// is not closed, or is followed by something else than a comma.
 fn split_fields(line: &str, base: usize) -> Result<Vec<(&str, Range<usize>)>, usize> {
     let mut fields = Vec::new();
     let bytes = line.as_bytes();
@@ -501,11 +505,11 @@ fn split_fields(line: &str, base: usize) -> Result<Vec<(&str, Range<usize>)>, us
                 }
             }
             fields.push((&line[i + 1..j], base + i..base + j + 1));
-            i = j + 1;
-            if i >= bytes.len() {
-                break;
+            match bytes.get(j + 1) {
+                None => break,
+                Some(b',') => i = j + 2,
+                Some(_) => return Err(base + j + 1),
             }
-            i += 1; // the comma
         } else {
             let end = line[i..].find(',').map_or(line.len(), |k| i + k);
             fields.push((&line[i..end], base + i..base + end));
