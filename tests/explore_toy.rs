@@ -228,7 +228,7 @@ fn a_truncated_file_names_the_file_and_the_line() {
     let text = std::fs::read_to_string(&path).unwrap();
     let cut = text.len() * 2 / 3;
     std::fs::write(&path, &text[..cut]).unwrap();
-    let line = text[..cut].matches('\n').count() + 1;
+    let line = text[..cut].matches('\n').count() as u32 + 1;
     let err = explore::read_dir(&dir).unwrap_err();
     assert_eq!(err.path, path);
     assert_eq!(err.line, Some(line));
@@ -268,7 +268,7 @@ fn an_edited_file_names_the_file_the_line_and_the_column() {
         .nth(3)
         .unwrap()
         .find("zero")
-        .unwrap()
+        .unwrap() as u32
         + 1;
     assert_eq!(err.column, Some(col));
     assert!(err.message.contains("`zero` is not a number"), "{err}");

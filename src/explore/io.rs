@@ -13,10 +13,6 @@
 //! same `f64` (`NaN`, `inf` and `-0` included), so `read_dir(write_dir(e))` is `e`, bit for
 //! bit. A Python user loads a table with `pandas.read_csv(DIR + "/transitions.csv")`.
 
-// A read error carries its file, place and help; it is built once, on a failed read, so its
-// size does not matter.
-#![allow(clippy::result_large_err)]
-
 use super::{Experience, InitiationSample, Transition};
 use std::fmt::Write as _;
 use std::ops::Range;
@@ -34,8 +30,8 @@ const RUN: &str = "run.json";
 pub struct ReadError {
     pub path: PathBuf,
     /// 1-based line and column of the fault.
-    pub line: Option<usize>,
-    pub column: Option<usize>,
+    pub line: Option<u32>,
+    pub column: Option<u32>,
     /// Byte span of the fault in the file.
     pub span: Option<Range<usize>>,
     pub message: String,
@@ -285,8 +281,8 @@ fn at_offset(path: &Path, text: &str, span: Range<usize>, message: impl Into<Str
     let (line, column) = map.line_col(f, span.start);
     ReadError {
         path: path.to_path_buf(),
-        line: Some(line),
-        column: Some(column),
+        line: u32::try_from(line).ok(),
+        column: u32::try_from(column).ok(),
         span: Some(span),
         message: message.into(),
         help: None,
@@ -298,8 +294,8 @@ fn read_run(dir: &Path) -> Result<Run, ReadError> {
     let text = read_text(&path)?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| ReadError {
         path: path.clone(),
-        line: Some(e.line()),
-        column: Some(e.column()),
+        line: u32::try_from(e.line()).ok(),
+        column: u32::try_from(e.column()).ok(),
         span: None,
         message: format!("this is not valid JSON: {e}"),
         help: None,
