@@ -259,8 +259,9 @@ pub struct DiscoverConfig {
 }
 
 impl Default for DiscoverConfig {
-    /// The default budget: 100 episodes of 2000 primitive steps (200,000 steps in all, a few
-    /// milliseconds on the Treasure Game; see `benches/discover.rs`).
+    /// The default budget: 100 episodes of 2000 primitive steps (200,000 steps in all). On the
+    /// Treasure Game a fifth of it already finds the paper's eleven options for 100 of 100
+    /// seeds; the rest is margin for larger worlds. Timings: `benches/discover.rs`.
     fn default() -> Self {
         Self {
             episodes: 100,
