@@ -113,3 +113,49 @@ fn the_success_rate_follows_the_flip_probability() {
         r
     );
 }
+
+#[test]
+fn a_closed_loop_policy_retries_a_failed_flip() {
+    use tsc::discover::Opt;
+    use tsc::execute::Stop;
+    // flip until the lever is down (the door open), then go: closed loop recovers from the
+    // failed flips that break the open-loop plan
+    let env = Corridor::new(0.5);
+    let p = env.primitives();
+    let by = |a: &str, b: Option<&str>| Opt::from_names(p, a, b).unwrap();
+    let mut wins = 0;
+    let mut r = rng::seeded(3);
+    for _ in 0..200 {
+        let mut s = env.reset(&mut r);
+        let report = execute::run_closed_loop(&env, &mut s, &mut r, 100, 50, |obs| {
+            let (x, y, lever) = (obs[0], obs[1], obs[2]);
+            Some(if y == 1.0 {
+                by("go_right", None)
+            } else if x == 0.7 {
+                by("go_up", None)
+            } else if lever > 0.5 && x == 0.2 {
+                by("interact", None)
+            } else if lever > 0.5 {
+                by("go_right", Some("interact"))
+            } else {
+                by("go_right", Some("go_up"))
+            })
+        });
+        assert_eq!(report.stop == Stop::Goal, report.goal);
+        wins += usize::from(report.goal);
+    }
+    assert_eq!(wins, 200);
+    // a policy that stops at once runs nothing
+    let mut s = env.reset(&mut r);
+    let report = execute::run_closed_loop(&env, &mut s, &mut r, 100, 50, |_| None);
+    assert_eq!((report.stop, report.executed.len()), (Stop::PolicyDone, 0));
+    // the option budget: walking between the closed door and the wall never ends
+    let mut s = env.reset(&mut r);
+    let mut n = 0;
+    let report = execute::run_closed_loop(&env, &mut s, &mut r, 100, 3, |_| {
+        n += 1;
+        Some(by(if n % 2 == 1 { "go_right" } else { "go_left" }, None))
+    });
+    assert_eq!((report.stop, report.executed.len()), (Stop::Budget, 3));
+    assert_eq!(s.x, 4);
+}

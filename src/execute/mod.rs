@@ -3,7 +3,8 @@
 //! Takes: a world behind [`crate::sim::Env`], a list of [`Opt`]s (read from an option-list
 //! file by [`parse_option_list`]) and a seeded RNG. Gives: where an open-loop run of the list
 //! ended, option by option, and whether the world's goal holds there ([`run_open_loop`]); the
-//! success rate over many seeded runs ([`success_rate`]).
+//! success rate over many seeded runs ([`success_rate`]); a policy run closed-loop, choosing
+//! each option from the observed state ([`run_closed_loop`]).
 //!
 //! An option-list file holds one option a line, in the paper's notation `(go_left, interact)`,
 //! `(go_up, {})`, or by ident, `go_left_until_interact`, `go_up`. `#` starts a comment.
@@ -196,4 +197,71 @@ pub fn success_rate<E: Env>(
     }
     out.broke_at = broke.into_iter().collect();
     out
+}
+
+/// Why a closed-loop run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// The world's goal holds.
+    Goal,
+    /// The policy chose no option.
+    PolicyDone,
+    /// The option the policy chose could not start.
+    CannotStart,
+    /// `max_options` options ran.
+    Budget,
+}
+
+/// Where a closed-loop run ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ClosedLoopReport {
+    pub executed: Vec<Executed>,
+    pub stop: Stop,
+    /// Primitive steps in all.
+    pub steps: usize,
+    pub goal: bool,
+}
+
+/// Runs a policy in the world: before each option the policy sees the observed state vector
+/// and chooses an option (or none, to stop). Stops as soon as the goal holds, when the
+/// policy stops, when its option cannot start, or after `max_options` options.
+pub fn run_closed_loop<E: Env>(
+    env: &E,
+    state: &mut E::State,
+    rng: &mut Rng,
+    step_cap: usize,
+    max_options: usize,
+    mut policy: impl FnMut(&[f64]) -> Option<Opt>,
+) -> ClosedLoopReport {
+    let mut report = ClosedLoopReport {
+        executed: Vec::new(),
+        stop: Stop::Budget,
+        steps: 0,
+        goal: false,
+    };
+    let mut obs = Vec::new();
+    loop {
+        if env.goal(state) {
+            report.stop = Stop::Goal;
+            break;
+        }
+        if report.executed.len() >= max_options {
+            report.stop = Stop::Budget;
+            break;
+        }
+        env.observe(state, &mut obs);
+        let Some(opt) = policy(&obs) else {
+            report.stop = Stop::PolicyDone;
+            break;
+        };
+        let execution = discover::execute(env, opt, state, rng, step_cap);
+        report.steps += execution.steps;
+        report.executed.push(Executed { opt, execution });
+        if execution.ended == Ended::CannotStart {
+            report.stop = Stop::CannotStart;
+            break;
+        }
+    }
+    report.goal = env.goal(state);
+    report
 }
