@@ -280,3 +280,39 @@ fn bad_explore_flags_are_errors() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_world_that_does_not_check_gets_its_diagnostics() {
+    let dir = tmp("bad-world");
+    std::fs::create_dir_all(&dir).unwrap();
+    let w = dir.join("bad.tw");
+    let good = std::fs::read_to_string(root().join("examples/treasure.tw")).unwrap();
+    let bad = good.replacen("lever at (1, 1)", "levr at (1, 1)", 1);
+    assert_ne!(good, bad);
+    let line = bad[..bad.find("levr").unwrap()].matches('\n').count() + 1;
+    std::fs::write(&w, bad).unwrap();
+    for cmd in [
+        vec!["discover", w.to_str().unwrap()],
+        vec![
+            "explore",
+            w.to_str().unwrap(),
+            "-o",
+            dir.join("out").to_str().unwrap(),
+        ],
+        vec![
+            "simulate",
+            w.to_str().unwrap(),
+            "--options",
+            "examples/plans/paper.options",
+        ],
+    ] {
+        let o = tsc(&cmd);
+        let (out, err) = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{cmd:?}\n{out}{err}");
+        assert!(err.contains(&format!("bad.tw:{line}:")), "{cmd:?}\n{err}");
+        assert!(err.contains("`levr`"), "{cmd:?}\n{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(!dir.join("out").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
