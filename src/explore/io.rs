@@ -13,10 +13,6 @@
 //! same `f64` (`NaN`, `inf` and `-0` included), so `read_dir(write_dir(e))` is `e`, bit for
 //! bit. A Python user loads a table with `pandas.read_csv(DIR + "/transitions.csv")`.
 
-// A read error carries its file, place and help; it is built once, on a failed read, so its
-// size does not matter.
-#![allow(clippy::result_large_err)]
-
 use super::{Experience, InitiationSample, Transition};
 use std::fmt::Write as _;
 use std::ops::Range;
@@ -34,8 +30,8 @@ const RUN: &str = "run.json";
 pub struct ReadError {
     pub path: PathBuf,
     /// 1-based line and column of the fault.
-    pub line: Option<usize>,
-    pub column: Option<usize>,
+    pub line: Option<u32>,
+    pub column: Option<u32>,
     /// Byte span of the fault in the file.
     pub span: Option<Range<usize>>,
     pub message: String,
@@ -285,8 +281,8 @@ fn at_offset(path: &Path, text: &str, span: Range<usize>, message: impl Into<Str
     let (line, column) = map.line_col(f, span.start);
     ReadError {
         path: path.to_path_buf(),
-        line: Some(line),
-        column: Some(column),
+        line: u32::try_from(line).ok(),
+        column: u32::try_from(column).ok(),
         span: Some(span),
         message: message.into(),
         help: None,
@@ -298,8 +294,8 @@ fn read_run(dir: &Path) -> Result<Run, ReadError> {
     let text = read_text(&path)?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| ReadError {
         path: path.clone(),
-        line: Some(e.line()),
-        column: Some(e.column()),
+        line: u32::try_from(e.line()).ok(),
+        column: u32::try_from(e.column()).ok(),
         span: None,
         message: format!("this is not valid JSON: {e}"),
         help: None,
@@ -394,7 +390,10 @@ impl<'a> Table<'a> {
                 .unwrap_or(&text[start..end]);
             rows.push(Row {
                 fields: split_fields(line, start).map_err(|at| {
-                    self.err(at..at + 1, "a quoted field is not closed on its line")
+                    self.err(
+                        at..at + 1,
+                        "a quoted field is not closed before the next comma",
+                    )
                 })?,
                 span: start..end,
             });
@@ -483,7 +482,8 @@ impl<'a> Table<'a> {
     }
 }
 
-/// Fields of one line with their byte spans (offset `base`); `Err(at)` for an open quote.
+/// Fields of one line with their byte spans (offset `base`); `Err(at)` where a quoted field
+/// is not closed, or is followed by something else than a comma.
 fn split_fields(line: &str, base: usize) -> Result<Vec<(&str, Range<usize>)>, usize> {
     let mut fields = Vec::new();
     let bytes = line.as_bytes();
@@ -501,11 +501,11 @@ fn split_fields(line: &str, base: usize) -> Result<Vec<(&str, Range<usize>)>, us
                 }
             }
             fields.push((&line[i + 1..j], base + i..base + j + 1));
-            i = j + 1;
-            if i >= bytes.len() {
-                break;
+            match bytes.get(j + 1) {
+                None => break,
+                Some(b',') => i = j + 2,
+                Some(_) => return Err(base + j + 1),
             }
-            i += 1; // the comma
         } else {
             let end = line[i..].find(',').map_or(line.len(), |k| i + k);
             fields.push((&line[i..end], base + i..base + end));
