@@ -109,7 +109,3 @@ pub fn fail(message: impl std::fmt::Display) -> u8 {
     eprintln!("error: {message}");
     1
 }
-
-pub(crate) fn not_built(what: &str) -> u8 {
-    fail(format!("`tsc {what}` is not built yet"))
-}
