@@ -38,7 +38,15 @@ fn svm_section() {
     println!("svm: one fit, C = 1, gamma = 10, balanced weights (seconds, best of 3)");
     println!("| samples, variables | fit | fit + Platt (3-fold) |");
     println!("|---|---|---|");
-    for &(n, d) in &[(1000, 2), (2000, 2), (5000, 2), (10000, 2), (1000, 9), (2000, 9), (5000, 9)] {
+    for &(n, d) in &[
+        (1000, 2),
+        (2000, 2),
+        (5000, 2),
+        (10000, 2),
+        (1000, 9),
+        (2000, 9),
+        (5000, 9),
+    ] {
         let (pts, lab) = box_data(n, d, 1);
         let p = SvmParams::new(1.0, 10.0).balanced(&lab);
         let mut plain = f64::INFINITY;
@@ -53,7 +61,10 @@ fn svm_section() {
             let mut dec = vec![0.0; n];
             for f in 0..3 {
                 let train: Vec<usize> = (0..n).filter(|i| i % 3 != f).collect();
-                let tp: Vec<f64> = train.iter().flat_map(|&i| pts[i * d..(i + 1) * d].to_vec()).collect();
+                let tp: Vec<f64> = train
+                    .iter()
+                    .flat_map(|&i| pts[i * d..(i + 1) * d].to_vec())
+                    .collect();
                 let tl: Vec<bool> = train.iter().map(|&i| lab[i]).collect();
                 let m = Svm::fit(&tp, d, &tl, &SvmParams::new(1.0, 10.0).balanced(&tl));
                 for i in (0..n).filter(|i| i % 3 == f) {
@@ -76,26 +87,50 @@ fn grid_section() {
     for &(n, d, seed) in &[(1500, 4, 1u64), (3000, 9, 2), (6000, 9, 3)] {
         let (pts, lab) = box_data(n, d, seed);
         let rows: Vec<&[f64]> = (0..n).map(|i| &pts[i * d..(i + 1) * d]).collect();
-        let pos: Vec<&[f64]> = rows.iter().zip(&lab).filter(|(_, &l)| l).map(|(r, _)| *r).collect();
-        let neg: Vec<&[f64]> = rows.iter().zip(&lab).filter(|(_, &l)| !l).map(|(r, _)| *r).collect();
+        let pos: Vec<&[f64]> = rows
+            .iter()
+            .zip(&lab)
+            .filter(|(_, &l)| l)
+            .map(|(r, _)| *r)
+            .collect();
+        let neg: Vec<&[f64]> = rows
+            .iter()
+            .zip(&lab)
+            .filter(|(_, &l)| !l)
+            .map(|(r, _)| *r)
+            .collect();
         let (tp, tl) = box_data(4000, d, seed + 100);
         let mut cells = Vec::new();
         for params in [ClassifierParams::default(), ClassifierParams::reference()] {
             let t = Instant::now();
             let pre = precondition::learn(&pos, &neg, &params, &mut rng::seeded(seed));
             let secs = t.elapsed().as_secs_f64();
-            let dec: Vec<f64> = (0..tl.len()).map(|i| pre.probability(&tp[i * d..(i + 1) * d]) - 0.5).collect();
+            let dec: Vec<f64> = (0..tl.len())
+                .map(|i| pre.probability(&tp[i * d..(i + 1) * d]) - 0.5)
+                .collect();
             let acc = precondition::balanced_accuracy(&dec, &tl);
             cells.push(format!("{secs:.2} s, {:?}, {acc:.4}", pre.variables));
         }
-        println!("| {}, {}, {d} | {} | {} |", pos.len(), neg.len(), cells[0], cells[1]);
+        println!(
+            "| {}, {}, {d} | {} | {} |",
+            pos.len(),
+            neg.len(),
+            cells[0],
+            cells[1]
+        );
     }
 }
 
 fn main() {
-    let filter: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
+    let filter: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
     let want = |s: &str| filter.is_empty() || filter.iter().any(|f| f == s);
-    println!("machine: {} threads available", std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!(
+        "machine: {} threads available",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
     if want("svm") {
         svm_section();
     }

@@ -1,5 +1,7 @@
 //! Discovery at the default budget and exploration (40 episodes × 1000 options) on the
-//! Treasure Game. Run: `cargo bench --bench discover`. Prints milliseconds per run.
+//! Treasure Game, and the experience files' write and read. Run: `cargo bench --bench discover`.
+//! Prints wall milliseconds and, on Linux, on-CPU milliseconds (a loaded machine shows as a
+//! gap between the two, a slow program does not).
 
 use std::time::Instant;
 use tsc::discover::{self, DiscoverConfig};
@@ -7,9 +9,40 @@ use tsc::explore::{self, ExploreConfig};
 use tsc::rng;
 use tsc::sim::Simulator;
 
+/// Nanoseconds this thread has run on a CPU: the first field of its schedstat.
+fn on_cpu_ns() -> Option<u64> {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// Wall and on-CPU milliseconds of `f`.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, Option<f64>) {
+    let c0 = on_cpu_ns();
+    let t = Instant::now();
+    let out = f();
+    let wall = t.elapsed().as_secs_f64() * 1e3;
+    let cpu = c0.zip(on_cpu_ns()).map(|(a, b)| (b - a) as f64 / 1e6);
+    (out, wall, cpu)
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
+}
+
+fn cpu_text(v: &[Option<f64>]) -> String {
+    if v.iter().all(Option::is_some) && !v.is_empty() {
+        format!(
+            ", on-CPU median {:.1} ms",
+            median(v.iter().flatten().copied().collect())
+        )
+    } else {
+        String::new()
+    }
 }
 
 fn main() {
@@ -19,58 +52,59 @@ fn main() {
     let sim = Simulator::new(world);
     let config = DiscoverConfig::default();
 
-    let mut times = Vec::new();
+    let (mut walls, mut cpus) = (Vec::new(), Vec::new());
     let mut steps = 0;
     let mut options = 0;
     for seed in 0..20 {
-        let t = Instant::now();
-        let d = discover::discover(&sim, &config, &mut rng::seeded(seed));
-        times.push(t.elapsed().as_secs_f64() * 1e3);
+        let (d, wall, cpu) = timed(|| discover::discover(&sim, &config, &mut rng::seeded(seed)));
+        walls.push(wall);
+        cpus.push(cpu);
         steps += d.steps;
         options += d.options.len();
     }
-    let m = median(times.clone());
+    let cpu_total: Option<f64> = cpus.iter().copied().sum();
     println!(
-        "discover treasure.tw, default budget ({} episodes x {} steps): median {:.2} ms, min {:.2} ms over 20 seeds; {:.1} M primitive steps/s; {:.2} options on average",
+        "discover treasure.tw, default budget ({} episodes x {} steps), 20 seeds: wall median {:.1} ms{}; {:.2} M primitive steps per on-CPU second; {:.2} options on average",
         config.episodes,
         config.steps,
-        m,
-        times.iter().copied().fold(f64::INFINITY, f64::min),
-        steps as f64 / times.iter().sum::<f64>() / 1e3,
+        median(walls),
+        cpu_text(&cpus),
+        cpu_total.map_or(0.0, |c| steps as f64 / c / 1e3),
         options as f64 / 20.0
     );
 
     let opts = discover::discover(&sim, &config, &mut rng::seeded(0)).opts();
     let config = ExploreConfig::default();
-    let mut times = Vec::new();
-    let mut transitions = 0;
+    let (mut walls, mut cpus) = (Vec::new(), Vec::new());
+    let mut prim_steps = 0.0;
     for seed in 0..5 {
-        let t = Instant::now();
-        let e = explore::explore(&sim, &opts, &config, &mut rng::seeded(seed));
-        times.push(t.elapsed().as_secs_f64() * 1e3);
-        transitions += e.transitions.len();
+        let (e, wall, cpu) =
+            timed(|| explore::explore(&sim, &opts, &config, &mut rng::seeded(seed)));
+        walls.push(wall);
+        cpus.push(cpu);
+        prim_steps += e.transitions.iter().map(|t| -t.reward).sum::<f64>();
     }
     println!(
-        "explore treasure.tw, {} episodes x {} options ({} options): median {:.1} ms over 5 seeds ({} transitions per run)",
+        "explore treasure.tw, {} episodes x {} options ({} options), 5 seeds: wall median {:.1} ms{}; {:.2} M primitive steps per run",
         config.episodes,
         config.options_per_episode,
         opts.len(),
-        median(times),
-        transitions / 5
+        median(walls),
+        cpu_text(&cpus),
+        prim_steps / 5.0 / 1e6
     );
 
     let e = explore::explore(&sim, &opts, &config, &mut rng::seeded(0));
     let dir = std::env::temp_dir().join(format!("tsc-bench-explore-{}", std::process::id()));
-    let t = Instant::now();
-    explore::write_dir(&e, &dir).expect("write");
-    let w = t.elapsed().as_secs_f64() * 1e3;
-    let t = Instant::now();
-    let back = explore::read_dir(&dir).expect("read");
-    let r = t.elapsed().as_secs_f64() * 1e3;
-    assert_eq!(back.transitions.len(), e.transitions.len());
+    let (w, ww, wc) = timed(|| explore::write_dir(&e, &dir));
+    w.expect("write");
+    let (back, rw, rc) = timed(|| explore::read_dir(&dir));
+    assert_eq!(back.expect("read").transitions.len(), e.transitions.len());
     let _ = std::fs::remove_dir_all(&dir);
     println!(
-        "write_dir {w:.1} ms, read_dir {r:.1} ms ({} transitions)",
+        "write_dir {ww:.1} ms{}, read_dir {rw:.1} ms{} ({} transitions)",
+        cpu_text(&[wc]),
+        cpu_text(&[rc]),
         e.transitions.len()
     );
 }
