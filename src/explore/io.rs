@@ -153,7 +153,11 @@ fn reals(out: &mut String, xs: &[f64]) {
 
 fn bits(out: &mut String, set: u64, n: usize) {
     for o in 0..n {
-        out.push_str(if set >> o & 1 == 1 { ",1" } else { ",0" });
+        out.push_str(if o < 64 && set >> o & 1 == 1 {
+            ",1"
+        } else {
+            ",0"
+        });
     }
 }
 
