@@ -7,9 +7,9 @@
 //! language (`stdlib/platform.tw`), the engine only answers geometric questions.
 //!
 //! One step of primitive `p`:
-//! 1. run `p`'s effect, then the `every step` blocks; `move(dx, dy)` adds to the step's motion;
-//! 2. if the gravity condition holds (before moving), the vertical motion becomes the fall
-//!    amount;
+//! 1. decide whether the agent falls: the gravity condition, on the state the step starts from;
+//! 2. run `p`'s effect, then the `every step` blocks; `move(dx, dy)` adds to the step's motion;
+//!    when the agent falls, the vertical motion becomes the fall amount;
 //! 3. move horizontally; then, if the agent is unsupported and moving down, descend pixel by
 //!    pixel while the gravity condition holds (it lands on floors, not in them); otherwise
 //!    move vertically;
@@ -63,14 +63,37 @@ const NO_MEMO: u8 = u8::MAX;
 /// The sub-expressions of `e`.
 fn children(e: &E) -> Vec<ExprId> {
     match e {
-        E::Not(a) | E::Neg(a) | E::F1(_, a) => vec![*a],
+        E::Not(a) | E::Neg(a) | E::F1(_, a) | E::BinC(_, a, _) => vec![*a],
         E::Bin(_, a, b) | E::F2(_, a, b) => vec![*a, *b],
         E::If(c, a, b) => vec![*c, *a, *b],
         _ => vec![],
     }
 }
 
-/// Shared, deterministic, non-trivial expressions get a memo slot (at most 64).
+/// Rewrites nodes with constant operands into their constant forms (fewer nodes to visit).
+fn peephole(exprs: &mut [E]) {
+    for i in 0..exprs.len() {
+        let konst = |id: ExprId| match exprs[id as usize] {
+            E::Const(c) => Some(c),
+            _ => None,
+        };
+        let new = match &exprs[i] {
+            E::F2(Fn2::Uniform, a, b) => match (konst(*a), konst(*b)) {
+                (Some(a), Some(b)) => Some(E::UniformC(a, b)),
+                _ => None,
+            },
+            E::Bin(op, a, b) if !matches!(op, BinOp::And | BinOp::Or) => {
+                konst(*b).map(|c| E::BinC(*op, *a, c))
+            }
+            _ => None,
+        };
+        if let Some(n) = new {
+            exprs[i] = n;
+        }
+    }
+}
+
+/// Shared, deterministic, non-trivial expressions get a memo slot (at most `MEMO`).
 fn memo_slots(w: &World) -> Vec<u8> {
     let n = w.exprs.len();
     let mut refs = vec![0u32; n];
@@ -98,7 +121,7 @@ fn memo_slots(w: &World) -> Vec<u8> {
             w.exprs[i],
             E::Const(_) | E::AgentX | E::AgentY | E::Var(_) | E::Has(_) | E::OnMap(_) | E::Gone(_)
         );
-        if refs[i] >= 2 && !random[i] && !trivial && next < 64 {
+        if refs[i] >= 2 && !random[i] && !trivial && (next as usize) < MEMO {
             out[i] = next;
             next += 1;
         }
@@ -131,12 +154,14 @@ struct Run<'r> {
     memo: Option<&'r mut Memo>,
 }
 
-/// At most 64 shared sub-expressions (the `let`s used in several places) are remembered
+/// At most `MEMO` shared sub-expressions (the `let`s used in several places) are remembered
 /// while one state's availability is computed.
 struct Memo {
     done: u64,
-    vals: [f64; 64],
+    vals: [f64; MEMO],
 }
+
+const MEMO: usize = 24;
 
 impl Simulator {
     pub fn new(world: World) -> Simulator {
@@ -177,6 +202,8 @@ impl Simulator {
                     .map_or(f64::NAN, |r| r * r)
             })
             .collect();
+        let mut world = world;
+        peephole(&mut world.exprs);
         let memo_of = memo_slots(&world);
         Simulator {
             memo_of,
@@ -331,6 +358,7 @@ impl Simulator {
 
     // ---- evaluation ---------------------------------------------------------------------
 
+    #[inline(always)]
     fn eval(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
         if run.memo.is_some() {
             let m = self.memo_of[id as usize];
@@ -350,7 +378,6 @@ impl Simulator {
         self.eval_node(s, id, run)
     }
 
-    #[inline]
     fn eval_node(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         let w = &self.world;
@@ -449,6 +476,14 @@ impl Simulator {
                     .cell_rows(py0, py1)
                     .all(|r| self.empty_at(s, px, r * w.cell)))
             }
+            E::UniformC(lo, hi) => match run.rng.as_deref_mut() {
+                Some(r) => rng::uniform(r, *lo, *hi),
+                None => (lo + hi) / 2.0,
+            },
+            E::BinC(op, x, y) => {
+                let (x, y) = (self.eval(s, *x, run), *y);
+                binop(*op, x, y)
+            }
             E::Interactable => b(self.interactive.iter().any(|&o| {
                 self.in_reach(s, o)
                     && w.objects[o as usize]
@@ -474,8 +509,8 @@ impl Simulator {
                 S::SetAgentX(e) => s.x = self.eval(s, *e, run).round() as i32,
                 S::SetAgentY(e) => s.y = self.eval(s, *e, run).round() as i32,
                 S::Move(dx, dy) => {
-                    run.dx += round(self.eval(s, *dx, run)) as i32;
-                    run.dy += round(self.eval(s, *dy, run)) as i32;
+                    run.dx = run.dx.saturating_add(round(self.eval(s, *dx, run)) as i32);
+                    run.dy = run.dy.saturating_add(round(self.eval(s, *dy, run)) as i32);
                 }
                 S::Interact => {
                     for &o in &self.interactive {
@@ -621,7 +656,7 @@ impl Env for Simulator {
     fn available(&self, s: &State) -> PrimSet {
         let mut memo = Memo {
             done: 0,
-            vals: [0.0; 64],
+            vals: [0.0; MEMO],
         };
         let mut run = Run {
             rng: None,
@@ -648,16 +683,20 @@ impl Env for Simulator {
             propagate: true,
             memo: None,
         };
+        // gravity is decided by the state the step starts from
+        let falling = self.gravity_holds(s);
         self.exec(s, &w.primitives[p].effect, &mut run);
         if !w.every.is_empty() {
             self.exec(s, &w.every, &mut run);
         }
         let (dx, mut dy) = (run.dx, run.dy);
-        let falling = self.gravity_holds(s);
         if falling {
             let (amount, _) = w.gravity.unwrap();
             dy = self.eval(s, amount, &mut run).round() as i32;
         }
+        // nothing moves further than across the map in one step
+        let dx = dx.clamp(-self.width_px, self.width_px);
+        let dy = dy.clamp(-self.height_px, self.height_px);
         s.x = (s.x + dx).clamp(0, w.cols * w.cell - 1);
         if dy > 0 && w.gravity.is_some() && self.gravity_holds(s) {
             for _ in 0..dy {
@@ -722,6 +761,25 @@ impl Env for Simulator {
             }
         }
         self.eval_partial(&p, w.goal).map(|v| v != 0.0)
+    }
+}
+
+#[inline(always)]
+fn binop(op: BinOp, x: f64, y: f64) -> f64 {
+    let b = |x: bool| if x { 1.0 } else { 0.0 };
+    match op {
+        BinOp::Add => x + y,
+        BinOp::Sub => x - y,
+        BinOp::Mul => x * y,
+        BinOp::Div => x / y,
+        BinOp::Lt => b(x < y),
+        BinOp::Le => b(x <= y),
+        BinOp::Gt => b(x > y),
+        BinOp::Ge => b(x >= y),
+        BinOp::Eq => b(x == y),
+        BinOp::Ne => b(x != y),
+        BinOp::And => b(x != 0.0 && y != 0.0),
+        BinOp::Or => b(x != 0.0 || y != 0.0),
     }
 }
 
@@ -807,6 +865,7 @@ impl Simulator {
                     self.eval_partial(p, *y)?
                 }
             }
+            E::BinC(op, x, c) => binop(*op, self.eval_partial(p, *x)?, *c),
             E::F1(Fn1::Round, a) => self.eval_partial(p, *a)?.round(),
             E::F1(Fn1::Floor, a) => self.eval_partial(p, *a)?.floor(),
             E::F1(Fn1::Abs, a) => self.eval_partial(p, *a)?.abs(),
