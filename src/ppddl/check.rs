@@ -137,7 +137,10 @@ pub fn check(domains: &[Domain], problems: &[Problem], domains_complete: bool) -
                 d = match did_you_mean(&p.domain.text, names.iter().copied()) {
                     Some(c) => d.with_help(format!("did you mean `{c}`?")),
                     None if names.is_empty() => {
-                        d.with_help("give the file that defines the domain as well")
+                        d.with_help(format!(
+                            "give the file that defines domain `{}` too, as in `tsc check domain.pddl problem.pddl`",
+                            p.domain.text
+                        ))
                     }
                     None => d.with_help(format!(
                         "the domains given are {}",
