@@ -115,6 +115,7 @@ fn json(
         "actions": stats.actions,
         "actions_grounded": stats.actions_grounded,
         "init_states": stats.init_states,
+        "bindings": stats.bindings,
         "goal_reward": task.goal_reward,
         "metric": metric_name(task.metric),
         "seconds": stats.seconds,

@@ -55,6 +55,12 @@ type HashSet<K> = StdHashSet<K, BuildHasherDefault<FastHasher>>;
 const MAX_STATIC_OUTCOMES: f64 = 65536.0;
 /// Above this many initial states grounding stops with an error.
 const MAX_INIT_STATES: f64 = 1_000_000.0;
+/// Grounding stops with an error after this many binding steps (parameters and quantified
+/// variables together), instead of running for hours on a schema with too many parameters.
+/// The largest IPPC-2006 problem takes about 0.4 million.
+pub const MAX_WORK: u64 = 50_000_000;
+/// Grounding stops with an error beyond this many ground actions (memory).
+pub const MAX_ACTIONS: usize = 2_000_000;
 
 /// How big the task was before and after pruning, and how long grounding took.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -69,6 +75,8 @@ pub struct Stats {
     pub atoms: usize,
     pub actions: usize,
     pub init_states: usize,
+    /// Binding steps of parameters and quantified variables (see [`MAX_WORK`]).
+    pub bindings: u64,
     pub seconds: f64,
 }
 
@@ -98,8 +106,18 @@ pub(crate) fn ground_checked(
     domain: &Domain,
     problem: &Problem,
 ) -> Result<(Task, Stats), Vec<Diagnostic>> {
+    ground_within(domain, problem, MAX_WORK)
+}
+
+/// Grounds with a budget of binding steps.
+fn ground_within(
+    domain: &Domain,
+    problem: &Problem,
+    max_work: u64,
+) -> Result<(Task, Stats), Vec<Diagnostic>> {
     let start = std::time::Instant::now();
     let mut g = Grounder::new(domain, problem);
+    g.max_work = max_work;
     let result = g.run();
     let mut diags = std::mem::take(&mut g.diags);
     match result {
@@ -146,6 +164,13 @@ struct Grounder<'a> {
     /// AST atom (by address) → index into `resolved_atoms`
     resolved: HashMap<usize, usize>,
     resolved_atoms: Vec<Option<(u32, Vec<Slot>)>>,
+    /// Binding steps taken, against `max_work` ([`MAX_WORK`] unless a test says otherwise).
+    work: u64,
+    max_work: u64,
+    /// Set by the first error: grounding winds down.
+    stop: bool,
+    /// What is being grounded, for the budget's diagnostic.
+    current: Span,
     diags: Vec<Diagnostic>,
 }
 
@@ -189,11 +214,16 @@ impl<'a> Grounder<'a> {
             atom_keys: Vec::new(),
             resolved: HashMap::default(),
             resolved_atoms: Vec::new(),
+            work: 0,
+            max_work: MAX_WORK,
+            stop: false,
+            current: problem.span,
             diags: Vec::new(),
         }
     }
 
     fn error(&mut self, span: Span, message: String, label: &str) {
+        self.stop = true;
         self.diags
             .push(Diagnostic::error("E0501", message).at(span.file, span.range(), label));
     }
@@ -224,6 +254,7 @@ impl<'a> Grounder<'a> {
         for schema in &domain.actions {
             self.ground_action(schema, &mut actions);
         }
+        self.current = self.problem.span;
         // no goal: no state ends an episode (a pure reward problem)
         let goal = match &self.problem.goal {
             Some(f) => self.cond(f, &mut Vec::new(), false),
@@ -243,6 +274,7 @@ impl<'a> Grounder<'a> {
                 objects: self.objects.len(),
                 atoms_grounded,
                 actions_grounded,
+                bindings: self.work,
                 ..stats
             },
         ))
@@ -579,25 +611,51 @@ impl<'a> Grounder<'a> {
         f: &mut dyn FnMut(&mut Self, &mut Env<'a>),
     ) {
         let domains: Vec<Vec<Obj>> = vars.iter().map(|v| self.objects_of(&v.ty)).collect();
-        fn rec<'v, G>(
-            g: &mut G,
-            vars: &'v [Typed],
-            domains: &[Vec<Obj>],
-            i: usize,
-            env: &mut Env<'v>,
-            f: &mut dyn FnMut(&mut G, &mut Env<'v>),
-        ) {
-            if i == vars.len() {
-                f(g, env);
+        self.each_rec(vars, &domains, 0, env, f);
+    }
+
+    fn each_rec(
+        &mut self,
+        vars: &'a [Typed],
+        domains: &[Vec<Obj>],
+        i: usize,
+        env: &mut Env<'a>,
+        f: &mut dyn FnMut(&mut Self, &mut Env<'a>),
+    ) {
+        if i == vars.len() {
+            f(self, env);
+            return;
+        }
+        for &o in &domains[i] {
+            if !self.tick() {
                 return;
             }
-            for &o in &domains[i] {
-                env.push((vars[i].name.text.as_str(), o));
-                rec(g, vars, domains, i + 1, env, f);
-                env.pop();
-            }
+            env.push((vars[i].name.text.as_str(), o));
+            self.each_rec(vars, domains, i + 1, env, f);
+            env.pop();
         }
-        rec(self, vars, &domains, 0, env, f);
+    }
+
+    /// Counts one binding step; false once the budget is spent (reported once) or an error
+    /// has stopped grounding.
+    fn tick(&mut self) -> bool {
+        if self.stop {
+            return false;
+        }
+        self.work += 1;
+        if self.work > self.max_work {
+            let span = self.current;
+            self.error(
+                span,
+                format!(
+                    "grounding stops after {} bindings of parameters and quantified variables",
+                    self.max_work
+                ),
+                "this part has too many bindings",
+            );
+            return false;
+        }
+        true
     }
 
     // ---------------------------------------------------------------------------- effects
@@ -735,6 +793,7 @@ impl<'a> Grounder<'a> {
     // ---------------------------------------------------------------------------- actions
 
     fn ground_action(&mut self, schema: &'a Action, out: &mut Vec<task::Action>) {
+        self.current = schema.name.span;
         let params = &schema.parameters;
         let domains: Vec<Vec<Obj>> = params.iter().map(|v| self.objects_of(&v.ty)).collect();
         // rigid literals of the top-level conjunction, checked as soon as their variables are bound
@@ -803,14 +862,14 @@ impl<'a> Grounder<'a> {
         env: &mut Env<'a>,
         out: &mut Vec<task::Action>,
     ) {
-        if crate::diag::has_errors(&self.diags) {
-            return;
-        }
         if i == domains.len() {
             self.instantiate(schema, env, out);
             return;
         }
         for &o in &domains[i] {
+            if !self.tick() {
+                return;
+            }
             env.push((schema.parameters[i].name.text.as_str(), o));
             if self.checks_hold(&checks[i + 1], env) {
                 self.bind(schema, domains, checks, i + 1, env, out);
@@ -831,6 +890,15 @@ impl<'a> Grounder<'a> {
             Some(e) => self.effect(e, env),
             None => task::Effect::And(vec![]),
         };
+        if out.len() >= MAX_ACTIONS {
+            let span = self.current;
+            self.error(
+                span,
+                format!("grounding stops at {MAX_ACTIONS} ground actions"),
+                "this action has too many ground instances",
+            );
+            return;
+        }
         let mut name = format!("({}", schema.name.text);
         for (_, o) in env.iter() {
             name.push(' ');
@@ -1495,6 +1563,27 @@ mod tests {
             Metric::MaximizeGoalProbability
         );
         assert_eq!(default_metric(&["strips"]), Metric::MinimizeSteps);
+    }
+
+    #[test]
+    fn too_many_bindings_stop_with_a_diagnostic() {
+        let objects: Vec<String> = (0..80).map(|i| format!("o{i}")).collect();
+        let src = format!(
+            "(define (domain d) (:predicates (p ?a ?b ?c ?d ?e ?f))
+               (:action big :parameters (?a ?b ?c ?d ?e ?f)
+                 :precondition (p ?a ?b ?c ?d ?e ?f) :effect (not (p ?a ?b ?c ?d ?e ?f))))
+             (define (problem q) (:domain d) (:objects {}) (:init) (:goal (p o1 o1 o1 o1 o1 o1)))",
+            objects.join(" ")
+        );
+        let parsed = crate::ppddl::parse::parse_file(0, &src).unwrap();
+        let (d, p) = (&parsed.domains[0], &parsed.problems[0]);
+        let e = ground_within(d, p, 100_000).unwrap_err();
+        assert_eq!(
+            e[0].message,
+            "grounding stops after 100000 bindings of parameters and quantified variables"
+        );
+        // the label points at the action
+        assert_eq!(&src[e[0].labels[0].span.clone()], "big");
     }
 
     #[test]
