@@ -28,7 +28,11 @@ fn bad(name: &str) -> String {
 
 #[test]
 fn a_valid_domain_and_problem_check_silently() {
-    let (code, out, err) = tsc(&["check", &ok("rooms-domain.ppddl"), &ok("rooms-problem.ppddl")]);
+    let (code, out, err) = tsc(&[
+        "check",
+        &ok("rooms-domain.ppddl"),
+        &ok("rooms-problem.ppddl"),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.is_empty() && err.is_empty(), "{out}{err}");
 }
@@ -90,7 +94,10 @@ fn fmt_of_a_broken_file_is_a_diagnostic() {
     let (code, out, err) = tsc(&["fmt", &bad("syntax_unclosed.ppddl")]);
     assert_eq!(code, 1);
     assert!(out.is_empty());
-    assert!(err.contains("error[E0401]: unexpected end of file"), "{err}");
+    assert!(
+        err.contains("error[E0401]: unexpected end of file"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -98,7 +105,10 @@ fn ground_reports_counts_in_text_and_json() {
     let files = [ok("rooms-domain.ppddl"), ok("rooms-problem.ppddl")];
     let (code, out, err) = tsc(&["ground", &files[0], &files[1]]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("problem `two-rooms` of domain `rooms`"), "{out}");
+    assert!(
+        out.contains("problem `two-rooms` of domain `rooms`"),
+        "{out}"
+    );
     assert!(out.contains("initial states: 2"), "{out}");
     let (code, out, _) = tsc(&["ground", "--format", "json", "--list", &files[0], &files[1]]);
     assert_eq!(code, 0);

@@ -81,3 +81,24 @@ fn json_diagnostics_give_file_line_and_column() {
     assert_eq!(j["column"], 13);
     assert_eq!(j["help"], "did you mean `treasure`?");
 }
+
+/// The first ```tw block of a markdown file.
+fn first_tw_block(path: &str) -> String {
+    let s = std::fs::read_to_string(path).unwrap();
+    let a = s.find("```tw").expect("a ```tw block") + 5;
+    let b = a + s[a..].find("```").unwrap();
+    s[a..b].to_string()
+}
+
+#[test]
+fn the_worlds_in_the_readme_and_the_reference_check_clean() {
+    for f in ["README.md", "docs/language.md"] {
+        let text = first_tw_block(&format!("{}/{f}", env!("CARGO_MANIFEST_DIR")));
+        let (map, diags) = check(f, &text);
+        assert!(
+            diags.is_empty(),
+            "{f}: {}",
+            diag::render_plain(&map, &diags)
+        );
+    }
+}
