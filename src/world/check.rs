@@ -53,6 +53,14 @@ struct KindRef<'a> {
     decl: &'a ast::KindDecl,
 }
 
+#[derive(Default)]
+struct LoweredObject {
+    object: Option<Object>,
+    init: Vec<S>,
+    init_handlers: Vec<S>,
+    changes: Vec<(u32, Vec<S>)>,
+}
+
 struct ObjInfo<'a> {
     kind: usize,
     place: &'a ast::PlaceDecl,
@@ -193,6 +201,22 @@ fn no_member(
 
 /// Checks parsed files (the world first) and lowers them. Errors come back all together.
 pub fn check(files: &[Parsed]) -> (Option<World>, Vec<Diagnostic>) {
+    // a stand-in placement of every kind, to check the kinds no object uses
+    let synth: Vec<ast::PlaceDecl> = files
+        .iter()
+        .flat_map(|p| p.ast.items.iter())
+        .filter_map(|it| match it {
+            Item::Kind(k) => Some(ast::PlaceDecl {
+                name: k.name.clone(),
+                kind: k.name.clone(),
+                col: (0, k.name.span.clone()),
+                row: (0, k.name.span.clone()),
+                inits: vec![],
+                span: k.name.span.clone(),
+            }),
+            _ => None,
+        })
+        .collect();
     let world_file = files.iter().find(|p| p.is_world).map_or(0, |p| p.file);
     let end = files.iter().find(|p| p.is_world).map_or(0, |p| p.len);
     let mut ck = Ck {
@@ -223,7 +247,22 @@ pub fn check(files: &[Parsed]) -> (Option<World>, Vec<Diagnostic>) {
         n_slots: 0,
         grid: vec![],
     };
-    let world = ck.run(files);
+    let world = ck.run(files, &synth);
+    // a kind's error shows once, however many objects of the kind the world places
+    let mut seen = Vec::new();
+    ck.diags.retain(|d| {
+        let key = (
+            d.code.clone(),
+            d.message.clone(),
+            d.primary().map(|l| (l.file, l.span.clone())),
+        );
+        if seen.contains(&key) {
+            false
+        } else {
+            seen.push(key);
+            true
+        }
+    });
     let errors = ck.diags.iter().any(Diagnostic::is_error);
     (if errors { None } else { world }, ck.diags)
 }
@@ -256,7 +295,7 @@ impl<'a> Ck<'a> {
         }
     }
 
-    fn run(&mut self, files: &'a [Parsed]) -> Option<World> {
+    fn run(&mut self, files: &'a [Parsed], synth: &'a [ast::PlaceDecl]) -> Option<World> {
         // ---- pass 1: declarations -------------------------------------------------------
         let mut prim_decls: Vec<(FileId, &'a ast::PrimDecl)> = vec![];
         let mut prim_names: HashMap<String, usize> = HashMap::new();
@@ -417,6 +456,7 @@ impl<'a> Ck<'a> {
 
         let has_world = files.iter().any(|p| p.is_world);
         if !has_world {
+            self.check_unplaced(synth);
             return self.check_modules(&prim_decls, &every, gravity_module);
         }
         // ---- the map --------------------------------------------------------------------
@@ -740,140 +780,13 @@ impl<'a> Ck<'a> {
         let mut on_change: Vec<Vec<Vec<S>>> = vec![vec![]; self.n_slots as usize];
         let mut init_handlers: Vec<S> = vec![];
         for oi in 0..self.objects.len() {
-            let (k, place, base) = {
-                let o = &self.objects[oi];
-                (o.kind, o.place, o.base)
-            };
-            let kf = self.kinds[k].file;
-            let kd = self.kinds[k].decl;
-            let wf = self.world_file;
-            let ctx = Ctx::Obj(oi);
-            // placement initialisers: states or params
-            for (n, e) in &place.inits {
-                let is_state = kd.states.iter().any(|s| s.name.name == n.name);
-                let is_param = kd.params.iter().any(|s| s.name.name == n.name);
-                if !is_state && !is_param {
-                    let mut names: Vec<&str> =
-                        kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                    names.extend(kd.params.iter().map(|s| s.name.name.as_str()));
-                    let d = no_member(
-                        "E0104",
-                        &format!("kind `{}`", kd.name.name),
-                        "state or parameter",
-                        wf,
-                        n,
-                        names,
-                        "not a state or parameter of this kind",
-                    );
-                    self.err(d);
-                    let _ = e;
-                }
+            let lo = self.lower_object(oi, true);
+            init.extend(lo.init);
+            init_handlers.extend(lo.init_handlers);
+            for (sl, b) in lo.changes {
+                on_change[sl as usize].push(b);
             }
-            for (si, s) in kd.states.iter().enumerate() {
-                let ty = self.value_type(kf, &s.ty, false);
-                let slot_i = base + slot::FIRST_STATE + si as u32;
-                let given = place.inits.iter().find(|(n, _)| n.name == s.name.name);
-                let val = match (given, &s.init) {
-                    (Some((_, e)), _) => {
-                        let v = self.expr(wf, Ctx::World, e);
-                        self.want(wf, e, v, ty, "this initial value");
-                        Some(v)
-                    }
-                    (None, Some(e)) => {
-                        let v = self.expr(kf, ctx, e);
-                        self.want(kf, e, v, ty, "the initial value");
-                        Some(v)
-                    }
-                    (None, None) => None,
-                };
-                if let Some(v) = val {
-                    init.push(S::Set {
-                        slot: slot_i,
-                        value: v.id,
-                    });
-                }
-            }
-            // parameters: checked (and required) for every placement
-            for p in &kd.params {
-                let _ = self.param(oi, &p.name.name, wf, &p.name.span.clone(), true);
-            }
-            let radius = kd.radius.as_ref().map(|e| {
-                let v = self.expr(kf, ctx, e);
-                self.want(kf, e, v, Ty::Num, "a radius");
-                self.no_chance(kf, e, v, "a radius");
-                v.id
-            });
-            let solid = kd.solid.as_ref().map(|e| {
-                let v = self.expr(kf, ctx, e);
-                self.want(kf, e, v, Ty::Bool, "a `solid when` condition");
-                self.no_chance(kf, e, v, "a `solid when` condition");
-                v.id
-            });
-            let mut interact = vec![];
-            for h in &kd.handlers {
-                let guard = h.guard.as_ref().map(|e| {
-                    let v = self.expr(kf, ctx, e);
-                    self.want(kf, e, v, Ty::Bool, "a `when` condition");
-                    self.no_chance(kf, e, v, "a `when` condition");
-                    v.id
-                });
-                let body = self.block(kf, ctx, &h.body, Where::Handler);
-                for ev in &h.events {
-                    let wrap = |b: &Vec<S>| match guard {
-                        Some(g) => vec![S::If(g, b.clone(), vec![])],
-                        None => b.clone(),
-                    };
-                    match ev {
-                        Event::Init(_) => init_handlers.extend(wrap(&body)),
-                        Event::Interact(_) => interact.push((guard, body.clone())),
-                        Event::Change(v) => {
-                            match kd.states.iter().position(|s| s.name.name == v.name) {
-                                Some(si) => {
-                                    let sl = base + slot::FIRST_STATE + si as u32;
-                                    on_change[sl as usize].push(wrap(&body));
-                                }
-                                None => {
-                                    let names: Vec<&str> =
-                                        kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                                    let d = no_member(
-                                        "E0104",
-                                        &format!("kind `{}`", kd.name.name),
-                                        "state",
-                                        kf,
-                                        v,
-                                        names,
-                                        "no state variable of this name",
-                                    );
-                                    self.err(d);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            if !interact.is_empty() && radius.is_none() {
-                self.err(
-                    Diagnostic::error(
-                        "E0005",
-                        format!(
-                            "kind `{}` can be interacted with but has no `radius`",
-                            kd.name.name
-                        ),
-                    )
-                    .at(kf, kd.name.span.clone(), "in this kind")
-                    .with_help("add `radius 24`: the distance in pixels from the agent's centre"),
-                );
-            }
-            objects.push(Object {
-                name: place.name.name.clone(),
-                kind: k,
-                home: (place.col.0 as i32, place.row.0 as i32),
-                base,
-                states: kd.states.iter().map(|s| s.name.name.clone()).collect(),
-                radius,
-                solid,
-                interact,
-            });
+            objects.extend(lo.object);
         }
         init.extend(init_handlers);
         // two solid-capable objects in one cell
@@ -1045,6 +958,7 @@ impl<'a> Ck<'a> {
             every_s.extend(self.block(*f, Ctx::World, b, Where::Every));
         }
 
+        self.check_unplaced(synth);
         // every `let` is checked, used or not
         let mut names: Vec<String> = self.lets.keys().cloned().collect();
         names.sort();
@@ -1162,6 +1076,169 @@ impl<'a> Ck<'a> {
                         "randomness belongs in effects, handlers, `start` and initial values",
                     ),
             );
+        }
+    }
+
+    /// Lowers one object's kind body: initial values, parameters, radius, solidity, handlers.
+    fn lower_object(&mut self, oi: usize, report_params: bool) -> LoweredObject {
+        let mut out = LoweredObject::default();
+        let (k, place, base) = {
+            let o = &self.objects[oi];
+            (o.kind, o.place, o.base)
+        };
+        let kf = self.kinds[k].file;
+        let kd = self.kinds[k].decl;
+        let wf = self.world_file;
+        let ctx = Ctx::Obj(oi);
+        // placement initialisers: states or params
+        for (n, e) in &place.inits {
+            let is_state = kd.states.iter().any(|s| s.name.name == n.name);
+            let is_param = kd.params.iter().any(|s| s.name.name == n.name);
+            if !is_state && !is_param {
+                let mut names: Vec<&str> = kd.states.iter().map(|s| s.name.name.as_str()).collect();
+                names.extend(kd.params.iter().map(|s| s.name.name.as_str()));
+                let d = no_member(
+                    "E0104",
+                    &format!("kind `{}`", kd.name.name),
+                    "state or parameter",
+                    wf,
+                    n,
+                    names,
+                    "not a state or parameter of this kind",
+                );
+                self.err(d);
+                let _ = e;
+            }
+        }
+        for (si, s) in kd.states.iter().enumerate() {
+            let ty = self.value_type(kf, &s.ty, false);
+            let slot_i = base + slot::FIRST_STATE + si as u32;
+            let given = place.inits.iter().find(|(n, _)| n.name == s.name.name);
+            let val = match (given, &s.init) {
+                (Some((_, e)), _) => {
+                    let v = self.expr(wf, Ctx::World, e);
+                    self.want(wf, e, v, ty, "this initial value");
+                    Some(v)
+                }
+                (None, Some(e)) => {
+                    let v = self.expr(kf, ctx, e);
+                    self.want(kf, e, v, ty, "the initial value");
+                    Some(v)
+                }
+                (None, None) => None,
+            };
+            if let Some(v) = val {
+                out.init.push(S::Set {
+                    slot: slot_i,
+                    value: v.id,
+                });
+            }
+        }
+        // parameters: checked (and required) for every placement
+        for p in &kd.params {
+            let _ = self.param(oi, &p.name.name, wf, &p.name.span.clone(), report_params);
+        }
+        let radius = kd.radius.as_ref().map(|e| {
+            let v = self.expr(kf, ctx, e);
+            self.want(kf, e, v, Ty::Num, "a radius");
+            self.no_chance(kf, e, v, "a radius");
+            v.id
+        });
+        let solid = kd.solid.as_ref().map(|e| {
+            let v = self.expr(kf, ctx, e);
+            self.want(kf, e, v, Ty::Bool, "a `solid when` condition");
+            self.no_chance(kf, e, v, "a `solid when` condition");
+            v.id
+        });
+        let mut interact = vec![];
+        for h in &kd.handlers {
+            let guard = h.guard.as_ref().map(|e| {
+                let v = self.expr(kf, ctx, e);
+                self.want(kf, e, v, Ty::Bool, "a `when` condition");
+                self.no_chance(kf, e, v, "a `when` condition");
+                v.id
+            });
+            let body = self.block(kf, ctx, &h.body, Where::Handler);
+            for ev in &h.events {
+                let wrap = |b: &Vec<S>| match guard {
+                    Some(g) => vec![S::If(g, b.clone(), vec![])],
+                    None => b.clone(),
+                };
+                match ev {
+                    Event::Init(_) => out.init_handlers.extend(wrap(&body)),
+                    Event::Interact(_) => interact.push((guard, body.clone())),
+                    Event::Change(v) => {
+                        match kd.states.iter().position(|s| s.name.name == v.name) {
+                            Some(si) => {
+                                let sl = base + slot::FIRST_STATE + si as u32;
+                                out.changes.push((sl, wrap(&body)));
+                            }
+                            None => {
+                                let names: Vec<&str> =
+                                    kd.states.iter().map(|s| s.name.name.as_str()).collect();
+                                let d = no_member(
+                                    "E0104",
+                                    &format!("kind `{}`", kd.name.name),
+                                    "state",
+                                    kf,
+                                    v,
+                                    names,
+                                    "no state variable of this name",
+                                );
+                                self.err(d);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if !interact.is_empty() && radius.is_none() {
+            self.err(
+                Diagnostic::error(
+                    "E0005",
+                    format!(
+                        "kind `{}` can be interacted with but has no `radius`",
+                        kd.name.name
+                    ),
+                )
+                .at(kf, kd.name.span.clone(), "in this kind")
+                .with_help("add `radius 24`: the distance in pixels from the agent's centre"),
+            );
+        }
+        out.object = Some(Object {
+            name: place.name.name.clone(),
+            kind: k,
+            home: (place.col.0 as i32, place.row.0 as i32),
+            base,
+            states: kd.states.iter().map(|s| s.name.name.clone()).collect(),
+            radius,
+            solid,
+            interact,
+        });
+        out
+    }
+
+    /// Checks the bodies of kinds that the world does not place, on a stand-in object, so
+    /// that a broken kind is reported even before it is used. Nothing of it reaches the IR.
+    fn check_unplaced(&mut self, synth: &'a [ast::PlaceDecl]) {
+        for p in synth {
+            let Some(&k) = self.kind_names.get(&p.kind.name) else {
+                continue;
+            };
+            if self.objects.iter().any(|o| o.kind == k)
+                || self.kinds[k].decl.name.span != p.kind.span
+            {
+                continue;
+            }
+            let base = self.n_slots;
+            self.n_slots += slot::FIRST_STATE + self.kinds[k].decl.states.len() as u32;
+            let oi = self.objects.len();
+            self.objects.push(ObjInfo {
+                kind: k,
+                place: p,
+                base,
+            });
+            let _ = self.lower_object(oi, false);
         }
     }
 
@@ -2322,9 +2399,10 @@ impl<'a> Ck<'a> {
                     return not_assignable(self, "positions change only with `take` and `consume`");
                 }
                 let names: Vec<&str> = kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                let d = unknown(
+                let d = no_member(
                     "E0104",
-                    &format!("state of kind `{}`", kd.name.name),
+                    &format!("kind `{}`", kd.name.name),
+                    "state",
                     f,
                     field,
                     names,
