@@ -74,7 +74,7 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
     let mut queue = std::collections::VecDeque::from([(file, true)]);
     while let Some((f, is_world)) = queue.pop_front() {
         let text = map.text(f).to_string();
-        match parse::parse(f, &text) {
+        match parse::parse_all(f, &text) {
             Ok(ast) => {
                 let is_world = if f == file {
                     module = !is_world_file(&ast);
@@ -120,7 +120,7 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
                     len: text.len(),
                 });
             }
-            Err(d) => diags.push(d),
+            Err(d) => diags.extend(d),
         }
     }
     // A syntax error leaves nothing to check; an unknown module does not stop the check of

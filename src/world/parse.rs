@@ -10,6 +10,90 @@ use pest::Parser as _;
 #[grammar = "grammar/tw.pest"]
 struct TwParser;
 
+/// Parses one file; on syntax errors, gives each of them (at most 20): after an error, the item
+/// around it (items start at the beginning of a line) is skipped and the parse goes on.
+pub fn parse_all(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
+    let first = match parse(file, text) {
+        Ok(f) => return Ok(f),
+        Err(d) => d,
+    };
+    let starts = item_starts(text);
+    let mut diags = vec![first];
+    let mut work = text.to_string();
+    for _ in 0..20 {
+        let pos = diags.last().unwrap().primary().map_or(0, |l| l.span.start);
+        // the item around the error; an error at an item's first word belongs to the one before
+        let a = starts
+            .iter()
+            .rev()
+            .find(|&&s| s < pos)
+            .copied()
+            .unwrap_or(0);
+        let b = starts
+            .iter()
+            .find(|&&s| s > pos)
+            .copied()
+            .unwrap_or(text.len());
+        let b = if starts.contains(&pos) { pos } else { b };
+        if a >= b {
+            break;
+        }
+        blank(&mut work, a, b);
+        match parse(file, &work) {
+            Ok(_) => break,
+            Err(d) => {
+                let p = d.primary().map_or(0, |l| l.span.start);
+                if p <= pos
+                    && diags
+                        .iter()
+                        .any(|e| e.primary().map(|l| l.span.start) == Some(p))
+                {
+                    break;
+                }
+                diags.push(d);
+            }
+        }
+    }
+    Err(diags)
+}
+
+/// Byte offsets of the lines that begin (at column 0) with an item keyword.
+fn item_starts(text: &str) -> Vec<usize> {
+    let mut out = vec![];
+    let mut off = 0;
+    for line in text.split_inclusive('\n') {
+        let word: String = line
+            .chars()
+            .take_while(|c| c.is_ascii_lowercase())
+            .collect();
+        if ITEM_WORDS.contains(&word.as_str()) {
+            out.push(off);
+        }
+        off += line.len();
+    }
+    out
+}
+
+/// Replaces `a..b` with spaces, keeping line breaks (and so every position).
+fn blank(text: &mut String, a: usize, b: usize) {
+    let mut a = a.min(text.len());
+    while !text.is_char_boundary(a) {
+        a -= 1;
+    }
+    let mut b = b.min(text.len());
+    while !text.is_char_boundary(b) {
+        b += 1;
+    }
+    let filler: String = text[a..b]
+        .chars()
+        .flat_map(|c| {
+            let n = c.len_utf8();
+            std::iter::repeat_n(if c == '\n' { '\n' } else { ' ' }, n)
+        })
+        .collect();
+    text.replace_range(a..b, &filler);
+}
+
 #[allow(clippy::result_large_err)]
 /// Parses one file. A syntax error stops the parse: one diagnostic, at the place it was found.
 pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
@@ -21,7 +105,10 @@ pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
         .at(file, pos..pos + 1, "too deep")
         .with_help("split the expression with `let` definitions"));
     }
-    let mut pairs = TwParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
+    let mut pairs = match TwParser::parse(Rule::file, text) {
+        Ok(p) => p,
+        Err(e) => return Err(syntax_error(file, text, e, detail(text))),
+    };
     let root = pairs.next().expect("file rule");
     if let Some(sp) = too_long(root.clone()) {
         return Err(Diagnostic::error(
@@ -180,12 +267,52 @@ fn human(rule: &Rule) -> Option<&'static str> {
     })
 }
 
-fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagnostic {
+/// The furthest position the parser reached in a failed parse, and what it expected there
+/// (literal tokens included). Pest collects this only when asked (a process-wide switch), so
+/// it is asked only while a failed file is parsed again.
+fn detail(text: &str) -> Option<(usize, Vec<String>)> {
+    pest::set_error_detail(true);
+    let r = TwParser::parse(Rule::file, text);
+    pest::set_error_detail(false);
+    let a = r.err()?.parse_attempts()?;
+    let mut out = vec![];
+    for t in a.expected_tokens() {
+        let token = t.to_string();
+        let ok = !token.trim().is_empty()
+            && token != "//"
+            && !token.contains("..")
+            && token != "_"
+            && token
+                .chars()
+                .all(|c| c.is_ascii_punctuation() || c.is_ascii_lowercase());
+        if ok {
+            out.push(format!("`{token}`"));
+        }
+    }
+    if out.is_empty() {
+        return None;
+    }
+    Some((a.max_position, out))
+}
+
+fn syntax_error(
+    file: FileId,
+    text: &str,
+    e: pest::error::Error<Rule>,
+    detail: Option<(usize, Vec<String>)>,
+) -> Diagnostic {
     use pest::error::{ErrorVariant, InputLocation};
-    let pos = match e.location {
+    let mut pos = match e.location {
         InputLocation::Pos(p) => p,
         InputLocation::Span((s, _)) => s,
     };
+    let mut extra = vec![];
+    if let Some((p, tokens)) = detail {
+        if p > pos && p <= text.len() {
+            pos = p;
+            extra = tokens;
+        }
+    }
     let pos = pos.min(text.len());
     // The span: the word (or character) at the position.
     let rest = &text[pos..];
@@ -205,11 +332,15 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     } else {
         format!("`{}`", &rest[..len])
     };
-    let mut expected: Vec<&str> = match &e.variant {
-        ErrorVariant::ParsingError { positives, .. } => {
-            positives.iter().filter_map(human).collect()
+    let mut expected: Vec<&str> = if !extra.is_empty() {
+        extra.iter().map(String::as_str).collect()
+    } else {
+        match &e.variant {
+            ErrorVariant::ParsingError { positives, .. } => {
+                positives.iter().filter_map(human).collect()
+            }
+            ErrorVariant::CustomError { .. } => Vec::new(),
         }
-        ErrorVariant::CustomError { .. } => Vec::new(),
     };
     expected.sort();
     expected.dedup();
