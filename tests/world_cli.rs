@@ -1,0 +1,202 @@
+//! `tsc check` (for `.tw`) and `tsc simulate` through the built binary: exit codes, output
+//! formats, determinism.
+
+use std::process::Command;
+
+fn tsc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tsc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+#[test]
+fn check_is_silent_and_exits_0_on_the_shipped_worlds() {
+    let (code, out, err) = tsc(&[
+        "check",
+        "examples/treasure.tw",
+        "examples/treasure-stock.tw",
+        "examples/vault.tw",
+        "stdlib/platform.tw",
+        "stdlib/objects.tw",
+    ]);
+    assert_eq!((code, out.as_str(), err.as_str()), (0, "", ""));
+}
+
+#[test]
+fn check_reports_errors_with_file_line_column_and_exits_1() {
+    let (code, _, err) = tsc(&["check", "tests/fixtures/tw/many_errors.tw"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("error[E0101]: unknown kind `treasre`"),
+        "{err}"
+    );
+    assert!(
+        err.contains("tests/fixtures/tw/many_errors.tw:16:14"),
+        "{err}"
+    );
+    assert!(err.contains("help: did you mean `treasure`?"), "{err}");
+}
+
+#[test]
+fn check_json_gives_one_object_per_diagnostic() {
+    let (code, out, _) = tsc(&[
+        "check",
+        "--format",
+        "json",
+        "tests/fixtures/tw/many_errors.tw",
+    ]);
+    assert_eq!(code, 1);
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(lines.len() >= 6);
+    for j in &lines {
+        for k in ["file", "line", "column", "end", "level", "code", "message"] {
+            assert!(j.get(k).is_some(), "{k} missing in {j}");
+        }
+    }
+    assert_eq!(lines[0]["code"], "E0101");
+    assert_eq!(lines[0]["line"], 16);
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    assert_eq!(tsc(&["check"]).0, 2);
+    assert_eq!(tsc(&["check", "README.md"]).0, 2);
+    assert_eq!(
+        tsc(&["simulate", "examples/treasure.tw", "--policy", "greedy"]).0,
+        2
+    );
+    assert_eq!(
+        tsc(&["simulate", "examples/treasure.tw", "--steps", "many"]).0,
+        2
+    );
+}
+
+#[test]
+fn simulate_prints_a_table_and_is_deterministic() {
+    let a = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--seed",
+        "4",
+        "--steps",
+        "50",
+    ]);
+    let b = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--seed",
+        "4",
+        "--steps",
+        "50",
+    ]);
+    let c = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--seed",
+        "5",
+        "--steps",
+        "50",
+    ]);
+    assert_eq!(a.0, 0);
+    assert_eq!(a, b, "same seed, same bytes");
+    assert_ne!(a.1, c.1);
+    let lines: Vec<&str> = a.1.lines().collect();
+    assert_eq!(lines.len(), 52, "header, step 0, 50 steps");
+    assert!(
+        lines[0].contains("playerx") && lines[0].contains("gold_y"),
+        "{}",
+        lines[0]
+    );
+}
+
+#[test]
+fn simulate_json_lines_name_the_state_variables_in_order() {
+    let (code, out, _) = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--steps",
+        "3",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 4);
+    let j: serde_json::Value = serde_json::from_str(lines[1]).unwrap();
+    assert_eq!(j["step"], 1);
+    assert!(j["primitive"].is_string());
+    let pos = |k: &str| lines[1].find(&format!("\"{k}\"")).unwrap();
+    assert!(pos("playerx") < pos("playery") && pos("playery") < pos("handle0_angle"));
+    assert!(pos("bolt_locked") < pos("gold_x"));
+    let j0: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    assert!(j0["primitive"].is_null());
+    assert_eq!(j0["state"]["key_x"], 1.0 / 14.0);
+}
+
+#[test]
+fn simulate_follows_a_script_and_reports_its_faults() {
+    let dir = std::env::temp_dir().join(format!("tsc-world-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = dir.join("down.txt");
+    std::fs::write(
+        &good,
+        "# down from home\ngo_down\ngo_down  # again\n\ngo_down\n",
+    )
+    .unwrap();
+    let (code, out, _) = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--script",
+        good.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(out.lines().filter(|l| l.contains("go_down")).count(), 3);
+    let bad = dir.join("bad.txt");
+    std::fs::write(&bad, "go_down\ngo_dwon\n").unwrap();
+    let (code, _, err) = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--script",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("unknown primitive `go_dwon`") && err.contains(":2:1"),
+        "{err}"
+    );
+    assert!(err.contains("did you mean `go_down`?"), "{err}");
+    let blocked = dir.join("blocked.txt");
+    std::fs::write(&blocked, "go_down\ninteract\n").unwrap();
+    let (code, _, err) = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--script",
+        blocked.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("`interact` is not available at step 2"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_on_a_broken_world_gives_its_diagnostics() {
+    let (code, _, err) = tsc(&["simulate", "tests/fixtures/tw/unknown_kind.tw"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("E0101"), "{err}");
+    let (code, _, err) = tsc(&["simulate", "stdlib/objects.tw"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("is a module, not a world"), "{err}");
+}
