@@ -528,3 +528,37 @@ fn replanning_takes_the_gamble_that_lrtdp_avoids() {
         r.goal_probability
     );
 }
+
+#[test]
+fn the_time_limit_stops_a_search_that_cannot_finish() {
+    // 20 bits, each set or cleared at random by its action: a million states, and the goal
+    // (all set) needs them all. A blind LRTDP cannot label the start solved in 0.2 s.
+    let n = 20;
+    let names: Vec<String> = (0..n).map(|i| format!("b{i}")).collect();
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let actions = (0..n as u32)
+        .map(|i| {
+            act(
+                &format!("flip b{i}"),
+                Cond::True,
+                Effect::Prob(vec![(0.5, Effect::Add(i)), (0.5, Effect::Del(i))]),
+            )
+        })
+        .collect();
+    let goal = and((0..n as u32).map(Cond::Atom).collect());
+    let t = task(&refs, actions, &[], goal);
+    for algorithm in [Algorithm::Lrtdp, Algorithm::Ilao] {
+        let c = PlannerConfig {
+            algorithm,
+            heuristic: HeuristicKind::Zero,
+            time_limit: Some(std::time::Duration::from_millis(200)),
+            estimate_rounds: 20,
+            fallback: false,
+            ..PlannerConfig::default()
+        };
+        let r = plan::solve(&t, &c);
+        assert!(!r.converged, "{algorithm:?}");
+        assert!(!r.exact);
+        assert!(r.estimated_from >= 1);
+    }
+}

@@ -25,7 +25,7 @@ pub struct Args {
     /// The heuristic guiding the search
     #[arg(long, value_enum, default_value_t = HeuristicKind::Ff)]
     pub heuristic: HeuristicKind,
-    /// Seconds for planning and the rounds together
+    /// Seconds (of CPU time where the system tells it) for planning and the rounds together
     #[arg(long, default_value_t = 60.0, value_parser = parse_seconds)]
     pub time_limit: f64,
     /// Rounds to run the policy for on the model, as the IPPC does
@@ -98,13 +98,16 @@ pub struct Outcome {
     pub replans: usize,
     /// The policy graph in dot, when asked for.
     pub dot: Option<String>,
+    /// Wall-clock time, and the CPU time the limit counts (when the system tells it).
     pub time: Duration,
+    pub cpu: Option<Duration>,
 }
 
 /// Plans for `task`, then runs the rounds (replanning on the way within the time limit).
 pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
     let t0 = Instant::now();
-    let deadline = t0 + opts.time_limit;
+    let c0 = crate::plan::cpu_time();
+    let total = Budget::new(Some(opts.time_limit));
     let mut planner = Planner::new(task, &opts.config);
     let result = planner.solve_starts(&task.init);
     let dot = want_dot
@@ -116,10 +119,7 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         opts.rounds,
         opts.turns,
         opts.config.seed,
-        |s| {
-            let left = deadline.saturating_duration_since(Instant::now());
-            planner.act(s, &Budget::new(Some(left.min(slice))))
-        },
+        |s| planner.act(s, &total.slice(slice)),
     );
     let mut result = result;
     if !result.exact && rounds.rounds > 0 {
@@ -133,6 +133,7 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         replans: planner.replans(),
         dot,
         time: t0.elapsed(),
+        cpu: c0.and_then(|c| Some(crate::plan::cpu_time()?.saturating_sub(c))),
     }
 }
 
@@ -166,6 +167,7 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
                 "states": r.states,
                 "policy_states": r.policy.len(),
                 "time_s": round3(o.time.as_secs_f64()),
+                "cpu_s": o.cpu.map(|c| round3(c.as_secs_f64())),
             });
             format!("{v}\n")
         }

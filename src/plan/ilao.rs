@@ -1,8 +1,9 @@
 //! Improved LAO* (Hansen & Zilberstein, "LAO*: a heuristic search algorithm that finds
 //! solutions with loops", AIJ 2001). Each pass walks the best partial solution graph from the
 //! roots depth first, expands the tip states it meets and backs every visited state up in
-//! post-order. It stops when a pass expands nothing and its largest residual is under ε (the
-//! greedy graph is then closed and its values have converged), or when the time is up.
+//! post-order. It stops when a pass expands nothing, changes no greedy action and has its
+//! largest residual under ε (the greedy graph is then closed and its values have converged),
+//! or when the time is up.
 
 use super::model::Model;
 use super::space::Space;
@@ -30,6 +31,7 @@ impl Ilao {
             let mut expanded = 0usize;
             let mut max_res: f64 = 0.0;
             let mut backups = 0usize;
+            let mut switched = false;
             // Explicit DFS: (node, next successor position to visit).
             let mut stack: Vec<(u32, usize)> = Vec::new();
             for &(r, _) in roots {
@@ -75,7 +77,10 @@ impl Ilao {
                             }
                         }
                         None => {
-                            max_res = max_res.max(space.backup(x));
+                            let (r, changed) = space.backup_changed(x);
+                            max_res = max_res.max(r);
+                            // A new greedy action may lead to unexpanded states.
+                            switched |= changed;
                             stack.pop();
                             backups += 1;
                             if backups % 256 == 0 && budget.expired() {
@@ -85,7 +90,7 @@ impl Ilao {
                     }
                 }
             }
-            if expanded == 0 && max_res < self.epsilon {
+            if expanded == 0 && !switched && max_res < self.epsilon {
                 for &(r, _) in roots {
                     mark_solved(space, r);
                 }

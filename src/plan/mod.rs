@@ -100,25 +100,70 @@ impl Default for PlannerConfig {
 /// The most states the search for the most likely successful run may take.
 const PLAN_SEARCH_LIMIT: usize = 20_000;
 
-/// A point in time after which the search stops.
+/// The CPU time this thread has run (Linux: `/proc/thread-self/schedstat`), when readable.
+/// Time limits count it rather than the wall clock, so that a machine shared with other jobs
+/// gives the planner the same amount of work as an idle one.
+pub fn cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Mark {
+    Cpu(Duration),
+    Wall(Instant),
+}
+
+impl Mark {
+    fn now(cpu: bool) -> Mark {
+        match cpu.then(cpu_time).flatten() {
+            Some(c) => Mark::Cpu(c),
+            None => Mark::Wall(Instant::now()),
+        }
+    }
+
+    fn left_until(self) -> Duration {
+        match self {
+            Mark::Cpu(end) => end.saturating_sub(cpu_time().unwrap_or(end)),
+            Mark::Wall(end) => end.saturating_duration_since(Instant::now()),
+        }
+    }
+}
+
+/// A time limit: the search stops once it is spent. CPU time of the thread where the system
+/// tells it (see [`cpu_time`]), else wall-clock time.
 #[derive(Debug, Clone, Copy)]
 pub struct Budget {
-    deadline: Option<Instant>,
+    end: Option<Mark>,
 }
 
 impl Budget {
     pub fn new(limit: Option<Duration>) -> Self {
         Budget {
-            deadline: limit.map(|d| Instant::now() + d),
+            end: limit.map(|d| match Mark::now(true) {
+                Mark::Cpu(c) => Mark::Cpu(c + d),
+                Mark::Wall(w) => Mark::Wall(w + d),
+            }),
         }
     }
 
     pub fn unlimited() -> Self {
-        Budget { deadline: None }
+        Budget { end: None }
     }
 
     pub fn expired(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.end.is_some_and(|m| m.left_until().is_zero())
+    }
+
+    /// What is left (None: unlimited).
+    pub fn remaining(&self) -> Option<Duration> {
+        self.end.map(Mark::left_until)
+    }
+
+    /// A budget of at most `d` within this one.
+    pub fn slice(&self, d: Duration) -> Budget {
+        Budget::new(Some(self.remaining().map_or(d, |r| r.min(d))))
     }
 }
 
@@ -289,7 +334,7 @@ impl<'t> Planner<'t> {
             return (0.0, 0);
         }
         let limit = self.config.time_limit.unwrap_or(Duration::from_secs(60));
-        let deadline = Instant::now() + limit;
+        let total = Budget::new(Some(limit));
         let slice = limit.mul_f64(0.05);
         let task = Task {
             init: starts.to_vec(),
@@ -299,13 +344,12 @@ impl<'t> Planner<'t> {
         let mut reached = 0;
         let mut ran = 0;
         for k in 0..n {
-            if k > 0 && Instant::now() >= deadline {
+            if k > 0 && total.expired() {
                 break;
             }
             let seed = self.config.seed ^ 0x5eed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
             let r = rounds::run_rounds_with(&m, 1, self.config.estimate_turns, seed, |s| {
-                let left = deadline.saturating_duration_since(Instant::now());
-                self.act(s, &Budget::new(Some(left.min(slice))))
+                self.act(s, &total.slice(slice))
             });
             reached += r.reached_goal;
             ran += 1;

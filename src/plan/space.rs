@@ -183,17 +183,23 @@ impl Space {
 
     /// Bellman backup of an expanded, non-terminal node; returns the residual.
     pub fn backup(&mut self, id: u32) -> f64 {
+        self.backup_changed(id).0
+    }
+
+    /// Bellman backup; returns the residual and whether the greedy action changed.
+    pub fn backup_changed(&mut self, id: u32) -> (f64, bool) {
         let n = &self.nodes[id as usize];
         if n.terminal() || !n.expanded {
-            return 0.0;
+            return (0.0, false);
         }
         let (best, q) = self.greedy(id);
         let v = q.min(self.dead_value);
         let n = &mut self.nodes[id as usize];
         let r = (v - n.value).abs();
+        let changed = n.best != best;
         n.value = v;
         n.best = best;
-        r
+        (r, changed)
     }
 
     /// The residual a backup would have, without changing anything.
