@@ -30,7 +30,7 @@ impl Replanner {
         Replanner {
             heuristic: Relaxed::new(model, HeuristicKind::Ff),
             path_actions: HashMap::new(),
-            max_nodes: 500_000,
+            max_nodes: 1_000_000,
             searches: 0,
         }
     }
