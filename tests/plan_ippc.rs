@@ -7,7 +7,7 @@
 //! settings and prints the table of `docs/ippc2006.md`:
 //!
 //! ```sh
-//! TSC_IPPC_TIME=30 TSC_IPPC_WRITE=docs/ippc2006.md \
+//! TSC_IPPC_TIME=10 TSC_IPPC_WRITE=docs/ippc2006.md \
 //!     cargo test --release --test plan_ippc -- --ignored --nocapture
 //! ```
 
@@ -237,7 +237,7 @@ fn ippc2006_table() {
                 None => "–".to_string(),
             });
             let cell = match run(&ippc.join(d).join(&file), time, turns) {
-                Err(e) => format!("does not load: {e} | | | |"),
+                Err(e) => format!("does not load: {e} | | | | |"),
                 Ok((_, o)) => {
                     let r = &o.result;
                     let n = o.rounds.reached_goal;
@@ -266,10 +266,12 @@ fn ippc2006_table() {
                         }
                     }
                     format!(
-                        "{n} | {:.3} {} | {} | {:.2}",
+                        "{n} | {:.3} {} | {} | {} | {:.2}",
                         r.goal_probability,
                         if r.exact { "exact" } else { "est." },
                         if r.converged { "yes" } else { "no" },
+                        o.cpu
+                            .map_or("–".into(), |c| format!("{:.2}", c.as_secs_f64())),
                         o.time.as_secs_f64()
                     )
                 }
@@ -286,14 +288,15 @@ fn ippc2006_table() {
     let mut doc = String::new();
     doc.push_str(&format!(
         "| domain | problem | turn limit | rounds reaching the goal (of 30) | goal probability | \
-         converged | time (s) | mGPT |\n|---|---|---|---|---|---|---|---|\n{rows}\n"
+         converged | CPU (s) | wall (s) | mGPT |\n|---|---|---|---|---|---|---|---|---|\n{rows}\n"
     ));
     doc.push_str(&format!(
         "p01–p05: {ours_15} of 1500 rounds (mGPT: {mgpt_15}); {solved_15} of 50 problems with a \
          round reaching the goal (mGPT: {solved_mgpt}); expected rounds from the goal \
          probabilities: {expected_15:.0}.\n\
          All 150: {ours_all} of 4500 rounds, {solved_all} problems with a round reaching the goal.\n\
-         Time limit {time} s per problem (planning and rounds), whole run {total:.0} s.\n"
+         Time limit {time} s of CPU per problem (planning and rounds), whole run {total:.0} s \
+         of wall-clock time.\n"
     ));
     if !below.is_empty() {
         doc.push_str("\nBelow mGPT's count on:\n");
