@@ -87,20 +87,32 @@ fn affine(w: &crate::world::ir::World, id: u32) -> Option<(Source, f64, f64)> {
         E::ObjY(o) => Some((Source::ObjY(*o as usize), 1.0, 0.0)),
         E::Var(s) => Some((Source::Slot(*s as usize), 1.0, 0.0)),
         E::Neg(x) => affine(w, *x).map(|(s, m, a)| (s, -m, -a)),
-        E::Bin(op, x, y) => {
-            let (kx, ky) = (konst(*x), konst(*y));
-            match (op, kx, ky) {
-                (BinOp::Div, None, Some(c)) if c != 0.0 => {
-                    affine(w, *x).map(|(s, m, a)| (s, m / c, a / c))
-                }
-                (BinOp::Mul, None, Some(c)) => affine(w, *x).map(|(s, m, a)| (s, m * c, a * c)),
-                (BinOp::Mul, Some(c), None) => affine(w, *y).map(|(s, m, a)| (s, m * c, a * c)),
-                (BinOp::Add, None, Some(c)) => affine(w, *x).map(|(s, m, a)| (s, m, a + c)),
-                (BinOp::Add, Some(c), None) => affine(w, *y).map(|(s, m, a)| (s, m, a + c)),
-                (BinOp::Sub, None, Some(c)) => affine(w, *x).map(|(s, m, a)| (s, m, a - c)),
-                _ => None,
-            }
-        }
+        // The simulator's peephole pass folds a constant right operand into the node.
+        E::BinC(op, x, c) => affine_right(w, *op, *x, *c),
+        E::Bin(op, x, y) => match (konst(*x), konst(*y)) {
+            (None, Some(c)) => affine_right(w, *op, *x, c),
+            // `c × source` and `c + source`
+            (Some(c), None) if matches!(op, BinOp::Mul | BinOp::Add) => affine_right(w, *op, *y, c),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// `source op c` as an affine map of the source.
+fn affine_right(
+    w: &crate::world::ir::World,
+    op: crate::world::ir::BinOp,
+    x: u32,
+    c: f64,
+) -> Option<(Source, f64, f64)> {
+    use crate::world::ir::BinOp;
+    let (s, m, a) = affine(w, x)?;
+    match op {
+        BinOp::Div if c != 0.0 => Some((s, m / c, a / c)),
+        BinOp::Mul => Some((s, m * c, a * c)),
+        BinOp::Add => Some((s, m, a + c)),
+        BinOp::Sub => Some((s, m, a - c)),
         _ => None,
     }
 }
