@@ -206,10 +206,7 @@ fn bad_inputs_get_messages_not_panics() {
     assert!(err.contains("is not a positive number"), "{err}");
     let (code, _, err) = tsc(&["plan", "world.tw"]);
     assert_eq!(code, 1);
-    assert!(
-        err.contains("planning for a world (`world.tw`) is not built yet"),
-        "{err}"
-    );
+    assert!(err.contains("cannot read `world.tw`"), "{err}");
     let (code, _, err) = tsc(&["plan", &path("missing.ppddl")]);
     assert_eq!(code, 1);
     assert!(err.contains("cannot read"), "{err}");
