@@ -10,6 +10,7 @@ pub mod explore;
 pub mod fmt;
 pub mod ground;
 pub mod plan;
+pub mod plan_world;
 pub mod simulate;
 pub mod simulate_options;
 pub mod validate;
