@@ -320,6 +320,37 @@ impl Simulator {
         self.row_of[p0 as usize] as i32..=self.row_of[p1 as usize] as i32
     }
 
+    #[inline(never)]
+    fn any_at(&self, s: &State, dx: i32, y0: i32, y1: i32, tile: u8) -> bool {
+        let px = s.x + dx;
+        let c = self.world.cell;
+        self.cell_rows(s.y + y0, s.y + y1)
+            .any(|r| self.tile_is(s, px, r * c, tile))
+    }
+
+    #[inline(never)]
+    fn all_empty(&self, s: &State, dx: i32, y0: i32, y1: i32) -> bool {
+        let px = s.x + dx;
+        let (py0, py1) = (s.y + y0, s.y + y1);
+        if py0 < 0 || py1 >= self.height_px {
+            return false;
+        }
+        let c = self.world.cell;
+        self.cell_rows(py0, py1)
+            .all(|r| self.empty_at(s, px, r * c))
+    }
+
+    #[inline(never)]
+    fn interactable(&self, s: &State) -> bool {
+        self.interactive.iter().any(|&o| {
+            self.in_reach(s, o)
+                && self.world.objects[o as usize]
+                    .interact
+                    .iter()
+                    .any(|(g, _)| g.is_none_or(|g| self.eval(s, g, &mut Run::pure()) != 0.0))
+        })
+    }
+
     fn in_reach(&self, s: &State, o: u32) -> bool {
         let w = &self.world;
         let ob = &w.objects[o as usize];
@@ -436,10 +467,7 @@ impl Simulator {
                     Fn1::Round => round(a),
                     Fn1::Floor => a.floor(),
                     Fn1::Abs => a.abs(),
-                    Fn1::Chance => match run.rng.as_deref_mut() {
-                        Some(r) => b(rng::chance(r, a)),
-                        None => b(a >= 1.0),
-                    },
+                    Fn1::Chance => draw_chance(run, a),
                 }
             }
             E::F2(f, x, y) => {
@@ -447,50 +475,21 @@ impl Simulator {
                 match f {
                     Fn2::Min => x.min(y),
                     Fn2::Max => x.max(y),
-                    Fn2::Uniform => match run.rng.as_deref_mut() {
-                        Some(r) => rng::uniform(r, x, y),
-                        None => (x + y) / 2.0,
-                    },
-                    Fn2::Normal => match run.rng.as_deref_mut() {
-                        Some(r) => rng::normal(r, x, y),
-                        None => x,
-                    },
+                    Fn2::Uniform => draw_uniform(run, x, y),
+                    Fn2::Normal => draw_normal(run, x, y),
                 }
             }
             E::At { dx, dy, tile } => b(self.tile_is(s, s.x + dx, s.y + dy, *tile)),
-            E::AnyAt { dx, y0, y1, tile } => {
-                let px = s.x + dx;
-                b(self
-                    .cell_rows(s.y + y0, s.y + y1)
-                    .any(|r| self.tile_is(s, px, r * w.cell, *tile)))
-            }
+            E::AnyAt { dx, y0, y1, tile } => b(self.any_at(s, *dx, *y0, *y1, *tile)),
             E::Solid { dx, dy } => b(self.solid_at(s, s.x + dx, s.y + dy)),
             E::Empty { dx, dy } => b(self.empty_at(s, s.x + dx, s.y + dy)),
-            E::AllEmpty { dx, y0, y1 } => {
-                let px = s.x + dx;
-                let (py0, py1) = (s.y + y0, s.y + y1);
-                if py0 < 0 || py1 >= w.rows * w.cell {
-                    return 0.0;
-                }
-                b(self
-                    .cell_rows(py0, py1)
-                    .all(|r| self.empty_at(s, px, r * w.cell)))
-            }
-            E::UniformC(lo, hi) => match run.rng.as_deref_mut() {
-                Some(r) => rng::uniform(r, *lo, *hi),
-                None => (lo + hi) / 2.0,
-            },
+            E::AllEmpty { dx, y0, y1 } => b(self.all_empty(s, *dx, *y0, *y1)),
+            E::UniformC(lo, hi) => draw_uniform(run, *lo, *hi),
             E::BinC(op, x, y) => {
                 let (x, y) = (self.eval(s, *x, run), *y);
                 binop(*op, x, y)
             }
-            E::Interactable => b(self.interactive.iter().any(|&o| {
-                self.in_reach(s, o)
-                    && w.objects[o as usize]
-                        .interact
-                        .iter()
-                        .any(|(g, _)| g.is_none_or(|g| self.eval(s, g, &mut Run::pure()) != 0.0))
-            })),
+            E::Interactable => b(self.interactable(s)),
         }
     }
 
@@ -761,6 +760,35 @@ impl Env for Simulator {
             }
         }
         self.eval_partial(&p, w.goal).map(|v| v != 0.0)
+    }
+}
+
+#[inline(never)]
+fn draw_chance(run: &mut Run, p: f64) -> f64 {
+    let c = match run.rng.as_deref_mut() {
+        Some(r) => rng::chance(r, p),
+        None => p >= 1.0,
+    };
+    if c {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+#[inline(never)]
+fn draw_normal(run: &mut Run, mean: f64, sd: f64) -> f64 {
+    match run.rng.as_deref_mut() {
+        Some(r) => rng::normal(r, mean, sd),
+        None => mean,
+    }
+}
+
+#[inline(never)]
+fn draw_uniform(run: &mut Run, lo: f64, hi: f64) -> f64 {
+    match run.rng.as_deref_mut() {
+        Some(r) => rng::uniform(r, lo, hi),
+        None => (lo + hi) / 2.0,
     }
 }
 
