@@ -354,7 +354,7 @@ fn syntax_error(
         });
     }
     let label = if expected.is_empty() {
-        "I did not expect this here".to_string()
+        "not expected here".to_string()
     } else {
         format!("expected {}", join_or(&expected))
     };
