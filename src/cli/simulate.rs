@@ -29,6 +29,7 @@ pub struct Args {
     /// With `--options`: run the list this many times from fresh resets, print the success rate
     #[arg(long, default_value_t = 1, requires = "options")]
     pub runs: usize,
+    /// Output: a table, or one JSON object per step (`step`, `primitive`, `goal`, `state`)
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
