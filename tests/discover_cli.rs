@@ -213,3 +213,106 @@ fn a_missing_world_is_an_error_not_a_panic() {
         "{err}"
     );
 }
+
+#[test]
+fn simulate_counts_successes_over_many_runs() {
+    let o = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--options",
+        "examples/plans/paper.options",
+        "--runs",
+        "200",
+        "--format",
+        "json",
+    ]);
+    // some runs fail (a flip fails with probability 0.2), so the exit code is 1
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (runs, ok) = (
+        v["runs"].as_u64().unwrap(),
+        v["successes"].as_u64().unwrap(),
+    );
+    assert_eq!(runs, 200);
+    assert!((60..=140).contains(&ok), "{v}");
+    let broke: u64 = v["broke_at"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["runs"].as_u64().unwrap())
+        .sum();
+    assert!(broke <= runs - ok, "{v}");
+}
+
+#[test]
+fn bad_explore_flags_are_errors() {
+    let dir = tmp("bad-flags");
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--change-tolerance",
+        "NaN",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains("`--change-tolerance NaN`"), "{err}");
+    // an output path that is a file
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("file");
+    std::fs::write(&file, "x").unwrap();
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--episodes",
+        "1",
+        "--options-per-episode",
+        "5",
+        "-o",
+        file.to_str().unwrap(),
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("cannot write") && !err.contains("panicked"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_world_that_does_not_check_gets_its_diagnostics() {
+    let dir = tmp("bad-world");
+    std::fs::create_dir_all(&dir).unwrap();
+    let w = dir.join("bad.tw");
+    let good = std::fs::read_to_string(root().join("examples/treasure.tw")).unwrap();
+    let bad = good.replacen("lever at (1, 1)", "levr at (1, 1)", 1);
+    assert_ne!(good, bad);
+    let line = bad[..bad.find("levr").unwrap()].matches('\n').count() + 1;
+    std::fs::write(&w, bad).unwrap();
+    for cmd in [
+        vec!["discover", w.to_str().unwrap()],
+        vec![
+            "explore",
+            w.to_str().unwrap(),
+            "-o",
+            dir.join("out").to_str().unwrap(),
+        ],
+        vec![
+            "simulate",
+            w.to_str().unwrap(),
+            "--options",
+            "examples/plans/paper.options",
+        ],
+    ] {
+        let o = tsc(&cmd);
+        let (out, err) = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{cmd:?}\n{out}{err}");
+        assert!(err.contains(&format!("bad.tw:{line}:")), "{cmd:?}\n{err}");
+        assert!(err.contains("`levr`"), "{cmd:?}\n{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(!dir.join("out").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}

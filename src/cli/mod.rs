@@ -10,6 +10,7 @@ pub mod explore;
 pub mod fmt;
 pub mod ground;
 pub mod plan;
+pub mod plan_world;
 pub mod simulate;
 pub mod simulate_options;
 pub mod validate;
@@ -108,8 +109,4 @@ pub fn report(map: &crate::diag::SourceMap, diags: &[crate::diag::Diagnostic], f
 pub fn fail(message: impl std::fmt::Display) -> u8 {
     eprintln!("error: {message}");
     1
-}
-
-pub(crate) fn not_built(what: &str) -> u8 {
-    fail(format!("`tsc {what}` is not built yet"))
 }

@@ -25,7 +25,7 @@ pub struct Args {
     /// The heuristic guiding the search
     #[arg(long, value_enum, default_value_t = HeuristicKind::Ff)]
     pub heuristic: HeuristicKind,
-    /// Seconds for planning and the rounds together
+    /// Seconds (of CPU time where the system tells it) for planning and the rounds together
     #[arg(long, default_value_t = 60.0, value_parser = parse_seconds)]
     pub time_limit: f64,
     /// Rounds to run the policy for on the model, as the IPPC does
@@ -36,10 +36,16 @@ pub struct Args {
     pub turns: usize,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// For a world: episodes to run the policy's options in the world itself
+    #[arg(long, default_value_t = 200)]
+    pub rollouts: usize,
     /// The cost of giving up in a dead end, in typical step costs (larger: the goal
     /// probability weighs more against the expected cost)
     #[arg(long, default_value_t = 1000.0, value_parser = parse_seconds)]
     pub dead_end_penalty: f64,
+    /// Write the plan (the most likely run) to this file, one action a line, for `tsc validate`
+    #[arg(long, value_name = "FILE")]
+    pub save_plan: Option<PathBuf>,
     /// Write the policy graph to this file (Graphviz dot)
     #[arg(long, value_name = "FILE.dot")]
     pub emit_policy: Option<PathBuf>,
@@ -75,6 +81,8 @@ impl Options {
                 time_limit: Some(time_limit.mul_f64(0.6)),
                 seed: a.seed,
                 dead_end_penalty: a.dead_end_penalty,
+                // The rounds below estimate the goal probability when it cannot be exact.
+                estimate_rounds: 0,
                 ..PlannerConfig::default()
             },
             time_limit,
@@ -89,53 +97,51 @@ impl Options {
 pub struct Outcome {
     pub result: PlanResult,
     pub rounds: RoundsReport,
-    /// How many states of the rounds the search had not solved and planned from anew.
+    /// How many deterministic searches determinise-and-replan ran (planning and rounds).
     pub replans: usize,
     /// The policy graph in dot, when asked for.
     pub dot: Option<String>,
+    /// Wall-clock time, and the CPU time the limit counts (when the system tells it).
     pub time: Duration,
+    pub cpu: Option<Duration>,
 }
 
 /// Plans for `task`, then runs the rounds (replanning on the way within the time limit).
 pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
     let t0 = Instant::now();
-    let deadline = t0 + opts.time_limit;
+    let c0 = crate::plan::cpu_time();
+    let total = Budget::new(Some(opts.time_limit));
     let mut planner = Planner::new(task, &opts.config);
     let result = planner.solve_starts(&task.init);
     let dot = want_dot
         .then(|| crate::plan::policy::to_dot(&planner.model, &result.policy, &task.init, 2000));
-    let slice = opts.time_limit.mul_f64(0.01);
-    let mut replans = 0usize;
+    let slice = opts.time_limit.mul_f64(0.05);
     let model = crate::plan::model::Model::new(task);
     let rounds = crate::plan::rounds::run_rounds_with(
         &model,
         opts.rounds,
         opts.turns,
         opts.config.seed,
-        |s| {
-            let known = planner
-                .space
-                .index
-                .get(s)
-                .is_some_and(|&id| planner.space.nodes[id as usize].solved);
-            if !known {
-                replans += 1;
-            }
-            let left = deadline.saturating_duration_since(Instant::now());
-            planner.act(s, &Budget::new(Some(left.min(slice))))
-        },
+        |s| planner.act(s, &total.slice(slice)),
     );
+    let mut result = result;
+    if !result.exact && rounds.rounds > 0 {
+        result.goal_probability = rounds.reached_goal as f64 / rounds.rounds as f64;
+        result.estimated_from = rounds.rounds;
+        result.solved = rounds.reached_goal > 0;
+    }
     Outcome {
         result,
         rounds,
-        replans,
+        replans: planner.replans(),
         dot,
         time: t0.elapsed(),
+        cpu: c0.and_then(|c| Some(crate::plan::cpu_time()?.saturating_sub(c))),
     }
 }
 
 /// The report, as text or as one JSON object.
-pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> String {
+pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
     let r = &o.result;
     let plan: Vec<&str> = r
         .plan
@@ -164,6 +170,7 @@ pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> Strin
                 "states": r.states,
                 "policy_states": r.policy.len(),
                 "time_s": round3(o.time.as_secs_f64()),
+                "cpu_s": o.cpu.map(|c| round3(c.as_secs_f64())),
             });
             format!("{v}\n")
         }
@@ -186,10 +193,7 @@ pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> Strin
                 if r.exact {
                     "exact, over the policy's reachable graph".to_string()
                 } else {
-                    format!(
-                        "estimated from {} simulated rounds of the policy",
-                        opts.config.estimate_rounds
-                    )
+                    format!("estimated from the {} rounds", r.estimated_from)
                 }
             ));
             s.push_str(&format!(
@@ -215,7 +219,7 @@ pub fn render(task: &Task, opts: &Options, o: &Outcome, format: Format) -> Strin
             ));
             if o.replans > 0 {
                 s.push_str(&format!(
-                    "replanned:        from {} states the search had not solved\n",
+                    "replanned:        {} deterministic searches\n",
                     o.replans
                 ));
             }
@@ -250,7 +254,7 @@ pub fn load(files: &[PathBuf], format: Format) -> Result<(SourceMap, Task), u8> 
             Err(e) => return Err(super::fail(e)),
         }
     }
-    match load_task(&map, &ids) {
+    match crate::ppddl::load_task(&map, &ids) {
         Ok(t) => Ok((map, t)),
         Err(d) => {
             report(&map, &d, format);
@@ -259,19 +263,16 @@ pub fn load(files: &[PathBuf], format: Format) -> Result<(SourceMap, Task), u8> 
     }
 }
 
-fn load_task(
-    map: &SourceMap,
-    ids: &[crate::diag::FileId],
-) -> Result<Task, Vec<crate::diag::Diagnostic>> {
-    Err(crate::ppddl::check_sources(map, ids))
-}
-
 pub fn run(args: Args) -> u8 {
     if args.files.len() == 1 && args.files[0].extension().is_some_and(|e| e == "tw") {
-        return super::fail(format!(
-            "planning for a world (`{}`) is not built yet",
-            args.files[0].display()
-        ));
+        return super::plan_world::run(&super::plan_world::WorldArgs {
+            world: &args.files[0],
+            rollouts: args.rollouts,
+            seed: args.seed,
+            format: args.format,
+            time_limit: args.time_limit,
+            max_options: args.turns,
+        });
     }
     let (_map, task) = match load(&args.files, args.format) {
         Ok(x) => x,
@@ -284,7 +285,17 @@ pub fn run(args: Args) -> u8 {
             return super::fail(format!("cannot write `{}`: {e}", path.display()));
         }
     }
-    print!("{}", render(&task, &opts, &outcome, args.format));
+    if let Some(path) = &args.save_plan {
+        let mut text = String::new();
+        for &a in &outcome.result.plan {
+            text.push_str(&task.actions[a].name);
+            text.push('\n');
+        }
+        if let Err(e) = std::fs::write(path, text) {
+            return super::fail(format!("cannot write `{}`: {e}", path.display()));
+        }
+    }
+    print!("{}", render(&task, &outcome, args.format));
     if outcome.result.solved {
         0
     } else {
