@@ -110,8 +110,3 @@ pub fn fail(message: impl std::fmt::Display) -> u8 {
     eprintln!("error: {message}");
     1
 }
-
-#[allow(dead_code)] // every subcommand is built now; kept for the next one
-pub(crate) fn not_built(what: &str) -> u8 {
-    fail(format!("`tsc {what}` is not built yet"))
-}

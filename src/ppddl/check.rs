@@ -137,7 +137,10 @@ pub fn check(domains: &[Domain], problems: &[Problem], domains_complete: bool) -
                 d = match did_you_mean(&p.domain.text, names.iter().copied()) {
                     Some(c) => d.with_help(format!("did you mean `{c}`?")),
                     None if names.is_empty() => {
-                        d.with_help("give the file that defines the domain as well")
+                        d.with_help(format!(
+                            "give the file that defines domain `{}` too, as in `tsc check domain.pddl problem.pddl`",
+                            p.domain.text
+                        ))
                     }
                     None => d.with_help(format!(
                         "the domains given are {}",
@@ -578,13 +581,16 @@ impl<'a> Checker<'a> {
         for f in &domain.functions {
             let key = lc(&f.name.text);
             if RESERVED_FUNCTIONS.contains(&key.as_str()) {
+                // mdpsim ignores such a declaration with a warning
                 self.diags.push(
-                    err(
-                        "E0425",
-                        format!("`{}` is a reserved function", f.name.text),
-                        f.name.span,
-                        "cannot be declared",
+                    Diagnostic::warning(
+                        "W0406",
+                        format!(
+                            "`{}` is a reserved function: its declaration is ignored",
+                            f.name.text
+                        ),
                     )
+                    .at(f.name.span.file, f.name.span.range(), "reserved")
                     .with_help("remove this declaration: PPDDL declares it already"),
                 );
                 continue;
@@ -1121,6 +1127,16 @@ impl<'a> Checker<'a> {
             return;
         }
         self.f_head(head, vars, None);
+        if !is_reward && self.funcs.contains_key(&lc(&head.name.text)) {
+            self.diags.push(
+                Diagnostic::warning(
+                    "W0407",
+                    format!("changes of `{}` are dropped when grounding", head.name.text),
+                )
+                .at(e.span.file, e.span.range(), "no plan will see this change")
+                .with_help("the grounder keeps only `(reward)` among numeric fluents; a condition on another fluent cannot be grounded"),
+            );
+        }
         if is_reward {
             if op == UpdateOp::Assign {
                 self.diags.push(
@@ -1167,6 +1183,24 @@ impl<'a> Checker<'a> {
 
     fn metric(&mut self, m: &MetricSpec) {
         self.f_exp(&m.expr, &[], None);
+        let head = match &m.expr.kind {
+            FExpKind::Head(h) if h.args.is_empty() => lc(&h.name.text),
+            _ => String::new(),
+        };
+        let plannable = matches!(
+            (m.optimization, head.as_str()),
+            (Optimization::Maximize, "reward" | "goal-achieved")
+                | (Optimization::Minimize, "total-time")
+        );
+        if !plannable {
+            self.diags.push(
+                Diagnostic::warning("W0408", "the bundled planner cannot optimise this metric")
+                    .at(m.span.file, m.span.range(), "valid PPDDL, but `tsc ground` refuses it")
+                    .with_help(
+                        "use `(:metric maximize (reward))`, `(:metric maximize (goal-achieved))` or `(:metric minimize (total-time))`",
+                    ),
+            );
+        }
     }
 }
 

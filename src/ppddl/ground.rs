@@ -14,12 +14,53 @@
 use super::ast::*;
 use super::task::{self, Cond, Metric, State, Task};
 use crate::diag::Diagnostic;
-use std::collections::HashMap;
+use std::collections::{HashMap as StdHashMap, HashSet as StdHashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast hash for the grounder's small integer and name keys (the multiply-rotate scheme
+/// of rustc's FxHasher); the maps are only looked up, never iterated, so order is not at stake.
+#[derive(Default, Clone, Copy)]
+struct FastHasher(u64);
+
+impl Hasher for FastHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(w));
+        }
+    }
+
+    fn write_u32(&mut self, n: u32) {
+        self.write_u64(u64::from(n));
+    }
+
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_usize(&mut self, n: usize) {
+        self.write_u64(n as u64);
+    }
+}
+
+type HashMap<K, V> = StdHashMap<K, V, BuildHasherDefault<FastHasher>>;
+type HashSet<K> = StdHashSet<K, BuildHasherDefault<FastHasher>>;
 
 /// Above this many outcomes an action keeps its effect tree only (no precomputed list).
 const MAX_STATIC_OUTCOMES: f64 = 65536.0;
 /// Above this many initial states grounding stops with an error.
 const MAX_INIT_STATES: f64 = 1_000_000.0;
+/// Grounding stops with an error after this many binding steps (parameters and quantified
+/// variables together), instead of running for hours on a schema with too many parameters.
+/// The largest IPPC-2006 problem takes about 0.4 million.
+pub const MAX_WORK: u64 = 50_000_000;
+/// Grounding stops with an error beyond this many ground actions (memory).
+pub const MAX_ACTIONS: usize = 2_000_000;
 
 /// How big the task was before and after pruning, and how long grounding took.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -34,10 +75,13 @@ pub struct Stats {
     pub atoms: usize,
     pub actions: usize,
     pub init_states: usize,
+    /// Binding steps of parameters and quantified variables (see [`MAX_WORK`]).
+    pub bindings: u64,
     pub seconds: f64,
 }
 
-/// Grounds a problem with its domain.
+/// Checks a problem with its domain (errors only: warnings do not stop grounding) and grounds
+/// them. A domain built by a program goes through the same checks as a parsed one.
 pub fn ground(domain: &Domain, problem: &Problem) -> Result<Task, Vec<Diagnostic>> {
     ground_with_stats(domain, problem).map(|(t, _)| t)
 }
@@ -47,8 +91,33 @@ pub fn ground_with_stats(
     domain: &Domain,
     problem: &Problem,
 ) -> Result<(Task, Stats), Vec<Diagnostic>> {
+    let mut errors = super::check::check_domain(domain);
+    errors.extend(super::check::check_problem(domain, problem));
+    errors.retain(Diagnostic::is_error);
+    if !errors.is_empty() {
+        super::sort_diagnostics(&mut errors);
+        return Err(errors);
+    }
+    ground_checked(domain, problem)
+}
+
+/// Grounds a problem its caller has checked.
+pub(crate) fn ground_checked(
+    domain: &Domain,
+    problem: &Problem,
+) -> Result<(Task, Stats), Vec<Diagnostic>> {
+    ground_within(domain, problem, MAX_WORK)
+}
+
+/// Grounds with a budget of binding steps.
+fn ground_within(
+    domain: &Domain,
+    problem: &Problem,
+    max_work: u64,
+) -> Result<(Task, Stats), Vec<Diagnostic>> {
     let start = std::time::Instant::now();
     let mut g = Grounder::new(domain, problem);
+    g.max_work = max_work;
     let result = g.run();
     let mut diags = std::mem::take(&mut g.diags);
     match result {
@@ -88,17 +157,33 @@ struct Grounder<'a> {
     preds: Vec<Pred>,
     pred_index: HashMap<String, u32>,
     /// Rigid atoms that hold, as keys.
-    rigid_true: std::collections::HashSet<Vec<u32>>,
+    rigid_true: HashSet<Vec<u32>>,
     /// Fluent atoms: key (predicate, args...) → id.
     atom_index: HashMap<Vec<u32>, u32>,
     atom_keys: Vec<Vec<u32>>,
+    /// AST atom (by address) → index into `resolved_atoms`
+    resolved: HashMap<usize, usize>,
+    resolved_atoms: Vec<Option<(u32, Vec<Slot>)>>,
+    /// Binding steps taken, against `max_work` ([`MAX_WORK`] unless a test says otherwise).
+    work: u64,
+    max_work: u64,
+    /// Set by the first error: grounding winds down.
+    stop: bool,
+    /// What is being grounded, for the budget's diagnostic.
+    current: Span,
     diags: Vec<Diagnostic>,
 }
 
-/// Variable bindings in scope: name → object, innermost last.
-type Env = Vec<(String, Obj)>;
+/// An argument of an atom once names are resolved.
+enum Slot {
+    Obj(Obj),
+    Var(String),
+}
 
-fn lookup(env: &Env, name: &str) -> Option<Obj> {
+/// Variable bindings in scope: name → object, innermost last.
+type Env<'e> = Vec<(&'e str, Obj)>;
+
+fn lookup(env: &[(&str, Obj)], name: &str) -> Option<Obj> {
     env.iter()
         .rev()
         .find(|(n, _)| n.eq_ignore_ascii_case(name))
@@ -120,18 +205,25 @@ impl<'a> Grounder<'a> {
             domain,
             problem,
             objects: Vec::new(),
-            object_index: HashMap::new(),
-            of_type: HashMap::new(),
+            object_index: HashMap::default(),
+            of_type: HashMap::default(),
             preds: Vec::new(),
-            pred_index: HashMap::new(),
+            pred_index: HashMap::default(),
             rigid_true: Default::default(),
-            atom_index: HashMap::new(),
+            atom_index: HashMap::default(),
             atom_keys: Vec::new(),
+            resolved: HashMap::default(),
+            resolved_atoms: Vec::new(),
+            work: 0,
+            max_work: MAX_WORK,
+            stop: false,
+            current: problem.span,
             diags: Vec::new(),
         }
     }
 
     fn error(&mut self, span: Span, message: String, label: &str) {
+        self.stop = true;
         self.diags
             .push(Diagnostic::error("E0501", message).at(span.file, span.range(), label));
     }
@@ -162,6 +254,7 @@ impl<'a> Grounder<'a> {
         for schema in &domain.actions {
             self.ground_action(schema, &mut actions);
         }
+        self.current = self.problem.span;
         // no goal: no state ends an episode (a pure reward problem)
         let goal = match &self.problem.goal {
             Some(f) => self.cond(f, &mut Vec::new(), false),
@@ -181,6 +274,7 @@ impl<'a> Grounder<'a> {
                 objects: self.objects.len(),
                 atoms_grounded,
                 actions_grounded,
+                bindings: self.work,
                 ..stats
             },
         ))
@@ -190,7 +284,7 @@ impl<'a> Grounder<'a> {
 
     fn collect_objects(&mut self) {
         // type → parents, in lower case
-        let mut parents: HashMap<String, Vec<String>> = HashMap::new();
+        let mut parents: HashMap<String, Vec<String>> = HashMap::default();
         for t in &self.domain.types {
             let entry = parents.entry(t.name.text.to_ascii_lowercase()).or_default();
             if let Some(ty) = &t.ty {
@@ -330,7 +424,7 @@ impl<'a> Grounder<'a> {
         }
     }
 
-    fn resolve(&mut self, t: &Term, env: &Env) -> Option<Obj> {
+    fn resolve(&mut self, t: &Term, env: &[(&str, Obj)]) -> Option<Obj> {
         match t {
             Term::Var(v) => match lookup(env, &v.text) {
                 Some(o) => Some(o),
@@ -358,7 +452,46 @@ impl<'a> Grounder<'a> {
     }
 
     /// The key of a ground atom, or None after a reported error. Equality gives key [u32::MAX, a, b].
-    fn key(&mut self, atom: &Atom, env: &Env) -> Option<Vec<u32>> {
+    fn key(&mut self, atom: &Atom, env: &[(&str, Obj)]) -> Option<Vec<u32>> {
+        // an atom of the AST is resolved once (predicate, objects); only variables vary
+        let ptr = atom as *const Atom as usize;
+        let slot = match self.resolved.get(&ptr) {
+            Some(&i) => i,
+            None => {
+                let r = self.resolve_atom(atom);
+                self.resolved_atoms.push(r);
+                let i = self.resolved_atoms.len() - 1;
+                self.resolved.insert(ptr, i);
+                i
+            }
+        };
+        let (p, args) = self.resolved_atoms[slot].as_ref()?;
+        let mut key = Vec::with_capacity(args.len() + 1);
+        key.push(*p);
+        let mut missing = None;
+        for (i, a) in args.iter().enumerate() {
+            match a {
+                Slot::Obj(o) => key.push(*o),
+                Slot::Var(name) => match lookup(env, name) {
+                    Some(o) => key.push(o),
+                    None => {
+                        missing = Some(i);
+                        break;
+                    }
+                },
+            }
+        }
+        match missing {
+            None => Some(key),
+            Some(i) => {
+                self.resolve(&atom.args[i], env);
+                None
+            }
+        }
+    }
+
+    /// The predicate and the argument slots of an atom, or None after reporting an error.
+    fn resolve_atom(&mut self, atom: &Atom) -> Option<(u32, Vec<Slot>)> {
         let p = if atom.is_equality() {
             if atom.args.len() != 2 {
                 self.error(atom.span, "`=` takes 2 arguments".into(), "here");
@@ -368,12 +501,14 @@ impl<'a> Grounder<'a> {
         } else {
             self.pred(atom)?
         };
-        let mut key = Vec::with_capacity(atom.args.len() + 1);
-        key.push(p);
+        let mut slots = Vec::with_capacity(atom.args.len());
         for t in &atom.args {
-            key.push(self.resolve(t, env)?);
+            slots.push(match t {
+                Term::Var(v) => Slot::Var(v.text.to_ascii_lowercase()),
+                Term::Object(_) => Slot::Obj(self.resolve(t, &[])?),
+            });
         }
-        Some(key)
+        Some((p, slots))
     }
 
     fn intern(&mut self, key: Vec<u32>) -> u32 {
@@ -400,7 +535,7 @@ impl<'a> Grounder<'a> {
     // --------------------------------------------------------------------------- formulas
 
     /// A ground condition in negation normal form; `neg` asks for the negation of `f`.
-    fn cond(&mut self, f: &Formula, env: &mut Env, neg: bool) -> Cond {
+    fn cond(&mut self, f: &'a Formula, env: &mut Env<'a>, neg: bool) -> Cond {
         match &f.kind {
             FormulaKind::Atom(a) => {
                 let Some(key) = self.key(a, env) else {
@@ -471,35 +606,61 @@ impl<'a> Grounder<'a> {
     /// Calls `f` once per binding of `vars` (in order), with the bindings pushed on `env`.
     fn each_binding(
         &mut self,
-        vars: &[Typed],
-        env: &mut Env,
-        f: &mut dyn FnMut(&mut Self, &mut Env),
+        vars: &'a [Typed],
+        env: &mut Env<'a>,
+        f: &mut dyn FnMut(&mut Self, &mut Env<'a>),
     ) {
         let domains: Vec<Vec<Obj>> = vars.iter().map(|v| self.objects_of(&v.ty)).collect();
-        fn rec<G>(
-            g: &mut G,
-            vars: &[Typed],
-            domains: &[Vec<Obj>],
-            i: usize,
-            env: &mut Env,
-            f: &mut dyn FnMut(&mut G, &mut Env),
-        ) {
-            if i == vars.len() {
-                f(g, env);
+        self.each_rec(vars, &domains, 0, env, f);
+    }
+
+    fn each_rec(
+        &mut self,
+        vars: &'a [Typed],
+        domains: &[Vec<Obj>],
+        i: usize,
+        env: &mut Env<'a>,
+        f: &mut dyn FnMut(&mut Self, &mut Env<'a>),
+    ) {
+        if i == vars.len() {
+            f(self, env);
+            return;
+        }
+        for &o in &domains[i] {
+            if !self.tick() {
                 return;
             }
-            for &o in &domains[i] {
-                env.push((vars[i].name.text.clone(), o));
-                rec(g, vars, domains, i + 1, env, f);
-                env.pop();
-            }
+            env.push((vars[i].name.text.as_str(), o));
+            self.each_rec(vars, domains, i + 1, env, f);
+            env.pop();
         }
-        rec(self, vars, &domains, 0, env, f);
+    }
+
+    /// Counts one binding step; false once the budget is spent (reported once) or an error
+    /// has stopped grounding.
+    fn tick(&mut self) -> bool {
+        if self.stop {
+            return false;
+        }
+        self.work += 1;
+        if self.work > self.max_work {
+            let span = self.current;
+            self.error(
+                span,
+                format!(
+                    "grounding stops after {} bindings of parameters and quantified variables",
+                    self.max_work
+                ),
+                "this part has too many bindings",
+            );
+            return false;
+        }
+        true
     }
 
     // ---------------------------------------------------------------------------- effects
 
-    fn effect(&mut self, e: &Effect, env: &mut Env) -> task::Effect {
+    fn effect(&mut self, e: &'a Effect, env: &mut Env<'a>) -> task::Effect {
         match &e.kind {
             EffectKind::Add(a) | EffectKind::Del(a) => {
                 let add = matches!(e.kind, EffectKind::Add(_));
@@ -565,11 +726,8 @@ impl<'a> Grounder<'a> {
             }
             EffectKind::Update(op, head, value) => {
                 if !head.name.text.eq_ignore_ascii_case("reward") || !head.args.is_empty() {
-                    self.error(
-                        head.span,
-                        format!("cannot ground a change of `{}`", head.name.text),
-                        "the grounder handles no numeric fluent but `(reward)`",
-                    );
+                    // another numeric fluent (the checker warns): no condition can read it
+                    // once grounded, so its changes do not change the task
                     return task::Effect::And(vec![]);
                 }
                 let Some(v) = const_value(value) else {
@@ -606,7 +764,7 @@ impl<'a> Grounder<'a> {
     }
 
     /// Rigid atoms go to `rigid_true`; the rest becomes part of the initial effect.
-    fn init_element(&mut self, e: &Effect, parts: &mut Vec<task::Effect>) {
+    fn init_element(&mut self, e: &'a Effect, parts: &mut Vec<task::Effect>) {
         match &e.kind {
             // fluent values: only `(reward)` is grounded, and it starts at 0
             EffectKind::Update(..) => {}
@@ -635,6 +793,7 @@ impl<'a> Grounder<'a> {
     // ---------------------------------------------------------------------------- actions
 
     fn ground_action(&mut self, schema: &'a Action, out: &mut Vec<task::Action>) {
+        self.current = schema.name.span;
         let params = &schema.parameters;
         let domains: Vec<Vec<Obj>> = params.iter().map(|v| self.objects_of(&v.ty)).collect();
         // rigid literals of the top-level conjunction, checked as soon as their variables are bound
@@ -677,7 +836,7 @@ impl<'a> Grounder<'a> {
         self.bind(schema, &domains, &checks, 0, &mut env, out);
     }
 
-    fn checks_hold(&mut self, checks: &[(&Atom, bool)], env: &Env) -> bool {
+    fn checks_hold(&mut self, checks: &[(&Atom, bool)], env: &[(&str, Obj)]) -> bool {
         for (a, neg) in checks {
             let Some(key) = self.key(a, env) else {
                 return false;
@@ -700,18 +859,18 @@ impl<'a> Grounder<'a> {
         domains: &[Vec<Obj>],
         checks: &[Vec<(&'a Atom, bool)>],
         i: usize,
-        env: &mut Env,
+        env: &mut Env<'a>,
         out: &mut Vec<task::Action>,
     ) {
-        if crate::diag::has_errors(&self.diags) {
-            return;
-        }
         if i == domains.len() {
             self.instantiate(schema, env, out);
             return;
         }
         for &o in &domains[i] {
-            env.push((schema.parameters[i].name.text.clone(), o));
+            if !self.tick() {
+                return;
+            }
+            env.push((schema.parameters[i].name.text.as_str(), o));
             if self.checks_hold(&checks[i + 1], env) {
                 self.bind(schema, domains, checks, i + 1, env, out);
             }
@@ -719,7 +878,7 @@ impl<'a> Grounder<'a> {
         }
     }
 
-    fn instantiate(&mut self, schema: &Action, env: &mut Env, out: &mut Vec<task::Action>) {
+    fn instantiate(&mut self, schema: &'a Action, env: &mut Env<'a>, out: &mut Vec<task::Action>) {
         let precondition = match &schema.precondition {
             Some(f) => self.cond(f, env, false),
             None => Cond::True,
@@ -731,6 +890,15 @@ impl<'a> Grounder<'a> {
             Some(e) => self.effect(e, env),
             None => task::Effect::And(vec![]),
         };
+        if out.len() >= MAX_ACTIONS {
+            let span = self.current;
+            self.error(
+                span,
+                format!("grounding stops at {MAX_ACTIONS} ground actions"),
+                "this action has too many ground instances",
+            );
+            return;
+        }
         let mut name = format!("({}", schema.name.text);
         for (_, o) in env.iter() {
             name.push(' ');
@@ -964,8 +1132,9 @@ fn and(parts: Vec<Cond>) -> Cond {
             Cond::True => {}
             Cond::False => return Cond::False,
             Cond::And(qs) => out.extend(qs),
+            // duplicates are dropped from short lists, where the search is cheap
             p => {
-                if !out.contains(&p) {
+                if out.len() > 32 || !out.contains(&p) {
                     out.push(p)
                 }
             }
@@ -986,8 +1155,9 @@ fn or(parts: Vec<Cond>) -> Cond {
             Cond::False => {}
             Cond::True => return Cond::True,
             Cond::Or(qs) => out.extend(qs),
+            // duplicates are dropped from short lists, where the search is cheap
             p => {
-                if !out.contains(&p) {
+                if out.len() > 32 || !out.contains(&p) {
                     out.push(p)
                 }
             }
@@ -1396,6 +1566,27 @@ mod tests {
     }
 
     #[test]
+    fn too_many_bindings_stop_with_a_diagnostic() {
+        let objects: Vec<String> = (0..80).map(|i| format!("o{i}")).collect();
+        let src = format!(
+            "(define (domain d) (:predicates (p ?a ?b ?c ?d ?e ?f))
+               (:action big :parameters (?a ?b ?c ?d ?e ?f)
+                 :precondition (p ?a ?b ?c ?d ?e ?f) :effect (not (p ?a ?b ?c ?d ?e ?f))))
+             (define (problem q) (:domain d) (:objects {}) (:init) (:goal (p o1 o1 o1 o1 o1 o1)))",
+            objects.join(" ")
+        );
+        let parsed = crate::ppddl::parse::parse_file(0, &src).unwrap();
+        let (d, p) = (&parsed.domains[0], &parsed.problems[0]);
+        let e = ground_within(d, p, 100_000).unwrap_err();
+        assert_eq!(
+            e[0].message,
+            "grounding stops after 100000 bindings of parameters and quantified variables"
+        );
+        // the label points at the action
+        assert_eq!(&src[e[0].labels[0].span.clone()], "big");
+    }
+
+    #[test]
     fn unknown_names_are_diagnostics_not_panics() {
         let mut map = SourceMap::new();
         let f = map.add(
@@ -1405,5 +1596,46 @@ mod tests {
         );
         let e = crate::ppddl::load_task(&map, &[f]).unwrap_err();
         assert!(e[0].message.contains("`b`"), "{:?}", e[0]);
+    }
+}
+
+#[cfg(test)]
+mod built_tests {
+    use super::*;
+
+    #[test]
+    fn a_domain_built_by_a_program_grounds_and_is_checked_first() {
+        let mut d = Domain::new("built");
+        d.requirements = vec![
+            Requirement::new("probabilistic-effects"),
+            Requirement::new("rewards"),
+        ];
+        d.predicates = vec![Signature::new("a", vec![]), Signature::new("b", vec![])];
+        let mut act = Action::new("go");
+        act.precondition = Some(Formula::atom(Atom::new("a", &[])));
+        act.effect = Some(Effect::prob(vec![
+            (0.25, Effect::add(Atom::new("b", &[]))),
+            (0.5, Effect::reward(-2.0)),
+        ]));
+        d.actions.push(act);
+        let mut p = Problem::new("p", "built");
+        p.init = vec![Effect::add(Atom::new("a", &[]))];
+        p.goal = Some(Formula::atom(Atom::new("b", &[])));
+        let t = ground(&d, &p).unwrap();
+        let outs = t.actions[0].static_outcomes.as_ref().unwrap();
+        assert_eq!(outs.len(), 3);
+        assert!(outs
+            .iter()
+            .any(|o| o.reward == -2.0 && (o.prob - 0.5).abs() < 1e-12));
+        // the same domain with an impossible probability is refused before grounding
+        if let Some(Effect {
+            kind: EffectKind::Prob(bs),
+            ..
+        }) = &mut d.actions[0].effect
+        {
+            bs[0].0 = Number::from_f64(0.75);
+        }
+        let e = ground(&d, &p).unwrap_err();
+        assert_eq!(e[0].code, "E0437");
     }
 }

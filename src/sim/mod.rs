@@ -7,9 +7,9 @@
 //! language (`stdlib/platform.tw`), the engine only answers geometric questions.
 //!
 //! One step of primitive `p`:
-//! 1. run `p`'s effect, then the `every step` blocks; `move(dx, dy)` adds to the step's motion;
-//! 2. if the gravity condition holds (before moving), the vertical motion becomes the fall
-//!    amount;
+//! 1. decide whether the agent falls: the gravity condition, on the state the step starts from;
+//! 2. run `p`'s effect, then the `every step` blocks; `move(dx, dy)` adds to the step's motion;
+//!    when the agent falls, the vertical motion becomes the fall amount;
 //! 3. move horizontally; then, if the agent is unsupported and moving down, descend pixel by
 //!    pixel while the gravity condition holds (it lands on floors, not in them); otherwise
 //!    move vertically;
@@ -47,6 +47,86 @@ pub struct Simulator {
     tile_empty: Vec<bool>,
     /// Observe entries that can be read back into the state (for `goal_of_observation`).
     inverse: Vec<Option<(Target, Affine)>>,
+    /// Pixel → column and pixel → row, to avoid dividing by the cell size.
+    col_of: Vec<u16>,
+    row_of: Vec<u16>,
+    width_px: i32,
+    height_px: i32,
+    /// Per object: its radius when it is a constant (squared), else NaN.
+    radius2: Vec<f64>,
+    /// Per expression: its memo slot when it is shared, deterministic and not trivial.
+    memo_of: Vec<u8>,
+}
+
+const NO_MEMO: u8 = u8::MAX;
+
+/// The sub-expressions of `e`.
+fn children(e: &E) -> Vec<ExprId> {
+    match e {
+        E::Not(a) | E::Neg(a) | E::F1(_, a) | E::BinC(_, a, _) => vec![*a],
+        E::Bin(_, a, b) | E::F2(_, a, b) => vec![*a, *b],
+        E::If(c, a, b) => vec![*c, *a, *b],
+        _ => vec![],
+    }
+}
+
+/// Rewrites nodes with constant operands into their constant forms (fewer nodes to visit).
+fn peephole(exprs: &mut [E]) {
+    for i in 0..exprs.len() {
+        let konst = |id: ExprId| match exprs[id as usize] {
+            E::Const(c) => Some(c),
+            _ => None,
+        };
+        let new = match &exprs[i] {
+            E::F2(Fn2::Uniform, a, b) => match (konst(*a), konst(*b)) {
+                (Some(a), Some(b)) => Some(E::UniformC(a, b)),
+                _ => None,
+            },
+            E::Bin(op, a, b) if !matches!(op, BinOp::And | BinOp::Or) => {
+                konst(*b).map(|c| E::BinC(*op, *a, c))
+            }
+            _ => None,
+        };
+        if let Some(n) = new {
+            exprs[i] = n;
+        }
+    }
+}
+
+/// Shared, deterministic, non-trivial expressions get a memo slot (at most `MEMO`).
+fn memo_slots(w: &World) -> Vec<u8> {
+    let n = w.exprs.len();
+    let mut refs = vec![0u32; n];
+    for e in &w.exprs {
+        for c in children(e) {
+            refs[c as usize] += 1;
+        }
+    }
+    for p in &w.primitives {
+        refs[p.available as usize] += 1;
+    }
+    // random: draws from the RNG, directly or below
+    let mut random = vec![false; n];
+    for i in 0..n {
+        let e = &w.exprs[i];
+        random[i] = matches!(
+            e,
+            E::F1(Fn1::Chance, _) | E::F2(Fn2::Uniform | Fn2::Normal, _, _)
+        ) || children(e).iter().any(|&c| random[c as usize]);
+    }
+    let mut out = vec![NO_MEMO; n];
+    let mut next = 0u8;
+    for i in 0..n {
+        let trivial = matches!(
+            w.exprs[i],
+            E::Const(_) | E::AgentX | E::AgentY | E::Var(_) | E::Has(_) | E::OnMap(_) | E::Gone(_)
+        );
+        if refs[i] >= 2 && !random[i] && !trivial && (next as usize) < MEMO {
+            out[i] = next;
+            next += 1;
+        }
+    }
+    out
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,7 +150,18 @@ struct Run<'r> {
     dx: i32,
     dy: i32,
     propagate: bool,
+    /// Values of shared sub-expressions already computed in this state (see `memo_of`).
+    memo: Option<&'r mut Memo>,
 }
+
+/// At most `MEMO` shared sub-expressions (the `let`s used in several places) are remembered
+/// while one state's availability is computed.
+struct Memo {
+    done: u64,
+    vals: [f64; MEMO],
+}
+
+const MEMO: usize = 24;
 
 impl Simulator {
     pub fn new(world: World) -> Simulator {
@@ -98,7 +189,24 @@ impl Simulator {
             .iter()
             .map(|(_, e)| invert(&world, *e, Affine { add: 0.0, mul: 1.0 }))
             .collect();
+        let width_px = world.cols * world.cell;
+        let height_px = world.rows * world.cell;
+        let col_of = (0..width_px).map(|x| (x / world.cell) as u16).collect();
+        let row_of = (0..height_px).map(|y| (y / world.cell) as u16).collect();
+        let radius2 = world
+            .objects
+            .iter()
+            .map(|o| {
+                o.radius
+                    .and_then(|r| crate::world::check::fold(&world.exprs, r))
+                    .map_or(f64::NAN, |r| r * r)
+            })
+            .collect();
+        let mut world = world;
+        peephole(&mut world.exprs);
+        let memo_of = memo_slots(&world);
         Simulator {
+            memo_of,
             world,
             prims,
             vars,
@@ -106,6 +214,11 @@ impl Simulator {
             tile_solid,
             tile_empty,
             inverse,
+            col_of,
+            row_of,
+            width_px,
+            height_px,
+            radius2,
         }
     }
 
@@ -155,11 +268,13 @@ impl Simulator {
 
     #[inline]
     fn cell_of(&self, px: i32, py: i32) -> Option<usize> {
-        let w = &self.world;
-        if px < 0 || py < 0 || px >= w.cols * w.cell || py >= w.rows * w.cell {
+        if px < 0 || py < 0 || px >= self.width_px || py >= self.height_px {
             return None;
         }
-        Some(((py / w.cell) * w.cols + px / w.cell) as usize)
+        Some(
+            self.row_of[py as usize] as usize * self.world.cols as usize
+                + self.col_of[px as usize] as usize,
+        )
     }
 
     #[inline]
@@ -196,14 +311,44 @@ impl Simulator {
     /// Rows of cells covering the pixels `py0..=py1` (clipped to the map).
     #[inline]
     fn cell_rows(&self, py0: i32, py1: i32) -> std::ops::RangeInclusive<i32> {
-        let w = &self.world;
-        let r0 = py0.max(0) / w.cell;
-        let r1 = py1.min(w.rows * w.cell - 1);
-        if r1 < 0 || py0 > r1 {
+        let p0 = py0.max(0);
+        let p1 = py1.min(self.height_px - 1);
+        if p1 < 0 || p0 > p1 {
             #[allow(clippy::reversed_empty_ranges)]
             return 1..=0;
         }
-        r0..=r1 / w.cell
+        self.row_of[p0 as usize] as i32..=self.row_of[p1 as usize] as i32
+    }
+
+    #[inline(never)]
+    fn any_at(&self, s: &State, dx: i32, y0: i32, y1: i32, tile: u8) -> bool {
+        let px = s.x + dx;
+        let c = self.world.cell;
+        self.cell_rows(s.y + y0, s.y + y1)
+            .any(|r| self.tile_is(s, px, r * c, tile))
+    }
+
+    #[inline(never)]
+    fn all_empty(&self, s: &State, dx: i32, y0: i32, y1: i32) -> bool {
+        let px = s.x + dx;
+        let (py0, py1) = (s.y + y0, s.y + y1);
+        if py0 < 0 || py1 >= self.height_px {
+            return false;
+        }
+        let c = self.world.cell;
+        self.cell_rows(py0, py1)
+            .all(|r| self.empty_at(s, px, r * c))
+    }
+
+    #[inline(never)]
+    fn interactable(&self, s: &State) -> bool {
+        self.interactive.iter().any(|&o| {
+            self.in_reach(s, o)
+                && self.world.objects[o as usize]
+                    .interact
+                    .iter()
+                    .any(|(g, _)| g.is_none_or(|g| self.eval(s, g, &mut Run::pure()) != 0.0))
+        })
     }
 
     fn in_reach(&self, s: &State, o: u32) -> bool {
@@ -218,11 +363,15 @@ impl Simulator {
         let cy = (s.slots[b + slot::ROW as usize] + 0.5) * c;
         let ax = s.x as f64;
         let ay = s.y as f64 + w.agent_h as f64 / 2.0;
-        let r = match ob.radius {
-            Some(r) => self.eval(s, r, &mut Run::pure()),
-            None => return false,
+        let r2 = match (self.radius2[o as usize], ob.radius) {
+            (r2, _) if !r2.is_nan() => r2,
+            (_, Some(r)) => {
+                let r = self.eval(s, r, &mut Run::pure());
+                r * r
+            }
+            (_, None) => return false,
         };
-        (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy) < r * r
+        (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy) < r2
     }
 
     fn update_solid(&self, s: &mut State, o: usize) {
@@ -240,7 +389,27 @@ impl Simulator {
 
     // ---- evaluation ---------------------------------------------------------------------
 
+    #[inline(always)]
     fn eval(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
+        if run.memo.is_some() {
+            let m = self.memo_of[id as usize];
+            if m != NO_MEMO {
+                if let Some(memo) = run.memo.as_deref() {
+                    if memo.done & (1 << m) != 0 {
+                        return memo.vals[m as usize];
+                    }
+                }
+                let v = self.eval_node(s, id, run);
+                let memo = run.memo.as_deref_mut().unwrap();
+                memo.done |= 1 << m;
+                memo.vals[m as usize] = v;
+                return v;
+            }
+        }
+        self.eval_node(s, id, run)
+    }
+
+    fn eval_node(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         let w = &self.world;
         match &w.exprs[id as usize] {
@@ -295,13 +464,10 @@ impl Simulator {
             E::F1(f, a) => {
                 let a = self.eval(s, *a, run);
                 match f {
-                    Fn1::Round => a.round(),
+                    Fn1::Round => round(a),
                     Fn1::Floor => a.floor(),
                     Fn1::Abs => a.abs(),
-                    Fn1::Chance => match run.rng.as_deref_mut() {
-                        Some(r) => b(rng::chance(r, a)),
-                        None => b(a >= 1.0),
-                    },
+                    Fn1::Chance => draw_chance(run, a),
                 }
             }
             E::F2(f, x, y) => {
@@ -309,42 +475,21 @@ impl Simulator {
                 match f {
                     Fn2::Min => x.min(y),
                     Fn2::Max => x.max(y),
-                    Fn2::Uniform => match run.rng.as_deref_mut() {
-                        Some(r) => rng::uniform(r, x, y),
-                        None => (x + y) / 2.0,
-                    },
-                    Fn2::Normal => match run.rng.as_deref_mut() {
-                        Some(r) => rng::normal(r, x, y),
-                        None => x,
-                    },
+                    Fn2::Uniform => draw_uniform(run, x, y),
+                    Fn2::Normal => draw_normal(run, x, y),
                 }
             }
             E::At { dx, dy, tile } => b(self.tile_is(s, s.x + dx, s.y + dy, *tile)),
-            E::AnyAt { dx, y0, y1, tile } => {
-                let px = s.x + dx;
-                b(self
-                    .cell_rows(s.y + y0, s.y + y1)
-                    .any(|r| self.tile_is(s, px, r * w.cell, *tile)))
-            }
+            E::AnyAt { dx, y0, y1, tile } => b(self.any_at(s, *dx, *y0, *y1, *tile)),
             E::Solid { dx, dy } => b(self.solid_at(s, s.x + dx, s.y + dy)),
             E::Empty { dx, dy } => b(self.empty_at(s, s.x + dx, s.y + dy)),
-            E::AllEmpty { dx, y0, y1 } => {
-                let px = s.x + dx;
-                let (py0, py1) = (s.y + y0, s.y + y1);
-                if py0 < 0 || py1 >= w.rows * w.cell {
-                    return 0.0;
-                }
-                b(self
-                    .cell_rows(py0, py1)
-                    .all(|r| self.empty_at(s, px, r * w.cell)))
+            E::AllEmpty { dx, y0, y1 } => b(self.all_empty(s, *dx, *y0, *y1)),
+            E::UniformC(lo, hi) => draw_uniform(run, *lo, *hi),
+            E::BinC(op, x, y) => {
+                let (x, y) = (self.eval(s, *x, run), *y);
+                binop(*op, x, y)
             }
-            E::Interactable => b(self.interactive.iter().any(|&o| {
-                self.in_reach(s, o)
-                    && w.objects[o as usize]
-                        .interact
-                        .iter()
-                        .any(|(g, _)| g.is_none_or(|g| self.eval(s, g, &mut Run::pure()) != 0.0))
-            })),
+            E::Interactable => b(self.interactable(s)),
         }
     }
 
@@ -363,8 +508,8 @@ impl Simulator {
                 S::SetAgentX(e) => s.x = self.eval(s, *e, run).round() as i32,
                 S::SetAgentY(e) => s.y = self.eval(s, *e, run).round() as i32,
                 S::Move(dx, dy) => {
-                    run.dx += self.eval(s, *dx, run).round() as i32;
-                    run.dy += self.eval(s, *dy, run).round() as i32;
+                    run.dx = run.dx.saturating_add(round(self.eval(s, *dx, run)) as i32);
+                    run.dy = run.dy.saturating_add(round(self.eval(s, *dy, run)) as i32);
                 }
                 S::Interact => {
                     for &o in &self.interactive {
@@ -460,6 +605,7 @@ impl Run<'_> {
             dx: 0,
             dy: 0,
             propagate: true,
+            memo: None,
         }
     }
 }
@@ -494,6 +640,7 @@ impl Env for Simulator {
             dx: 0,
             dy: 0,
             propagate: false,
+            memo: None,
         };
         self.exec(&mut s, &w.init, &mut run);
         self.exec(&mut s, &w.start, &mut run);
@@ -506,9 +653,20 @@ impl Env for Simulator {
     }
 
     fn available(&self, s: &State) -> PrimSet {
+        let mut memo = Memo {
+            done: 0,
+            vals: [0.0; MEMO],
+        };
+        let mut run = Run {
+            rng: None,
+            dx: 0,
+            dy: 0,
+            propagate: true,
+            memo: Some(&mut memo),
+        };
         let mut m = 0;
         for (i, p) in self.world.primitives.iter().enumerate() {
-            if self.eval(s, p.available, &mut Run::pure()) != 0.0 {
+            if self.eval(s, p.available, &mut run) != 0.0 {
                 m |= 1 << i;
             }
         }
@@ -522,17 +680,22 @@ impl Env for Simulator {
             dx: 0,
             dy: 0,
             propagate: true,
+            memo: None,
         };
+        // gravity is decided by the state the step starts from
+        let falling = self.gravity_holds(s);
         self.exec(s, &w.primitives[p].effect, &mut run);
         if !w.every.is_empty() {
             self.exec(s, &w.every, &mut run);
         }
         let (dx, mut dy) = (run.dx, run.dy);
-        let falling = self.gravity_holds(s);
         if falling {
             let (amount, _) = w.gravity.unwrap();
             dy = self.eval(s, amount, &mut run).round() as i32;
         }
+        // nothing moves further than across the map in one step
+        let dx = dx.clamp(-self.width_px, self.width_px);
+        let dy = dy.clamp(-self.height_px, self.height_px);
         s.x = (s.x + dx).clamp(0, w.cols * w.cell - 1);
         if dy > 0 && w.gravity.is_some() && self.gravity_holds(s) {
             for _ in 0..dy {
@@ -597,6 +760,71 @@ impl Env for Simulator {
             }
         }
         self.eval_partial(&p, w.goal).map(|v| v != 0.0)
+    }
+}
+
+#[inline(never)]
+fn draw_chance(run: &mut Run, p: f64) -> f64 {
+    let c = match run.rng.as_deref_mut() {
+        Some(r) => rng::chance(r, p),
+        None => p >= 1.0,
+    };
+    if c {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+#[inline(never)]
+fn draw_normal(run: &mut Run, mean: f64, sd: f64) -> f64 {
+    match run.rng.as_deref_mut() {
+        Some(r) => rng::normal(r, mean, sd),
+        None => mean,
+    }
+}
+
+#[inline(never)]
+fn draw_uniform(run: &mut Run, lo: f64, hi: f64) -> f64 {
+    match run.rng.as_deref_mut() {
+        Some(r) => rng::uniform(r, lo, hi),
+        None => (lo + hi) / 2.0,
+    }
+}
+
+#[inline(always)]
+fn binop(op: BinOp, x: f64, y: f64) -> f64 {
+    let b = |x: bool| if x { 1.0 } else { 0.0 };
+    match op {
+        BinOp::Add => x + y,
+        BinOp::Sub => x - y,
+        BinOp::Mul => x * y,
+        BinOp::Div => x / y,
+        BinOp::Lt => b(x < y),
+        BinOp::Le => b(x <= y),
+        BinOp::Gt => b(x > y),
+        BinOp::Ge => b(x >= y),
+        BinOp::Eq => b(x == y),
+        BinOp::Ne => b(x != y),
+        BinOp::And => b(x != 0.0 && y != 0.0),
+        BinOp::Or => b(x != 0.0 || y != 0.0),
+    }
+}
+
+/// Rounds half away from zero, like `f64::round`, without a library call.
+#[inline]
+fn round(x: f64) -> f64 {
+    if x.is_nan() || x.abs() >= 4.0e15 {
+        return x;
+    }
+    let t = x as i64 as f64;
+    let d = x - t;
+    if d >= 0.5 {
+        t + 1.0
+    } else if d <= -0.5 {
+        t - 1.0
+    } else {
+        t
     }
 }
 
@@ -665,6 +893,7 @@ impl Simulator {
                     self.eval_partial(p, *y)?
                 }
             }
+            E::BinC(op, x, c) => binop(*op, self.eval_partial(p, *x)?, *c),
             E::F1(Fn1::Round, a) => self.eval_partial(p, *a)?.round(),
             E::F1(Fn1::Floor, a) => self.eval_partial(p, *a)?.floor(),
             E::F1(Fn1::Abs, a) => self.eval_partial(p, *a)?.abs(),

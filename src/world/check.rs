@@ -11,6 +11,8 @@ pub struct Parsed {
     pub file: FileId,
     pub ast: ast::File,
     pub is_world: bool,
+    /// Length of the source text (missing items are reported at its end).
+    pub len: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,6 +53,14 @@ struct KindRef<'a> {
     decl: &'a ast::KindDecl,
 }
 
+#[derive(Default)]
+struct LoweredObject {
+    object: Option<Object>,
+    init: Vec<S>,
+    init_handlers: Vec<S>,
+    changes: Vec<(u32, Vec<S>)>,
+}
+
 struct ObjInfo<'a> {
     kind: usize,
     place: &'a ast::PlaceDecl,
@@ -65,6 +75,8 @@ enum LetState {
 struct Ck<'a> {
     diags: Vec<Diagnostic>,
     world_file: FileId,
+    /// The end of the world file: where a missing item would go.
+    world_end: Span,
     exprs: Vec<E>,
     tiles: Vec<Tile>,
     tile_names: HashMap<String, u8>,
@@ -76,9 +88,13 @@ struct Ck<'a> {
     param_cache: HashMap<(usize, String), Val>,
     objects: Vec<ObjInfo<'a>>,
     object_names: HashMap<String, usize>,
+    /// Objects whose placement failed (unknown kind): their uses are not reported again.
+    poisoned: std::collections::HashSet<String>,
     agent_vars: Vec<(String, Ty)>,
     agent_var_names: HashMap<String, usize>,
     kind_sets: HashMap<(usize, String), (FileId, &'a ast::Expr)>,
+    /// How many `let`s are being lowered inside each other.
+    let_depth: usize,
     cell: i32,
     cols: i32,
     rows: i32,
@@ -123,6 +139,26 @@ fn dup(file: FileId, what: &str, name: &Ident, prev: Option<(FileId, Span)>) -> 
     d.with_help("give one of them another name, or remove one")
 }
 
+/// A near name: within the edit distance of `did_you_mean`, or one swap of neighbouring letters
+/// away. Names of one or two letters get no suggestion (every short name is near them).
+fn suggest<'c>(name: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    if name.chars().count() <= 2 {
+        return None;
+    }
+    if let Some(c) = candidates.iter().find(|c| {
+        let (a, b): (Vec<char>, Vec<char>) = (name.chars().collect(), c.chars().collect());
+        a.len() == b.len()
+            && (0..a.len().saturating_sub(1)).any(|i| {
+                let mut t = a.clone();
+                t.swap(i, i + 1);
+                t == b
+            })
+    }) {
+        return Some(c);
+    }
+    did_you_mean(name, candidates.iter().copied())
+}
+
 fn unknown(
     code: &str,
     what: &str,
@@ -136,7 +172,28 @@ fn unknown(
         name.span.clone(),
         label,
     );
-    if let Some(c) = did_you_mean(&name.name, candidates.iter().copied()) {
+    if let Some(c) = suggest(&name.name, &candidates) {
+        d = d.with_help(format!("did you mean `{c}`?"));
+    }
+    d
+}
+
+/// `OWNER has no WHAT `NAME``, with a "did you mean".
+fn no_member(
+    code: &str,
+    owner: &str,
+    what: &str,
+    file: FileId,
+    name: &Ident,
+    candidates: Vec<&str>,
+    label: &str,
+) -> Diagnostic {
+    let mut d = Diagnostic::error(code, format!("{owner} has no {what} `{}`", name.name)).at(
+        file,
+        name.span.clone(),
+        label,
+    );
+    if let Some(c) = suggest(&name.name, &candidates) {
         d = d.with_help(format!("did you mean `{c}`?"));
     }
     d
@@ -144,10 +201,28 @@ fn unknown(
 
 /// Checks parsed files (the world first) and lowers them. Errors come back all together.
 pub fn check(files: &[Parsed]) -> (Option<World>, Vec<Diagnostic>) {
+    // a stand-in placement of every kind, to check the kinds no object uses
+    let synth: Vec<ast::PlaceDecl> = files
+        .iter()
+        .flat_map(|p| p.ast.items.iter())
+        .filter_map(|it| match it {
+            Item::Kind(k) => Some(ast::PlaceDecl {
+                name: k.name.clone(),
+                kind: k.name.clone(),
+                col: (0, k.name.span.clone()),
+                row: (0, k.name.span.clone()),
+                inits: vec![],
+                span: k.name.span.clone(),
+            }),
+            _ => None,
+        })
+        .collect();
     let world_file = files.iter().find(|p| p.is_world).map_or(0, |p| p.file);
+    let end = files.iter().find(|p| p.is_world).map_or(0, |p| p.len);
     let mut ck = Ck {
         diags: vec![],
         world_file,
+        world_end: end..end,
         exprs: vec![],
         tiles: vec![],
         tile_names: HashMap::new(),
@@ -159,9 +234,11 @@ pub fn check(files: &[Parsed]) -> (Option<World>, Vec<Diagnostic>) {
         param_cache: HashMap::new(),
         objects: vec![],
         object_names: HashMap::new(),
+        poisoned: Default::default(),
         agent_vars: vec![],
         agent_var_names: HashMap::new(),
         kind_sets: HashMap::new(),
+        let_depth: 0,
         cell: 48,
         cols: 0,
         rows: 0,
@@ -170,7 +247,22 @@ pub fn check(files: &[Parsed]) -> (Option<World>, Vec<Diagnostic>) {
         n_slots: 0,
         grid: vec![],
     };
-    let world = ck.run(files);
+    let world = ck.run(files, &synth);
+    // a kind's error shows once, however many objects of the kind the world places
+    let mut seen = Vec::new();
+    ck.diags.retain(|d| {
+        let key = (
+            d.code.clone(),
+            d.message.clone(),
+            d.primary().map(|l| (l.file, l.span.clone())),
+        );
+        if seen.contains(&key) {
+            false
+        } else {
+            seen.push(key);
+            true
+        }
+    });
     let errors = ck.diags.iter().any(Diagnostic::is_error);
     (if errors { None } else { world }, ck.diags)
 }
@@ -203,7 +295,7 @@ impl<'a> Ck<'a> {
         }
     }
 
-    fn run(&mut self, files: &'a [Parsed]) -> Option<World> {
+    fn run(&mut self, files: &'a [Parsed], synth: &'a [ast::PlaceDecl]) -> Option<World> {
         // ---- pass 1: declarations -------------------------------------------------------
         let mut prim_decls: Vec<(FileId, &'a ast::PrimDecl)> = vec![];
         let mut prim_names: HashMap<String, usize> = HashMap::new();
@@ -362,13 +454,18 @@ impl<'a> Ck<'a> {
             }
         }
 
+        let has_world = files.iter().any(|p| p.is_world);
+        if !has_world {
+            self.check_unplaced(synth);
+            return self.check_modules(&prim_decls, &every, gravity_module);
+        }
         // ---- the map --------------------------------------------------------------------
         let Some((mf, m)) = map else {
             self.err(
                 Diagnostic::error("E0005", "the world has no `map`")
                     .at(
                         self.world_file,
-                        0..0,
+                        self.world_end.clone(),
                         "expected a `map { cell … legend { … } rows { … } }`",
                     )
                     .with_help("every world needs a map; see docs/language.md"),
@@ -463,6 +560,7 @@ impl<'a> Ck<'a> {
                 let names: Vec<&str> = self.kind_names.keys().map(String::as_str).collect();
                 let d = unknown("E0101", "kind", *f, &p.kind, names, "no kind of this name");
                 self.err(d);
+                self.poisoned.insert(p.name.name.clone());
                 continue;
             };
             let base = self.n_slots;
@@ -535,9 +633,10 @@ impl<'a> Ck<'a> {
             let kd = self.kinds[k].decl;
             if !kd.params.iter().any(|p| p.name.name == s.path.field.name) {
                 let names: Vec<&str> = kd.params.iter().map(|p| p.name.name.as_str()).collect();
-                let d = unknown(
+                let d = no_member(
                     "E0108",
-                    &format!("parameter of kind `{}`", kd.name.name),
+                    &format!("kind `{}`", kd.name.name),
+                    "parameter",
                     *f,
                     &s.path.field,
                     names,
@@ -590,6 +689,7 @@ impl<'a> Ck<'a> {
                 Some(e) => {
                     let v = self.expr(*f, Ctx::World, e);
                     self.want(*f, e, v, Ty::Bool, "an `available` condition");
+                    self.no_chance(*f, e, v, "an `available` condition");
                     v.id
                 }
                 None => self.push(E::Const(1.0)),
@@ -638,10 +738,27 @@ impl<'a> Ck<'a> {
                 }
             }
         }
+        if prim_decls.len() > 64 {
+            let (f, p) = prim_decls[64];
+            self.err(
+                Diagnostic::error(
+                    "E0005",
+                    format!(
+                        "a world has at most 64 primitives, and this one has {}",
+                        prim_decls.len()
+                    ),
+                )
+                .at(f, p.name.span.clone(), "the 65th"),
+            );
+        }
         if prim_decls.is_empty() {
             self.err(
                 Diagnostic::error("E0005", "the world has no primitives")
-                    .at(self.world_file, 0..0, "nothing for the agent to do")
+                    .at(
+                        self.world_file,
+                        self.world_end.clone(),
+                        "nothing for the agent to do",
+                    )
                     .with_help("`use platform` and `use objects` bring the Treasure Game's five"),
             );
         }
@@ -663,135 +780,13 @@ impl<'a> Ck<'a> {
         let mut on_change: Vec<Vec<Vec<S>>> = vec![vec![]; self.n_slots as usize];
         let mut init_handlers: Vec<S> = vec![];
         for oi in 0..self.objects.len() {
-            let (k, place, base) = {
-                let o = &self.objects[oi];
-                (o.kind, o.place, o.base)
-            };
-            let kf = self.kinds[k].file;
-            let kd = self.kinds[k].decl;
-            let wf = self.world_file;
-            let ctx = Ctx::Obj(oi);
-            // placement initialisers: states or params
-            for (n, e) in &place.inits {
-                let is_state = kd.states.iter().any(|s| s.name.name == n.name);
-                let is_param = kd.params.iter().any(|s| s.name.name == n.name);
-                if !is_state && !is_param {
-                    let mut names: Vec<&str> =
-                        kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                    names.extend(kd.params.iter().map(|s| s.name.name.as_str()));
-                    let d = unknown(
-                        "E0104",
-                        &format!("variable of kind `{}`", kd.name.name),
-                        wf,
-                        n,
-                        names,
-                        "not a state or parameter of this kind",
-                    );
-                    self.err(d);
-                    let _ = e;
-                }
+            let lo = self.lower_object(oi, true);
+            init.extend(lo.init);
+            init_handlers.extend(lo.init_handlers);
+            for (sl, b) in lo.changes {
+                on_change[sl as usize].push(b);
             }
-            for (si, s) in kd.states.iter().enumerate() {
-                let ty = self.value_type(kf, &s.ty, false);
-                let slot_i = base + slot::FIRST_STATE + si as u32;
-                let given = place.inits.iter().find(|(n, _)| n.name == s.name.name);
-                let val = match (given, &s.init) {
-                    (Some((_, e)), _) => {
-                        let v = self.expr(wf, Ctx::World, e);
-                        self.want(wf, e, v, ty, "this initial value");
-                        Some(v)
-                    }
-                    (None, Some(e)) => {
-                        let v = self.expr(kf, ctx, e);
-                        self.want(kf, e, v, ty, "the initial value");
-                        Some(v)
-                    }
-                    (None, None) => None,
-                };
-                if let Some(v) = val {
-                    init.push(S::Set {
-                        slot: slot_i,
-                        value: v.id,
-                    });
-                }
-            }
-            // parameters: checked (and required) for every placement
-            for p in &kd.params {
-                let _ = self.param(oi, &p.name.name, wf, &p.name.span.clone(), true);
-            }
-            let radius = kd.radius.as_ref().map(|e| {
-                let v = self.expr(kf, ctx, e);
-                self.want(kf, e, v, Ty::Num, "a radius");
-                v.id
-            });
-            let solid = kd.solid.as_ref().map(|e| {
-                let v = self.expr(kf, ctx, e);
-                self.want(kf, e, v, Ty::Bool, "a `solid when` condition");
-                v.id
-            });
-            let mut interact = vec![];
-            for h in &kd.handlers {
-                let guard = h.guard.as_ref().map(|e| {
-                    let v = self.expr(kf, ctx, e);
-                    self.want(kf, e, v, Ty::Bool, "a `when` condition");
-                    v.id
-                });
-                let body = self.block(kf, ctx, &h.body, Where::Handler);
-                for ev in &h.events {
-                    let wrap = |b: &Vec<S>| match guard {
-                        Some(g) => vec![S::If(g, b.clone(), vec![])],
-                        None => b.clone(),
-                    };
-                    match ev {
-                        Event::Init(_) => init_handlers.extend(wrap(&body)),
-                        Event::Interact(_) => interact.push((guard, body.clone())),
-                        Event::Change(v) => {
-                            match kd.states.iter().position(|s| s.name.name == v.name) {
-                                Some(si) => {
-                                    let sl = base + slot::FIRST_STATE + si as u32;
-                                    on_change[sl as usize].push(wrap(&body));
-                                }
-                                None => {
-                                    let names: Vec<&str> =
-                                        kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                                    let d = unknown(
-                                        "E0104",
-                                        &format!("state of kind `{}`", kd.name.name),
-                                        kf,
-                                        v,
-                                        names,
-                                        "no state variable of this name",
-                                    );
-                                    self.err(d);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            if !interact.is_empty() && radius.is_none() {
-                self.err(
-                    Diagnostic::error(
-                        "E0005",
-                        format!(
-                            "kind `{}` can be interacted with but has no `radius`",
-                            kd.name.name
-                        ),
-                    )
-                    .at(kf, kd.name.span.clone(), "in this kind")
-                    .with_help("add `radius 24`: the distance in pixels from the agent's centre"),
-                );
-            }
-            objects.push(Object {
-                name: place.name.name.clone(),
-                kind: k,
-                home: (place.col.0 as i32, place.row.0 as i32),
-                base,
-                states: kd.states.iter().map(|s| s.name.name.clone()).collect(),
-                radius,
-                solid,
-                interact,
-            });
+            objects.extend(lo.object);
         }
         init.extend(init_handlers);
         // two solid-capable objects in one cell
@@ -877,7 +872,7 @@ impl<'a> Ck<'a> {
             None => {
                 self.err(
                     Diagnostic::error("E0005", "the world has no `start`")
-                        .at(self.world_file, 0..0, "where does the agent start?")
+                        .at(self.world_file, self.world_end.clone(), "where does the agent start?")
                         .with_help("add `start { agent.x = …  agent.y = … }` (pixels; `x` is the agent's centre, `y` its top)"),
                 );
                 vec![]
@@ -887,12 +882,17 @@ impl<'a> Ck<'a> {
             Some((f, e)) => {
                 let v = self.expr(f, Ctx::World, e);
                 self.want(f, e, v, Ty::Bool, "the goal");
+                self.no_chance(f, e, v, "the goal");
                 v.id
             }
             None => {
                 self.err(
                     Diagnostic::error("E0005", "the world has no `goal`")
-                        .at(self.world_file, 0..0, "what should the agent achieve?")
+                        .at(
+                            self.world_file,
+                            self.world_end.clone(),
+                            "what should the agent achieve?",
+                        )
                         .with_help("add e.g. `goal has(gold) && agent.row == 0`"),
                 );
                 self.push(E::Const(0.0))
@@ -910,6 +910,7 @@ impl<'a> Ck<'a> {
                     }
                     seen.insert(&n.name, n.span.clone());
                     let v = self.expr(f, Ctx::World, e);
+                    self.no_chance(f, e, v, "a state variable");
                     if v.ty == Ty::Bool || v.ty == Ty::Num || v.ty == Ty::Error {
                         obs.push((n.name.clone(), v.id));
                     } else {
@@ -939,7 +940,7 @@ impl<'a> Ck<'a> {
             None => {
                 self.err(
                     Diagnostic::error("E0005", "the world has no `observe` block")
-                        .at(self.world_file, 0..0, "what does the learner see?")
+                        .at(self.world_file, self.world_end.clone(), "what does the learner see?")
                         .with_help("add `observe { playerx = agent.x / width  playery = agent.y / height … }`"),
                 );
             }
@@ -949,6 +950,7 @@ impl<'a> Ck<'a> {
             self.want(f, &g.amount, a, Ty::Num, "a fall in pixels");
             let w = self.expr(f, Ctx::World, &g.when);
             self.want(f, &g.when, w, Ty::Bool, "a `when` condition");
+            self.no_chance(f, &g.when, w, "the gravity condition");
             (a.id, w.id)
         });
         let mut every_s = vec![];
@@ -956,6 +958,20 @@ impl<'a> Ck<'a> {
             every_s.extend(self.block(*f, Ctx::World, b, Where::Every));
         }
 
+        self.check_unplaced(synth);
+        // every `let` is checked, used or not
+        let mut names: Vec<String> = self.lets.keys().cloned().collect();
+        names.sort();
+        for n in names {
+            if !self.let_state.contains_key(&n) {
+                let (lf, l) = self.lets[&n];
+                let id = Ident {
+                    name: n.clone(),
+                    span: l.name.span.clone(),
+                };
+                let _ = self.name(lf, Ctx::World, &id);
+            }
+        }
         if !map_ok {
             return None;
         }
@@ -988,6 +1004,242 @@ impl<'a> Ck<'a> {
             couplings,
             slot_obj,
         })
+    }
+
+    /// Checks module files alone (no world): their lets, primitives, gravity and `every step`
+    /// blocks, with the default cell size. Kinds are checked when a world places them.
+    fn check_modules(
+        &mut self,
+        prims: &[(FileId, &'a ast::PrimDecl)],
+        every: &[(FileId, &'a ast::Block)],
+        gravity: Option<(FileId, &'a ast::GravityDecl)>,
+    ) -> Option<World> {
+        let names: HashMap<&str, ()> = prims
+            .iter()
+            .map(|(_, p)| (p.name.name.as_str(), ()))
+            .collect();
+        for (f, p) in prims {
+            if let Some(r) = &p.reverse {
+                if !names.contains_key(r.name.as_str()) {
+                    let d = unknown(
+                        "E0105",
+                        "primitive",
+                        *f,
+                        r,
+                        names.keys().copied().collect(),
+                        "no primitive of this name",
+                    );
+                    self.err(d);
+                }
+            }
+            for e in &p.available {
+                let v = self.expr(*f, Ctx::World, e);
+                self.want(*f, e, v, Ty::Bool, "an `available` condition");
+                self.no_chance(*f, e, v, "an `available` condition");
+            }
+            for b in &p.effect {
+                self.block(*f, Ctx::World, b, Where::Effect);
+            }
+        }
+        for (f, b) in every {
+            self.block(*f, Ctx::World, b, Where::Every);
+        }
+        if let Some((f, g)) = gravity {
+            let a = self.expr(f, Ctx::World, &g.amount);
+            self.want(f, &g.amount, a, Ty::Num, "a fall in pixels");
+            let w = self.expr(f, Ctx::World, &g.when);
+            self.want(f, &g.when, w, Ty::Bool, "a `when` condition");
+        }
+        let mut lets: Vec<String> = self.lets.keys().cloned().collect();
+        lets.sort();
+        for n in lets {
+            if !self.let_state.contains_key(&n) {
+                let (lf, l) = self.lets[&n];
+                let id = Ident {
+                    name: n.clone(),
+                    span: l.name.span.clone(),
+                };
+                let _ = self.name(lf, Ctx::World, &id);
+            }
+        }
+        None
+    }
+
+    /// Conditions and observations must not draw random numbers: `available`, the goal and
+    /// the state vector are read without a random stream.
+    fn no_chance(&mut self, f: FileId, e: &ast::Expr, v: Val, what: &str) {
+        if draws(&self.exprs, v.id) {
+            self.err(
+                Diagnostic::error("E0203", format!("{what} cannot depend on chance"))
+                    .at(f, e.span.clone(), "draws a random number")
+                    .with_help(
+                        "randomness belongs in effects, handlers, `start` and initial values",
+                    ),
+            );
+        }
+    }
+
+    /// Lowers one object's kind body: initial values, parameters, radius, solidity, handlers.
+    fn lower_object(&mut self, oi: usize, report_params: bool) -> LoweredObject {
+        let mut out = LoweredObject::default();
+        let (k, place, base) = {
+            let o = &self.objects[oi];
+            (o.kind, o.place, o.base)
+        };
+        let kf = self.kinds[k].file;
+        let kd = self.kinds[k].decl;
+        let wf = self.world_file;
+        let ctx = Ctx::Obj(oi);
+        // placement initialisers: states or params
+        for (n, e) in &place.inits {
+            let is_state = kd.states.iter().any(|s| s.name.name == n.name);
+            let is_param = kd.params.iter().any(|s| s.name.name == n.name);
+            if !is_state && !is_param {
+                let mut names: Vec<&str> = kd.states.iter().map(|s| s.name.name.as_str()).collect();
+                names.extend(kd.params.iter().map(|s| s.name.name.as_str()));
+                let d = no_member(
+                    "E0104",
+                    &format!("kind `{}`", kd.name.name),
+                    "state or parameter",
+                    wf,
+                    n,
+                    names,
+                    "not a state or parameter of this kind",
+                );
+                self.err(d);
+                let _ = e;
+            }
+        }
+        for (si, s) in kd.states.iter().enumerate() {
+            let ty = self.value_type(kf, &s.ty, false);
+            let slot_i = base + slot::FIRST_STATE + si as u32;
+            let given = place.inits.iter().find(|(n, _)| n.name == s.name.name);
+            let val = match (given, &s.init) {
+                (Some((_, e)), _) => {
+                    let v = self.expr(wf, Ctx::World, e);
+                    self.want(wf, e, v, ty, "this initial value");
+                    Some(v)
+                }
+                (None, Some(e)) => {
+                    let v = self.expr(kf, ctx, e);
+                    self.want(kf, e, v, ty, "the initial value");
+                    Some(v)
+                }
+                (None, None) => None,
+            };
+            if let Some(v) = val {
+                out.init.push(S::Set {
+                    slot: slot_i,
+                    value: v.id,
+                });
+            }
+        }
+        // parameters: checked (and required) for every placement
+        for p in &kd.params {
+            let _ = self.param(oi, &p.name.name, wf, &p.name.span.clone(), report_params);
+        }
+        let radius = kd.radius.as_ref().map(|e| {
+            let v = self.expr(kf, ctx, e);
+            self.want(kf, e, v, Ty::Num, "a radius");
+            self.no_chance(kf, e, v, "a radius");
+            v.id
+        });
+        let solid = kd.solid.as_ref().map(|e| {
+            let v = self.expr(kf, ctx, e);
+            self.want(kf, e, v, Ty::Bool, "a `solid when` condition");
+            self.no_chance(kf, e, v, "a `solid when` condition");
+            v.id
+        });
+        let mut interact = vec![];
+        for h in &kd.handlers {
+            let guard = h.guard.as_ref().map(|e| {
+                let v = self.expr(kf, ctx, e);
+                self.want(kf, e, v, Ty::Bool, "a `when` condition");
+                self.no_chance(kf, e, v, "a `when` condition");
+                v.id
+            });
+            let body = self.block(kf, ctx, &h.body, Where::Handler);
+            for ev in &h.events {
+                let wrap = |b: &Vec<S>| match guard {
+                    Some(g) => vec![S::If(g, b.clone(), vec![])],
+                    None => b.clone(),
+                };
+                match ev {
+                    Event::Init(_) => out.init_handlers.extend(wrap(&body)),
+                    Event::Interact(_) => interact.push((guard, body.clone())),
+                    Event::Change(v) => {
+                        match kd.states.iter().position(|s| s.name.name == v.name) {
+                            Some(si) => {
+                                let sl = base + slot::FIRST_STATE + si as u32;
+                                out.changes.push((sl, wrap(&body)));
+                            }
+                            None => {
+                                let names: Vec<&str> =
+                                    kd.states.iter().map(|s| s.name.name.as_str()).collect();
+                                let d = no_member(
+                                    "E0104",
+                                    &format!("kind `{}`", kd.name.name),
+                                    "state",
+                                    kf,
+                                    v,
+                                    names,
+                                    "no state variable of this name",
+                                );
+                                self.err(d);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if !interact.is_empty() && radius.is_none() {
+            self.err(
+                Diagnostic::error(
+                    "E0005",
+                    format!(
+                        "kind `{}` can be interacted with but has no `radius`",
+                        kd.name.name
+                    ),
+                )
+                .at(kf, kd.name.span.clone(), "in this kind")
+                .with_help("add `radius 24`: the distance in pixels from the agent's centre"),
+            );
+        }
+        out.object = Some(Object {
+            name: place.name.name.clone(),
+            kind: k,
+            home: (place.col.0 as i32, place.row.0 as i32),
+            base,
+            states: kd.states.iter().map(|s| s.name.name.clone()).collect(),
+            radius,
+            solid,
+            interact,
+        });
+        out
+    }
+
+    /// Checks the bodies of kinds that the world does not place, on a stand-in object, so
+    /// that a broken kind is reported even before it is used. Nothing of it reaches the IR.
+    fn check_unplaced(&mut self, synth: &'a [ast::PlaceDecl]) {
+        for p in synth {
+            let Some(&k) = self.kind_names.get(&p.kind.name) else {
+                continue;
+            };
+            if self.objects.iter().any(|o| o.kind == k)
+                || self.kinds[k].decl.name.span != p.kind.span
+            {
+                continue;
+            }
+            let base = self.n_slots;
+            self.n_slots += slot::FIRST_STATE + self.kinds[k].decl.states.len() as u32;
+            let oi = self.objects.len();
+            self.objects.push(ObjInfo {
+                kind: k,
+                place: p,
+                base,
+            });
+            let _ = self.lower_object(oi, false);
+        }
     }
 
     fn reserved_type(&mut self, f: FileId, n: &Ident) {
@@ -1056,6 +1308,7 @@ impl<'a> Ck<'a> {
                     legend.insert(e.ch, t);
                 }
                 None => {
+                    legend.insert(e.ch, 0);
                     let names: Vec<&str> = self.tile_names.keys().map(String::as_str).collect();
                     let mut d = unknown("E0102", "tile", f, &e.tile, names, "no tile of this name");
                     if self.tiles.is_empty() {
@@ -1113,8 +1366,13 @@ impl<'a> Ck<'a> {
                         }
                         reported.push(ch);
                         let start = sp.start + bi;
-                        let keys: Vec<String> =
-                            m.legend.iter().map(|e| format!("`{}`", e.ch)).collect();
+                        let mut keys: Vec<String> = vec![];
+                        for e in &m.legend {
+                            let k = format!("`{}`", e.ch);
+                            if !keys.contains(&k) {
+                                keys.push(k);
+                            }
+                        }
                         self.err(
                             Diagnostic::error("E0301", format!("unknown map character `{ch}`"))
                                 .at(f, start..start + ch.len_utf8(), "not in the legend")
@@ -1170,6 +1428,9 @@ impl<'a> Ck<'a> {
     }
 
     fn bool_state_slot(&mut self, f: FileId, p: &ast::VarPath) -> Option<u32> {
+        if self.poisoned.contains(&p.object.name) {
+            return None;
+        }
         let Some(&oi) = self.object_names.get(&p.object.name) else {
             let names: Vec<&str> = self.object_names.keys().map(String::as_str).collect();
             let d = unknown(
@@ -1206,9 +1467,10 @@ impl<'a> Ck<'a> {
             }
             None => {
                 let names: Vec<&str> = kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                let d = unknown(
+                let d = no_member(
                     "E0104",
-                    &format!("state of `{}`", p.object.name),
+                    &format!("`{}`", p.object.name),
+                    "state",
                     f,
                     &p.field,
                     names,
@@ -1275,9 +1537,12 @@ impl<'a> Ck<'a> {
     }
 
     /// Checks that a value has the wanted type.
-    fn want(&mut self, f: FileId, e: &ast::Expr, v: Val, ty: Ty, what: &str) {
-        if v.ty == Ty::Error || ty == Ty::Error || v.ty == ty {
-            return;
+    fn want(&mut self, f: FileId, e: &ast::Expr, v: Val, ty: Ty, what: &str) -> bool {
+        if v.ty == Ty::Error || ty == Ty::Error {
+            return false;
+        }
+        if v.ty == ty {
+            return true;
         }
         let d = Diagnostic::error(
             "E0200",
@@ -1289,6 +1554,7 @@ impl<'a> Ck<'a> {
         )
         .at(f, e.span.clone(), self.ty_name(v.ty));
         self.err(d);
+        false
     }
 
     fn ty_name(&self, t: Ty) -> String {
@@ -1355,50 +1621,35 @@ impl<'a> Ck<'a> {
                 let id = self.push(out);
                 Val {
                     id,
-                    ty: if v.ty == Ty::Error { Ty::Error } else { want },
+                    ty: if v.ty == want { want } else { Ty::Error },
                     obj: 0,
                 }
             }
             ExprKind::Binary(op, a, b) => {
                 let va = self.expr(f, ctx, a);
                 let vb = self.expr(f, ctx, b);
+                let sym = format!("an operand of `{}`", op.symbol());
                 let out_ty = match op {
                     BinOp::Or | BinOp::And => {
-                        self.want(
-                            f,
-                            a,
-                            va,
-                            Ty::Bool,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        self.want(
-                            f,
-                            b,
-                            vb,
-                            Ty::Bool,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        Ty::Bool
+                        let x = self.want(f, a, va, Ty::Bool, &sym);
+                        let y = self.want(f, b, vb, Ty::Bool, &sym);
+                        if x && y {
+                            Ty::Bool
+                        } else {
+                            Ty::Error
+                        }
                     }
                     BinOp::Eq | BinOp::Ne => {
                         let ok = |t: Ty| t == Ty::Bool || t == Ty::Num || t == Ty::Error;
                         if !ok(va.ty) {
-                            self.want(
-                                f,
-                                a,
-                                va,
-                                Ty::Num,
-                                &format!("an operand of `{}`", op.symbol()),
-                            );
+                            self.want(f, a, va, Ty::Num, &sym);
+                            Ty::Error
                         } else if !ok(vb.ty) {
-                            self.want(
-                                f,
-                                b,
-                                vb,
-                                Ty::Num,
-                                &format!("an operand of `{}`", op.symbol()),
-                            );
-                        } else if va.ty != Ty::Error && vb.ty != Ty::Error && va.ty != vb.ty {
+                            self.want(f, b, vb, Ty::Num, &sym);
+                            Ty::Error
+                        } else if va.ty == Ty::Error || vb.ty == Ty::Error {
+                            Ty::Error
+                        } else if va.ty != vb.ty {
                             let d = Diagnostic::error(
                                 "E0200",
                                 format!(
@@ -1413,42 +1664,24 @@ impl<'a> Ck<'a> {
                                 "compare numbers with numbers and truth values with truth values",
                             );
                             self.err(d);
+                            Ty::Error
+                        } else {
+                            Ty::Bool
                         }
-                        Ty::Bool
-                    }
-                    BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
-                        self.want(
-                            f,
-                            a,
-                            va,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        self.want(
-                            f,
-                            b,
-                            vb,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        Ty::Bool
                     }
                     _ => {
-                        self.want(
-                            f,
-                            a,
-                            va,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        self.want(
-                            f,
-                            b,
-                            vb,
-                            Ty::Num,
-                            &format!("an operand of `{}`", op.symbol()),
-                        );
-                        Ty::Num
+                        let x = self.want(f, a, va, Ty::Num, &sym);
+                        let y = self.want(f, b, vb, Ty::Num, &sym);
+                        let out = if matches!(op, BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge) {
+                            Ty::Bool
+                        } else {
+                            Ty::Num
+                        };
+                        if x && y {
+                            out
+                        } else {
+                            Ty::Error
+                        }
                     }
                 };
                 let id = self.push(E::Bin(*op, va.id, vb.id));
@@ -1705,7 +1938,7 @@ impl<'a> Ck<'a> {
                     None => {
                         let mut names = AGENT_FIELDS.to_vec();
                         names.extend(self.agent_var_names.keys().map(String::as_str));
-                        let d = unknown("E0104", "field of `agent`", f, field, names, "the agent has no such field")
+                        let d = no_member("E0104", "the agent", "field", f, field, names, "not a field of the agent")
                             .with_note("agent fields: x, y (pixels), row, col (its cell), w, h, and the `var`s of `agent` blocks");
                         self.err(d);
                         return self.error_val();
@@ -1761,9 +1994,10 @@ impl<'a> Ck<'a> {
                 let mut names = OBJECT_FIELDS.to_vec();
                 names.extend(kd.states.iter().map(|s| s.name.name.as_str()));
                 names.extend(kd.params.iter().map(|s| s.name.name.as_str()));
-                let d = unknown(
+                let d = no_member(
                     "E0104",
-                    &format!("field of `{}`", self.objects[oi].place.name.name),
+                    &format!("`{}`", self.objects[oi].place.name.name),
+                    "field",
                     f,
                     field,
                     names,
@@ -1857,12 +2091,25 @@ impl<'a> Ck<'a> {
                     return v;
                 }
                 None => {
+                    if self.let_depth >= 64 {
+                        self.err(
+                            Diagnostic::error("E0700", "definitions nested more than 64 deep")
+                                .at(f, n.span.clone(), "one `let` too many in this chain")
+                                .with_help("shorten the chain of `let`s that use each other"),
+                        );
+                        return self.error_val();
+                    }
                     self.let_state.insert(n.name.clone(), LetState::InProgress);
+                    self.let_depth += 1;
                     let v = self.expr(lf, Ctx::World, &l.value);
+                    self.let_depth -= 1;
                     self.let_state.insert(n.name.clone(), LetState::Done(v));
                     return v;
                 }
             }
+        }
+        if self.poisoned.contains(&n.name) {
+            return self.error_val();
         }
         let c = match n.name.as_str() {
             "width" => Some((self.cols * self.cell) as f64),
@@ -2152,9 +2399,10 @@ impl<'a> Ck<'a> {
                     return not_assignable(self, "positions change only with `take` and `consume`");
                 }
                 let names: Vec<&str> = kd.states.iter().map(|s| s.name.name.as_str()).collect();
-                let d = unknown(
+                let d = no_member(
                     "E0104",
-                    &format!("state of kind `{}`", kd.name.name),
+                    &format!("kind `{}`", kd.name.name),
+                    "state",
                     f,
                     field,
                     names,
@@ -2217,6 +2465,17 @@ fn signature(name: &str) -> String {
         _ => "see docs/language.md",
     };
     s.to_string()
+}
+
+/// Whether an expression draws random numbers.
+fn draws(exprs: &[E], id: ir::ExprId) -> bool {
+    match &exprs[id as usize] {
+        E::F1(Fn1::Chance, _) | E::F2(Fn2::Uniform | Fn2::Normal, _, _) | E::UniformC(..) => true,
+        E::Not(a) | E::Neg(a) | E::F1(_, a) | E::BinC(_, a, _) => draws(exprs, *a),
+        E::Bin(_, a, b) | E::F2(_, a, b) => draws(exprs, *a) || draws(exprs, *b),
+        E::If(c, a, b) => draws(exprs, *c) || draws(exprs, *a) || draws(exprs, *b),
+        _ => false,
+    }
 }
 
 /// Folds an expression without state or chance to a number.

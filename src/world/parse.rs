@@ -10,11 +10,114 @@ use pest::Parser as _;
 #[grammar = "grammar/tw.pest"]
 struct TwParser;
 
+/// Parses one file; on syntax errors, gives each of them (at most 20): after an error, the item
+/// around it (items start at the beginning of a line) is skipped and the parse goes on.
+pub fn parse_all(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
+    let first = match parse(file, text) {
+        Ok(f) => return Ok(f),
+        Err(d) => d,
+    };
+    let starts = item_starts(text);
+    let mut diags = vec![first];
+    let mut work = text.to_string();
+    for _ in 0..20 {
+        let pos = diags.last().unwrap().primary().map_or(0, |l| l.span.start);
+        // the item around the error; an error at an item's first word belongs to the one before
+        let a = starts
+            .iter()
+            .rev()
+            .find(|&&s| s < pos)
+            .copied()
+            .unwrap_or(0);
+        let b = starts
+            .iter()
+            .find(|&&s| s > pos)
+            .copied()
+            .unwrap_or(text.len());
+        let b = if starts.contains(&pos) { pos } else { b };
+        if a >= b {
+            break;
+        }
+        blank(&mut work, a, b);
+        match parse(file, &work) {
+            Ok(_) => break,
+            Err(d) => {
+                let p = d.primary().map_or(0, |l| l.span.start);
+                if p <= pos
+                    && diags
+                        .iter()
+                        .any(|e| e.primary().map(|l| l.span.start) == Some(p))
+                {
+                    break;
+                }
+                diags.push(d);
+            }
+        }
+    }
+    Err(diags)
+}
+
+/// Byte offsets of the lines that begin (at column 0) with an item keyword.
+fn item_starts(text: &str) -> Vec<usize> {
+    let mut out = vec![];
+    let mut off = 0;
+    for line in text.split_inclusive('\n') {
+        let word: String = line
+            .chars()
+            .take_while(|c| c.is_ascii_lowercase())
+            .collect();
+        if ITEM_WORDS.contains(&word.as_str()) {
+            out.push(off);
+        }
+        off += line.len();
+    }
+    out
+}
+
+/// Replaces `a..b` with spaces, keeping line breaks (and so every position).
+fn blank(text: &mut String, a: usize, b: usize) {
+    let mut a = a.min(text.len());
+    while !text.is_char_boundary(a) {
+        a -= 1;
+    }
+    let mut b = b.min(text.len());
+    while !text.is_char_boundary(b) {
+        b += 1;
+    }
+    let filler: String = text[a..b]
+        .chars()
+        .flat_map(|c| {
+            let n = c.len_utf8();
+            std::iter::repeat_n(if c == '\n' { '\n' } else { ' ' }, n)
+        })
+        .collect();
+    text.replace_range(a..b, &filler);
+}
+
 #[allow(clippy::result_large_err)]
 /// Parses one file. A syntax error stops the parse: one diagnostic, at the place it was found.
 pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
-    let mut pairs = TwParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
+    if let Some(pos) = too_deep(text) {
+        return Err(Diagnostic::error(
+            "E0001",
+            format!("syntax error: brackets nested more than {MAX_DEPTH} deep"),
+        )
+        .at(file, pos..pos + 1, "too deep")
+        .with_help("split the expression with `let` definitions"));
+    }
+    let mut pairs = match TwParser::parse(Rule::file, text) {
+        Ok(p) => p,
+        Err(e) => return Err(syntax_error(file, text, e, detail(text))),
+    };
     let root = pairs.next().expect("file rule");
+    if let Some(sp) = too_long(root.clone()) {
+        return Err(Diagnostic::error(
+            "E0001",
+            format!("syntax error: an expression with more than {MAX_OPERANDS} operands or {MAX_PREFIX} signs in a row"),
+        )
+        .at(file, sp.start..sp.start + 1, "this expression is too long")
+        .with_help("split the expression with `let` definitions"));
+    }
     let mut items = Vec::new();
     for p in root.into_inner() {
         if p.as_rule() == Rule::EOI {
@@ -23,6 +126,74 @@ pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
         items.push(item(p));
     }
     Ok(File { items })
+}
+
+const MAX_DEPTH: usize = 32;
+const MAX_OPERANDS: usize = 256;
+const MAX_PREFIX: usize = 16;
+
+/// The position of the first bracket nested deeper than `MAX_DEPTH` (outside quotes and
+/// comments), which would make the parser and the checker recurse too far.
+fn too_deep(text: &str) -> Option<usize> {
+    let b = text.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'"' | b'\'' => {
+                let q = b[i];
+                i += 1;
+                while i < b.len() && b[i] != q && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'(' | b'{' | b'[' => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Some(i);
+                }
+            }
+            b')' | b'}' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+/// The span of the first expression with too many operands or prefix signs in a row.
+fn too_long(p: Pair<Rule>) -> Option<Span> {
+    let mut stack = vec![p];
+    while let Some(p) = stack.pop() {
+        if p.as_rule() == Rule::expr {
+            let mut operands = 0;
+            let mut run = 0;
+            for q in p.clone().into_inner() {
+                match q.as_rule() {
+                    Rule::not_op | Rule::neg_op => {
+                        run += 1;
+                        if run > MAX_PREFIX {
+                            return Some(span(&p));
+                        }
+                    }
+                    _ => {
+                        run = 0;
+                        operands += 1;
+                    }
+                }
+            }
+            if operands > 2 * MAX_OPERANDS {
+                return Some(span(&p));
+            }
+        }
+        stack.extend(p.into_inner());
+    }
+    None
 }
 
 fn human(rule: &Rule) -> Option<&'static str> {
@@ -96,12 +267,52 @@ fn human(rule: &Rule) -> Option<&'static str> {
     })
 }
 
-fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagnostic {
+/// The furthest position the parser reached in a failed parse, and what it expected there
+/// (literal tokens included). Pest collects this only when asked (a process-wide switch), so
+/// it is asked only while a failed file is parsed again.
+fn detail(text: &str) -> Option<(usize, Vec<String>)> {
+    pest::set_error_detail(true);
+    let r = TwParser::parse(Rule::file, text);
+    pest::set_error_detail(false);
+    let a = r.err()?.parse_attempts()?;
+    let mut out = vec![];
+    for t in a.expected_tokens() {
+        let token = t.to_string();
+        let ok = !token.trim().is_empty()
+            && token != "//"
+            && !token.contains("..")
+            && token != "_"
+            && token
+                .chars()
+                .all(|c| c.is_ascii_punctuation() || c.is_ascii_lowercase());
+        if ok {
+            out.push(format!("`{token}`"));
+        }
+    }
+    if out.is_empty() {
+        return None;
+    }
+    Some((a.max_position, out))
+}
+
+fn syntax_error(
+    file: FileId,
+    text: &str,
+    e: pest::error::Error<Rule>,
+    detail: Option<(usize, Vec<String>)>,
+) -> Diagnostic {
     use pest::error::{ErrorVariant, InputLocation};
-    let pos = match e.location {
+    let mut pos = match e.location {
         InputLocation::Pos(p) => p,
         InputLocation::Span((s, _)) => s,
     };
+    let mut extra = vec![];
+    if let Some((p, tokens)) = detail {
+        if p > pos && p <= text.len() {
+            pos = p;
+            extra = tokens;
+        }
+    }
     let pos = pos.min(text.len());
     // The span: the word (or character) at the position.
     let rest = &text[pos..];
@@ -121,16 +332,29 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     } else {
         format!("`{}`", &rest[..len])
     };
-    let mut expected: Vec<&str> = match &e.variant {
-        ErrorVariant::ParsingError { positives, .. } => {
-            positives.iter().filter_map(human).collect()
+    let mut expected: Vec<&str> = if !extra.is_empty() {
+        extra.iter().map(String::as_str).collect()
+    } else {
+        match &e.variant {
+            ErrorVariant::ParsingError { positives, .. } => {
+                positives.iter().filter_map(human).collect()
+            }
+            ErrorVariant::CustomError { .. } => Vec::new(),
         }
-        ErrorVariant::CustomError { .. } => Vec::new(),
     };
     expected.sort();
     expected.dedup();
+    // the parts of an expression say less than "an expression"
+    if expected.contains(&"an expression") {
+        expected.retain(|e| {
+            !matches!(
+                *e,
+                "`!`" | "`-`" | "`true` or `false`" | "a name" | "a number"
+            )
+        });
+    }
     let label = if expected.is_empty() {
-        "I did not expect this here".to_string()
+        "not expected here".to_string()
     } else {
         format!("expected {}", join_or(&expected))
     };
@@ -141,9 +365,34 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     );
     if rest.starts_with('"') || rest.starts_with('\'') {
         d = d.with_help("a quoted text must end on the same line");
+    } else if ITEM_WORDS.contains(&&rest[..len]) && expected.contains(&"an expression") {
+        d = d.with_help("the expression before it is not finished");
+    } else if ITEM_WORDS.contains(&&rest[..len]) && pos > 0 {
+        d = d.with_help(format!(
+            "`{}` starts a new item here; is a `}}` or `)` missing before it?",
+            &rest[..len]
+        ));
     }
     d
 }
+
+const ITEM_WORDS: &[&str] = &[
+    "use",
+    "tile",
+    "kind",
+    "primitive",
+    "let",
+    "map",
+    "agent",
+    "place",
+    "couple",
+    "set",
+    "start",
+    "goal",
+    "observe",
+    "gravity",
+    "every",
+];
 
 fn join_or(items: &[&str]) -> String {
     match items.len() {
