@@ -69,7 +69,7 @@ pub fn domain_name(world: &str) -> String {
 pub fn build(model: &Model, names: &Names, world: &str) -> (Domain, Problem) {
     let dname = domain_name(world);
     let mut d = Domain::new(dname.clone());
-    d.requirements = [":strips", ":probabilistic-effects", ":rewards"]
+    d.requirements = ["strips", "probabilistic-effects", "rewards"]
         .iter()
         .map(|r| Requirement::new(*r))
         .collect();
@@ -157,81 +157,7 @@ pub fn build(model: &Model, names: &Names, world: &str) -> (Domain, Problem) {
     (d, p)
 }
 
-/// Prints a formula of the shapes [`build`] makes (atoms, `and`, `not`).
-fn formula(f: &Formula, out: &mut String) {
-    match &f.kind {
-        ast::FormulaKind::Atom(a) => {
-            out.push('(');
-            out.push_str(a.predicate.as_str());
-            out.push(')');
-        }
-        ast::FormulaKind::And(parts) => {
-            out.push_str("(and");
-            for p in parts {
-                out.push(' ');
-                formula(p, out);
-            }
-            out.push(')');
-        }
-        ast::FormulaKind::Not(g) => {
-            out.push_str("(not ");
-            formula(g, out);
-            out.push(')');
-        }
-        other => unreachable!("emit builds no {other:?}"),
-    }
-}
-
-/// Prints an effect of the shapes [`build`] makes.
-fn effect(e: &Effect, indent: &str, out: &mut String) {
-    match &e.kind {
-        ast::EffectKind::Add(a) => {
-            out.push('(');
-            out.push_str(a.predicate.as_str());
-            out.push(')');
-        }
-        ast::EffectKind::Del(a) => {
-            out.push_str("(not (");
-            out.push_str(a.predicate.as_str());
-            out.push_str("))");
-        }
-        ast::EffectKind::And(parts) => {
-            out.push_str("(and");
-            for p in parts {
-                out.push(' ');
-                effect(p, indent, out);
-            }
-            out.push(')');
-        }
-        ast::EffectKind::Prob(branches) => {
-            out.push_str("(probabilistic");
-            for (p, b) in branches {
-                out.push('\n');
-                out.push_str(indent);
-                out.push_str("  ");
-                out.push_str(&p.text);
-                out.push(' ');
-                effect(b, indent, out);
-            }
-            out.push(')');
-        }
-        ast::EffectKind::Update(op, head, value) => {
-            out.push('(');
-            out.push_str(op.as_str());
-            out.push_str(" (");
-            out.push_str(head.name.as_str());
-            out.push_str(") ");
-            match &value.kind {
-                ast::FExpKind::Number(n) => out.push_str(&n.text),
-                other => unreachable!("emit builds no {other:?}"),
-            }
-            out.push(')');
-        }
-        other => unreachable!("emit builds no {other:?}"),
-    }
-}
-
-/// The domain's text.
+/// The domain's text: the header as `;` comments, then the canonical PPDDL printer's text.
 pub fn print_domain(d: &Domain, header: &str) -> String {
     let mut s = String::new();
     for line in header.lines() {
@@ -239,57 +165,13 @@ pub fn print_domain(d: &Domain, header: &str) -> String {
         s.push_str(line);
         s.push('\n');
     }
-    s.push_str(&format!("(define (domain {})\n", d.name.as_str()));
-    let reqs: Vec<&str> = d.requirements.iter().map(|r| r.name.as_str()).collect();
-    s.push_str(&format!("  (:requirements {})\n", reqs.join(" ")));
-    s.push_str("  (:predicates");
-    for p in &d.predicates {
-        s.push_str(&format!("\n    ({})", p.name.as_str()));
-    }
-    s.push_str(")\n");
-    for a in &d.actions {
-        s.push_str(&format!(
-            "\n  (:action {}\n    :parameters ()\n",
-            a.name.as_str()
-        ));
-        if let Some(pre) = &a.precondition {
-            s.push_str("    :precondition ");
-            formula(pre, &mut s);
-            s.push('\n');
-        }
-        if let Some(e) = &a.effect {
-            s.push_str("    :effect ");
-            effect(e, "    ", &mut s);
-            s.push('\n');
-        }
-        s.push_str("  )\n");
-    }
-    s.push_str(")\n");
+    s.push_str(&crate::ppddl::print::domain(d));
     s
 }
 
-/// The problem's text.
+/// The problem's text, from the canonical PPDDL printer.
 pub fn print_problem(p: &Problem) -> String {
-    let mut s = format!(
-        "(define (problem {})\n  (:domain {})\n  (:init",
-        p.name.as_str(),
-        p.domain.as_str()
-    );
-    for e in &p.init {
-        s.push_str("\n    ");
-        effect(e, "    ", &mut s);
-    }
-    s.push_str(")\n");
-    if let Some(g) = &p.goal {
-        s.push_str("  (:goal ");
-        formula(g, &mut s);
-        s.push_str(")\n");
-    }
-    if p.metric.is_some() {
-        s.push_str("  (:metric maximize (reward))\n");
-    }
-    s.push_str(")\n");
-    s
+    crate::ppddl::print::problem(p)
 }
 
 /// Builds, prints, parses back and grounds: the text of a domain and problem that check, or
