@@ -119,7 +119,15 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         opts.rounds,
         opts.turns,
         opts.config.seed,
-        |s| planner.act(s, &total.slice(slice)),
+        |s| {
+            // Once the time is up, only what the planner already knows: as at the IPPC,
+            // a round that needs more planning then fails.
+            if total.expired() {
+                planner.act_cached(s)
+            } else {
+                planner.act(s, &total.slice(slice))
+            }
+        },
     );
     let mut result = result;
     if !result.exact && rounds.rounds > 0 {

@@ -288,6 +288,34 @@ impl<'t> Planner<'t> {
             .map(|e| e.action as usize)
     }
 
+    /// The action in `s` from what the planner already knows, without searching or
+    /// generating states (for when the time is up): the greedy action of a solved or
+    /// expanded state, or the action of a replanned path through `s`.
+    pub fn act_cached(&self, s: &State) -> Option<usize> {
+        let node = self.space.index.get(s).copied();
+        let greedy = |id: u32| {
+            let n = &self.space.nodes[id as usize];
+            if n.terminal() || !n.expanded {
+                return None;
+            }
+            let (best, _) = self.space.greedy(id);
+            n.edges.get(best as usize).map(|e| e.action as usize)
+        };
+        if let Some(id) = node {
+            if self.space.nodes[id as usize].solved {
+                return greedy(id);
+            }
+        }
+        if let Some(a) = self
+            .replanner
+            .as_ref()
+            .and_then(|r| r.path_actions.get(s).copied())
+        {
+            return Some(a);
+        }
+        node.and_then(greedy)
+    }
+
     /// The greedy policy over every expanded state; it gives up at dead ends and at states
     /// whose value reached the dead-end penalty.
     pub fn policy(&self) -> Policy {
@@ -349,7 +377,11 @@ impl<'t> Planner<'t> {
             }
             let seed = self.config.seed ^ 0x5eed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
             let r = rounds::run_rounds_with(&m, 1, self.config.estimate_turns, seed, |s| {
-                self.act(s, &total.slice(slice))
+                if total.expired() {
+                    self.act_cached(s)
+                } else {
+                    self.act(s, &total.slice(slice))
+                }
             });
             reached += r.reached_goal;
             ran += 1;
