@@ -1,16 +1,19 @@
 //! The bundled probabilistic planner and the plan validator.
 //!
 //! Takes: a grounded [`Task`] (`crate::ppddl::task`). Gives: a [`Policy`] over the states the
-//! search reached, the probability that it reaches the goal (exact when its reachable graph is
-//! small enough, else estimated from simulated rounds, and it says which), the plan of its
-//! most likely run, IPPC-style rounds ([`run_rounds`]) and the validation of a plan against
-//! the model ([`validate()`]).
+//! search reached, the probability that it reaches the goal (exact when the search converged
+//! and the policy's reachable graph is small enough, else estimated from simulated rounds, and
+//! it says which), the plan of its most likely run, IPPC-style rounds ([`run_rounds`]) and the
+//! validation of a plan against the model ([`validate()`]). Time limits count CPU time
+//! ([`cpu_time`]).
 //!
 //! Follows mGPT (Bonet & Geffner, JAIR 24, 2005): heuristics over the all-outcomes
 //! determinisation ([`heuristic`]: h_max, h_add, h_ff) guiding LRTDP ([`lrtdp`], the
 //! default) or improved LAO* ([`ilao`]), over a stochastic shortest path with a finite
 //! dead-end penalty ([`space`]) so that the goal probability comes first and the expected
-//! cost (steps, or negated rewards under `(:metric maximize (reward))`) second.
+//! cost (steps, or negated rewards under `(:metric maximize (reward))`) second. Where they
+//! do not converge in time, [`Planner::act`] determinises and replans ([`replan`],
+//! FF-Replan style), which is also an algorithm of its own.
 
 pub mod heuristic;
 pub mod ilao;
