@@ -1,16 +1,19 @@
 //! The bundled probabilistic planner and the plan validator.
 //!
 //! Takes: a grounded [`Task`] (`crate::ppddl::task`). Gives: a [`Policy`] over the states the
-//! search reached, the probability that it reaches the goal (exact when its reachable graph is
-//! small enough, else estimated from simulated rounds, and it says which), the plan of its
-//! most likely run, IPPC-style rounds ([`run_rounds`]) and the validation of a plan against
-//! the model ([`validate()`]).
+//! search reached, the probability that it reaches the goal (exact when the search converged
+//! and the policy's reachable graph is small enough, else estimated from simulated rounds, and
+//! it says which), the plan of its most likely run, IPPC-style rounds ([`run_rounds`]) and the
+//! validation of a plan against the model ([`validate()`]). Time limits count CPU time
+//! ([`cpu_time`]).
 //!
 //! Follows mGPT (Bonet & Geffner, JAIR 24, 2005): heuristics over the all-outcomes
 //! determinisation ([`heuristic`]: h_max, h_add, h_ff) guiding LRTDP ([`lrtdp`], the
 //! default) or improved LAO* ([`ilao`]), over a stochastic shortest path with a finite
 //! dead-end penalty ([`space`]) so that the goal probability comes first and the expected
-//! cost (steps, or negated rewards under `(:metric maximize (reward))`) second.
+//! cost (steps, or negated rewards under `(:metric maximize (reward))`) second. Where they
+//! do not converge in time, [`Planner::act`] determinises and replans ([`replan`],
+//! FF-Replan style), which is also an algorithm of its own.
 
 pub mod heuristic;
 pub mod ilao;
@@ -288,6 +291,34 @@ impl<'t> Planner<'t> {
             .map(|e| e.action as usize)
     }
 
+    /// The action in `s` from what the planner already knows, without searching or
+    /// generating states (for when the time is up): the greedy action of a solved or
+    /// expanded state, or the action of a replanned path through `s`.
+    pub fn act_cached(&self, s: &State) -> Option<usize> {
+        let node = self.space.index.get(s).copied();
+        let greedy = |id: u32| {
+            let n = &self.space.nodes[id as usize];
+            if n.terminal() || !n.expanded {
+                return None;
+            }
+            let (best, _) = self.space.greedy(id);
+            n.edges.get(best as usize).map(|e| e.action as usize)
+        };
+        if let Some(id) = node {
+            if self.space.nodes[id as usize].solved {
+                return greedy(id);
+            }
+        }
+        if let Some(a) = self
+            .replanner
+            .as_ref()
+            .and_then(|r| r.path_actions.get(s).copied())
+        {
+            return Some(a);
+        }
+        node.and_then(greedy)
+    }
+
     /// The greedy policy over every expanded state; it gives up at dead ends and at states
     /// whose value reached the dead-end penalty.
     pub fn policy(&self) -> Policy {
@@ -349,7 +380,11 @@ impl<'t> Planner<'t> {
             }
             let seed = self.config.seed ^ 0x5eed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
             let r = rounds::run_rounds_with(&m, 1, self.config.estimate_turns, seed, |s| {
-                self.act(s, &total.slice(slice))
+                if total.expired() {
+                    self.act_cached(s)
+                } else {
+                    self.act(s, &total.slice(slice))
+                }
             });
             reached += r.reached_goal;
             ran += 1;
