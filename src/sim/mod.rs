@@ -437,22 +437,8 @@ impl Simulator {
             E::Bin(op, x, y) => match op {
                 BinOp::And => b(self.eval(s, *x, run) != 0.0 && self.eval(s, *y, run) != 0.0),
                 BinOp::Or => b(self.eval(s, *x, run) != 0.0 || self.eval(s, *y, run) != 0.0),
-                _ => {
-                    let (x, y) = (self.eval(s, *x, run), self.eval(s, *y, run));
-                    match op {
-                        BinOp::Add => x + y,
-                        BinOp::Sub => x - y,
-                        BinOp::Mul => x * y,
-                        BinOp::Div => x / y,
-                        BinOp::Lt => b(x < y),
-                        BinOp::Le => b(x <= y),
-                        BinOp::Gt => b(x > y),
-                        BinOp::Ge => b(x >= y),
-                        BinOp::Eq => b(x == y),
-                        BinOp::Ne => b(x != y),
-                        BinOp::And | BinOp::Or => unreachable!(),
-                    }
-                }
+                // and/or above short-circuit; the rest evaluate both sides
+                _ => op.apply(self.eval(s, *x, run), self.eval(s, *y, run)),
             },
             E::If(c, x, y) => {
                 if self.eval(s, *c, run) != 0.0 {
@@ -487,7 +473,7 @@ impl Simulator {
             E::UniformC(lo, hi) => draw_uniform(run, *lo, *hi),
             E::BinC(op, x, y) => {
                 let (x, y) = (self.eval(s, *x, run), *y);
-                binop(*op, x, y)
+                op.apply(x, y)
             }
             E::Interactable => b(self.interactable(s)),
         }
@@ -792,25 +778,6 @@ fn draw_uniform(run: &mut Run, lo: f64, hi: f64) -> f64 {
     }
 }
 
-#[inline(always)]
-fn binop(op: BinOp, x: f64, y: f64) -> f64 {
-    let b = |x: bool| if x { 1.0 } else { 0.0 };
-    match op {
-        BinOp::Add => x + y,
-        BinOp::Sub => x - y,
-        BinOp::Mul => x * y,
-        BinOp::Div => x / y,
-        BinOp::Lt => b(x < y),
-        BinOp::Le => b(x <= y),
-        BinOp::Gt => b(x > y),
-        BinOp::Ge => b(x >= y),
-        BinOp::Eq => b(x == y),
-        BinOp::Ne => b(x != y),
-        BinOp::And => b(x != 0.0 && y != 0.0),
-        BinOp::Or => b(x != 0.0 || y != 0.0),
-    }
-}
-
 /// Rounds half away from zero, like `f64::round`, without a library call.
 #[inline]
 fn round(x: f64) -> f64 {
@@ -893,7 +860,7 @@ impl Simulator {
                     self.eval_partial(p, *y)?
                 }
             }
-            E::BinC(op, x, c) => binop(*op, self.eval_partial(p, *x)?, *c),
+            E::BinC(op, x, c) => op.apply(self.eval_partial(p, *x)?, *c),
             E::F1(Fn1::Round, a) => self.eval_partial(p, *a)?.round(),
             E::F1(Fn1::Floor, a) => self.eval_partial(p, *a)?.floor(),
             E::F1(Fn1::Abs, a) => self.eval_partial(p, *a)?.abs(),

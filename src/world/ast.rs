@@ -232,6 +232,27 @@ pub enum BinOp {
 }
 
 impl BinOp {
+    /// The operation on values: booleans are 1.0 and 0.0, any non-zero value is true. The one
+    /// definition that the simulator and the checker's constant folding share.
+    #[inline(always)]
+    pub fn apply(self, x: f64, y: f64) -> f64 {
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        match self {
+            BinOp::Add => x + y,
+            BinOp::Sub => x - y,
+            BinOp::Mul => x * y,
+            BinOp::Div => x / y,
+            BinOp::Lt => b(x < y),
+            BinOp::Le => b(x <= y),
+            BinOp::Gt => b(x > y),
+            BinOp::Ge => b(x >= y),
+            BinOp::Eq => b(x == y),
+            BinOp::Ne => b(x != y),
+            BinOp::And => b(x != 0.0 && y != 0.0),
+            BinOp::Or => b(x != 0.0 || y != 0.0),
+        }
+    }
+
     pub fn symbol(self) -> &'static str {
         match self {
             BinOp::Or => "||",

@@ -2485,23 +2485,7 @@ pub(crate) fn fold(exprs: &[E], id: ir::ExprId) -> Option<f64> {
         E::Const(c) => *c,
         E::Not(a) => b(fold(exprs, *a)? == 0.0),
         E::Neg(a) => -fold(exprs, *a)?,
-        E::Bin(op, x, y) => {
-            let (x, y) = (fold(exprs, *x)?, fold(exprs, *y)?);
-            match op {
-                BinOp::Add => x + y,
-                BinOp::Sub => x - y,
-                BinOp::Mul => x * y,
-                BinOp::Div => x / y,
-                BinOp::Lt => b(x < y),
-                BinOp::Le => b(x <= y),
-                BinOp::Gt => b(x > y),
-                BinOp::Ge => b(x >= y),
-                BinOp::Eq => b(x == y),
-                BinOp::Ne => b(x != y),
-                BinOp::And => b(x != 0.0 && y != 0.0),
-                BinOp::Or => b(x != 0.0 || y != 0.0),
-            }
-        }
+        E::Bin(op, x, y) => op.apply(fold(exprs, *x)?, fold(exprs, *y)?),
         E::If(c, x, y) => {
             if fold(exprs, *c)? != 0.0 {
                 fold(exprs, *x)?
