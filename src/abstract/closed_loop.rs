@@ -159,6 +159,47 @@ pub fn next_symbols(
     best.map(|(_, n)| n)
 }
 
+/// Runs of one action from one abstract state with the same result beyond which the policy
+/// counts as going round a cycle the model does not see (the option's cannot-start cases
+/// sent back by a fallback, say).
+const MAX_REPEATS: u32 = 5;
+
+/// The chance, over runs of one action from one abstract state all with the same result, below which the
+/// model's chance of that (the product of its probabilities) counts as refuted.
+const REFUTED: f64 = 0.05;
+
+/// Whether the run of action `a` from `state` to `next`, with the earlier runs of the same
+/// action from the same state in `repeats`, refutes the model: every run led to the same
+/// state, which the model gives probability q < 1, and q to the number of runs is below
+/// [`REFUTED`]. A rare outcome the model foresees as likely-to-be-escaped but that happens
+/// every time (a door the exploration saw open and rarely closed) would otherwise have the
+/// policy loop through it forever; counted as a surprise, the caller plans around it.
+fn repeated_unlikely(
+    task: &Task,
+    state: &State,
+    a: usize,
+    next: &State,
+    repeats: &mut HashMap<(State, usize), (u32, Option<State>)>,
+) -> bool {
+    let e = repeats
+        .entry((state.clone(), a))
+        .or_insert((0, Some(next.clone())));
+    if e.1.as_ref() != Some(next) {
+        e.1 = None;
+    }
+    e.0 += 1;
+    if e.1.is_none() {
+        return false;
+    }
+    let q: f64 = task.actions[a]
+        .outcomes(state)
+        .iter()
+        .filter(|o| &o.apply(state) == next)
+        .map(|o| o.prob)
+        .sum();
+    q > 0.0 && (q.powi(e.0 as i32) < REFUTED || e.0 > MAX_REPEATS)
+}
+
 /// Runs one episode: reset, then options chosen by `act` until the world's goal holds, `act`
 /// gives none, or `max_options` were run. `act` gets the abstract state and a test of whether
 /// an action's option can start in the world where the agent stands (a symbol may hold states
@@ -184,6 +225,9 @@ pub fn rollout<E: Env>(
     let mut symbols = c.model.init.clone();
     // (abstract state, action) pairs whose run the model did not foresee.
     let mut surprises: Vec<(State, usize)> = Vec::new();
+    // Per (abstract state, action) run: the times it was run, the abstract state it led to
+    // each time (None once two runs led to different states).
+    let mut repeats: HashMap<(State, usize), (u32, Option<State>)> = HashMap::new();
     let mut r = Rollout {
         reached_goal: false,
         options: 0,
@@ -227,7 +271,13 @@ pub fn rollout<E: Env>(
             continue;
         }
         match next_symbols(c, &symbols, op, &obs, 4.0) {
-            Some(n) => symbols = n,
+            Some(n) => {
+                symbols = n;
+                let next = binding.state(task, &symbols);
+                if repeated_unlikely(task, &state, a, &next, &mut repeats) {
+                    surprises.push((state.clone(), a));
+                }
+            }
             None => {
                 r.reread += 1;
                 // Every action of the same option from here would have done the same: those

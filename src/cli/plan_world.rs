@@ -90,19 +90,35 @@ pub fn run(a: &WorldArgs) -> u8 {
             .map(|_| std::cell::OnceCell::new())
             .collect();
         let mut replanner: Option<(usize, Planner)> = None;
+        // The rollout's surprises and, interleaved in the order they happened, the
+        // (abstract state, action) pairs the policy chose whose option could not start in the
+        // world there: planned around like surprises, or the fallback below may go round in a
+        // cycle of abstract states back to the one the policy is stuck in.
+        let mut all: Vec<(State, usize)> = Vec::new();
+        let mut seen = 0usize;
         let mut act =
             |s: &State, startable: &dyn Fn(usize) -> bool, surprises: &[(State, usize)]| {
-                let budget = Budget::new(Some(Duration::from_millis(500)));
-                let k = surprises.len().min(MAX_SURPRISES);
-                let a = if k == 0 {
-                    planner.act(s, &budget)
-                } else {
-                    if replanner.as_ref().map(|r| r.0) != Some(k) {
-                        let t = slots[k - 1].get_or_init(|| forbid(&task, &surprises[..k]));
-                        replanner = Some((k, Planner::new(t, &config)));
+                all.extend(surprises[seen..].iter().cloned());
+                seen = surprises.len();
+                let a = loop {
+                    let budget = Budget::new(Some(Duration::from_millis(500)));
+                    let k = all.len().min(MAX_SURPRISES);
+                    let a = if k == 0 {
+                        planner.act(s, &budget)
+                    } else {
+                        if replanner.as_ref().map(|r| r.0) != Some(k) {
+                            let t = slots[k - 1].get_or_init(|| forbid(&task, &all[..k]));
+                            replanner = Some((k, Planner::new(t, &config)));
+                        }
+                        let p = &mut replanner.as_mut().expect("just set").1;
+                        p.act(s, &budget)
+                    };
+                    match a {
+                        Some(b) if !startable(b) && all.len() < MAX_SURPRISES => {
+                            all.push((s.clone(), b));
+                        }
+                        _ => break a,
                     }
-                    let p = &mut replanner.as_mut().expect("just set").1;
-                    p.act(s, &budget)
                 };
                 if let Some(a) = a.filter(|&a| startable(a)) {
                     return Some(a);
@@ -113,7 +129,7 @@ pub fn run(a: &WorldArgs) -> u8 {
                 for (i, action) in task.actions.iter().enumerate() {
                     if !action.applicable(s)
                         || !startable(i)
-                        || surprises.iter().any(|(q, b)| q == s && *b == i)
+                        || all.iter().any(|(q, b)| q == s && *b == i)
                     {
                         continue;
                     }
