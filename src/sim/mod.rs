@@ -837,22 +837,8 @@ impl Simulator {
                     _ => return None,
                 }
             }
-            E::Bin(op, x, y) => {
-                let (x, y) = (self.eval_partial(p, *x)?, self.eval_partial(p, *y)?);
-                match op {
-                    BinOp::Add => x + y,
-                    BinOp::Sub => x - y,
-                    BinOp::Mul => x * y,
-                    BinOp::Div => x / y,
-                    BinOp::Lt => b(x < y),
-                    BinOp::Le => b(x <= y),
-                    BinOp::Gt => b(x > y),
-                    BinOp::Ge => b(x >= y),
-                    BinOp::Eq => b(x == y),
-                    BinOp::Ne => b(x != y),
-                    BinOp::And | BinOp::Or => unreachable!(),
-                }
-            }
+            // and/or are handled above, three-valued
+            E::Bin(op, x, y) => op.apply(self.eval_partial(p, *x)?, self.eval_partial(p, *y)?),
             E::If(c, x, y) => {
                 if self.eval_partial(p, *c)? != 0.0 {
                     self.eval_partial(p, *x)?
