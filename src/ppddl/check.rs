@@ -79,25 +79,24 @@ fn err(code: &str, message: String, span: Span, label: impl Into<String>) -> Dia
     Diagnostic::error(code, message).at(span.file, span.range(), label)
 }
 
+/// E0421: a name given twice in one scope; `verb` is `declared` or `defined`.
+fn twice(what: &str, name: &Name, first: Span, verb: &str) -> Diagnostic {
+    err(
+        "E0421",
+        format!("{what} `{}` is {verb} twice", name.text),
+        name.span,
+        format!("{verb} again here"),
+    )
+    .also(first.file, first.range(), format!("first {verb} here"))
+}
+
 /// Checks every domain alone, then every problem with the domain it names.
 pub fn check(domains: &[Domain], problems: &[Problem], domains_complete: bool) -> Vec<Diagnostic> {
     let mut diags = Vec::new();
     let mut seen: HashMap<String, &Domain> = HashMap::new();
     for d in domains {
         if let Some(first) = seen.get(&lc(&d.name.text)) {
-            diags.push(
-                err(
-                    "E0421",
-                    format!("domain `{}` is defined twice", d.name.text),
-                    d.name.span,
-                    "defined again here",
-                )
-                .also(
-                    first.name.span.file,
-                    first.name.span.range(),
-                    "first defined here",
-                ),
-            );
+            diags.push(twice("domain", &d.name, first.name.span, "defined"));
             continue;
         }
         seen.insert(lc(&d.name.text), d);
@@ -106,19 +105,7 @@ pub fn check(domains: &[Domain], problems: &[Problem], domains_complete: bool) -
     let mut seen_problems: HashMap<String, &Problem> = HashMap::new();
     for p in problems {
         if let Some(first) = seen_problems.get(&lc(&p.name.text)) {
-            diags.push(
-                err(
-                    "E0421",
-                    format!("problem `{}` is defined twice", p.name.text),
-                    p.name.span,
-                    "defined again here",
-                )
-                .also(
-                    first.name.span.file,
-                    first.name.span.range(),
-                    "first defined here",
-                ),
-            );
+            diags.push(twice("problem", &p.name, first.name.span, "defined"));
         }
         seen_problems.insert(lc(&p.name.text), p);
         match seen.get(&lc(&p.domain.text)) {
@@ -170,15 +157,7 @@ pub fn check_domain(d: &Domain) -> Vec<Diagnostic> {
     let mut names: HashMap<String, Span> = HashMap::new();
     for a in &d.actions {
         if let Some(first) = names.get(&lc(&a.name.text)) {
-            c.diags.push(
-                err(
-                    "E0421",
-                    format!("action `{}` is defined twice", a.name.text),
-                    a.name.span,
-                    "defined again here",
-                )
-                .also(first.file, first.range(), "first defined here"),
-            );
+            c.diags.push(twice("action", &a.name, *first, "defined"));
         }
         names.insert(lc(&a.name.text), a.name.span);
         c.action(a);
@@ -358,19 +337,7 @@ impl<'a> Checker<'a> {
             let key = lc(&t.name.text);
             if let Some((_, first)) = self.types.get(&key) {
                 if key != "object" {
-                    self.diags.push(
-                        err(
-                            "E0421",
-                            format!("type `{}` is declared twice", t.name.text),
-                            t.name.span,
-                            "declared again here",
-                        )
-                        .also(
-                            first.file,
-                            first.range(),
-                            "first declared here",
-                        ),
-                    );
+                    self.diags.push(twice("type", &t.name, *first, "declared"));
                 }
             }
             let parents =
@@ -511,15 +478,8 @@ impl<'a> Checker<'a> {
                 continue;
             }
             if let Some((_, first)) = self.objects.get(&key) {
-                self.diags.push(
-                    err(
-                        "E0421",
-                        format!("object `{}` is declared twice", o.name.text),
-                        o.name.span,
-                        "declared again here",
-                    )
-                    .also(first.file, first.range(), "first declared here"),
-                );
+                self.diags
+                    .push(twice("object", &o.name, *first, "declared"));
                 continue;
             }
             self.objects.insert(key, (types, o.name.span));
@@ -556,19 +516,8 @@ impl<'a> Checker<'a> {
         for p in &domain.predicates {
             let key = lc(&p.name.text);
             if let Some(first) = self.preds.get(&key) {
-                self.diags.push(
-                    err(
-                        "E0421",
-                        format!("predicate `{}` is declared twice", p.name.text),
-                        p.name.span,
-                        "declared again here",
-                    )
-                    .also(
-                        first.name.span.file,
-                        first.name.span.range(),
-                        "first declared here",
-                    ),
-                );
+                self.diags
+                    .push(twice("predicate", &p.name, first.name.span, "declared"));
                 continue;
             }
             self.params(&p.params, "parameter");
@@ -596,19 +545,8 @@ impl<'a> Checker<'a> {
                 continue;
             }
             if let Some(first) = self.funcs.get(&key) {
-                self.diags.push(
-                    err(
-                        "E0421",
-                        format!("function `{}` is declared twice", f.name.text),
-                        f.name.span,
-                        "declared again here",
-                    )
-                    .also(
-                        first.name.span.file,
-                        first.name.span.range(),
-                        "first declared here",
-                    ),
-                );
+                self.diags
+                    .push(twice("function", &f.name, first.name.span, "declared"));
                 continue;
             }
             self.need("fluents", f.name.span, "a function");
