@@ -109,6 +109,36 @@ fn different_seeds_all_plan_to_the_goal_in_the_world() {
     }
 }
 
+/// Seeds 1 and 3 once planned to the goal in the model but reached it in the world in 6 and
+/// 4 of 50 rollouts (the door's bolt mattered in a handful of runs only, and operators
+/// combined a floor and a column no run had started from); seed 10 had no symbol for the
+/// gold in the bag (4 pickups in 40,000 runs, DBSCAN noise).
+#[test]
+fn the_treasure_game_plans_to_the_goal_from_other_seeds() {
+    for seed in ["1", "3", "10"] {
+        let r = tsc(&[
+            "plan",
+            "examples/treasure.tw",
+            "--seed",
+            seed,
+            "--rollouts",
+            "30",
+            "--format",
+            "json",
+        ]);
+        assert!(
+            r.status.success(),
+            "seed {seed}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        assert!(
+            v["world_success_rate"].as_f64().unwrap() >= 0.9,
+            "seed {seed}: {v}"
+        );
+    }
+}
+
 #[test]
 fn the_treasure_game_is_fetched_and_brought_home() {
     let r = tsc(&[

@@ -121,6 +121,25 @@ pub fn parallel_map<T: Send>(
         .collect()
 }
 
+/// Per state variable: the width of the values it takes in the experience's states.
+fn variable_ranges(exp: &Experience) -> Vec<f64> {
+    let dim = exp.variables.len();
+    let mut lo = vec![f64::INFINITY; dim];
+    let mut hi = vec![f64::NEG_INFINITY; dim];
+    for t in &exp.transitions {
+        for x in [&t.state, &t.next_state] {
+            for v in 0..dim.min(x.len()) {
+                lo[v] = lo[v].min(x[v]);
+                hi[v] = hi[v].max(x[v]);
+            }
+        }
+    }
+    lo.iter()
+        .zip(&hi)
+        .map(|(l, h)| if h > l { h - l } else { 0.0 })
+        .collect()
+}
+
 /// The whole pass.
 pub fn abstract_experience(
     exp: &Experience,
@@ -151,6 +170,10 @@ pub fn abstract_experience(
     lap("partition", &mut timings);
 
     // 2. Preconditions.
+    let radius: Vec<f64> = variable_ranges(exp)
+        .iter()
+        .map(|r| r * params.partition.unlike_noise)
+        .collect();
     let preconditions = parallel_map(
         parts.len(),
         threads,
@@ -186,6 +209,15 @@ pub fn abstract_experience(
                             .collect(),
                     );
                 }
+            }
+            // And, one group per effect, the option's noise transitions (too few alike to
+            // form a partition) whose effect is not this partition's.
+            for g in part.unexplained_noise(exp, &partitioning.noise[o], &radius) {
+                others.push(
+                    g.iter()
+                        .map(|&t| exp.transitions[t].state.as_slice())
+                        .collect(),
+                );
             }
             let mut neg: Vec<&[&[f64]]> = vec![&cannot];
             neg.extend(others.iter().map(|g| g.as_slice()));

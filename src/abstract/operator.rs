@@ -10,11 +10,14 @@
 //! the remaining probability. Outcomes add the outcome's symbols and delete the other symbols
 //! of the factors they change; the reward is the outcome's mean reward.
 //!
-//! One difference from the reference, which takes every symbol of a factor as a candidate:
-//! a symbol is a candidate only if some start state of the partition lies in its support
-//! (its centres' box widened by three bandwidths). The classifier's verdict on a combination
-//! far from every start state it was trained on is extrapolation; the pruning keeps the
-//! product small (the paper's 1528 operators are mostly such combinations).
+//! One difference from the reference, which takes every combination of a factor's symbols:
+//! a combination is examined only if some start state of the partition lies in the support
+//! of all its symbols at once (each symbol's centres' box widened by three bandwidths). The
+//! classifier's verdict on a combination far from every start state it was trained on is
+//! extrapolation: the agent's column 3 seen on other floors and its floor 8 seen in other
+//! columns do not make column 3 of floor 8 a place the option was seen to start from. The
+//! pruning also keeps the product small (the paper's 1528 operators are mostly such
+//! combinations).
 
 use super::factor::Factor;
 use super::partition::Partition;
@@ -30,7 +33,7 @@ pub struct OperatorParams {
     pub certain: f64,
     /// Bandwidths by which a symbol's support is widened for the candidate test.
     pub support_bandwidths: f64,
-    /// Combinations examined per partition at most (the first ones in order beyond that are kept).
+    /// Combinations examined per partition at most (the first ones in order).
     pub max_combinations: usize,
 }
 
@@ -124,16 +127,48 @@ pub fn operators_of(
     if cands.iter().any(|c| c.is_empty()) {
         return Vec::new();
     }
+    // Combinations: those whose symbols all hold one start state at once (on each factor,
+    // the candidates covering it; their product), as indices into `cands`.
+    let mut combos: std::collections::BTreeSet<Vec<usize>> = Default::default();
+    let mut x = Vec::new();
+    'starts: for st in &starts {
+        let mut per: Vec<Vec<usize>> = Vec::with_capacity(cands.len());
+        for (c, &f) in cands.iter().zip(&pre_factors) {
+            x.clear();
+            x.extend(factors[f].variables.iter().map(|&u| st[u]));
+            let here: Vec<usize> = (0..c.len())
+                .filter(|&i| {
+                    symbols.symbols[c[i]]
+                        .density
+                        .covers(&x, params.support_bandwidths)
+                })
+                .collect();
+            if here.is_empty() {
+                continue 'starts;
+            }
+            per.push(here);
+        }
+        let mut idx = vec![0usize; per.len()];
+        loop {
+            combos.insert(idx.iter().enumerate().map(|(k, &i)| per[k][i]).collect());
+            let mut k = 0;
+            while k < idx.len() {
+                idx[k] += 1;
+                if idx[k] < per[k].len() {
+                    break;
+                }
+                idx[k] = 0;
+                k += 1;
+            }
+            if k == idx.len() {
+                break;
+            }
+        }
+    }
     let mut ops = Vec::new();
-    let mut idx = vec![0usize; cands.len()];
     let mut state = vec![0.0; nvars];
     let mut buf = Vec::new();
-    let mut examined = 0;
-    loop {
-        examined += 1;
-        if examined > params.max_combinations {
-            break;
-        }
+    for idx in combos.iter().take(params.max_combinations) {
         let combo: Vec<usize> = idx.iter().enumerate().map(|(k, &i)| cands[k][i]).collect();
         let mut total = 0.0;
         for _ in 0..params.samples {
@@ -160,19 +195,6 @@ pub fn operators_of(
                 params,
                 ops.len(),
             ));
-        }
-        // Next combination (odometer).
-        let mut k = 0;
-        while k < idx.len() {
-            idx[k] += 1;
-            if idx[k] < cands[k].len() {
-                break;
-            }
-            idx[k] = 0;
-            k += 1;
-        }
-        if k == idx.len() {
-            break;
         }
     }
     ops
@@ -386,5 +408,78 @@ mod tests {
         assert!((op.outcomes[0].probability - 0.75).abs() < 1e-12);
         assert_eq!(op.outcomes[0].reward, -3.0);
         assert!(op.outcomes[1].add.is_empty() && op.outcomes[1].delete.is_empty());
+    }
+
+    /// Two factors, x and y, each with symbols at 0.2 and 0.8; the partition was seen to start
+    /// at (0.2, 0.2) and (0.8, 0.8) only, and its classifier says yes everywhere. The two
+    /// combinations no start state shows, (0.2, 0.8) and (0.8, 0.2), are no operators: each
+    /// symbol holds a start state, but not together.
+    #[test]
+    fn combinations_need_a_start_state_in_all_their_symbols_at_once() {
+        let factors: Vec<Factor> = (0..2)
+            .map(|v| Factor {
+                variables: vec![v],
+                changed_by: vec![],
+            })
+            .collect();
+        let sym = |f: usize, x: f64| Symbol {
+            factor: f,
+            density: point(f, x),
+            origins: vec![Origin::Start],
+        };
+        let symbols = Symbols {
+            symbols: vec![sym(0, 0.2), sym(0, 0.8), sym(1, 0.2), sym(1, 0.8)],
+            effects: vec![vec![vec![]]],
+            start: vec![0, 2],
+            by_factor: vec![vec![0, 1], vec![2, 3]],
+        };
+        let tr = |x: f64| Transition {
+            episode: 0,
+            step: 0,
+            state: vec![x, x],
+            option: 0,
+            reward: -1.0,
+            next_state: vec![x, x],
+            mask: vec![false, false],
+            goal: false,
+            next_can_start: 0,
+        };
+        let exp = Experience {
+            world: "t".into(),
+            seed: 0,
+            variables: vec!["x".into(), "y".into()],
+            options: vec!["(go, {})".into()],
+            transitions: vec![tr(0.2), tr(0.8), tr(0.2)],
+            initiation: vec![],
+            starts: vec![],
+        };
+        let part = Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![],
+                transitions: vec![0, 1, 2],
+                probability: 1.0,
+            }],
+        };
+        let pre = Precondition {
+            variables: vec![0, 1],
+            model: Classifier::Constant(1.0),
+            cv_score: 1.0,
+            c: 0.0,
+            gamma: 0.0,
+        };
+        let ops = operators_of(
+            0,
+            &part,
+            &pre,
+            &exp,
+            &factors,
+            &symbols,
+            &OperatorParams::default(),
+            &mut rng::seeded(1),
+        );
+        let pres: Vec<Vec<usize>> = ops.iter().map(|o| o.precondition.clone()).collect();
+        assert_eq!(pres, vec![vec![0, 2], vec![1, 3]]);
     }
 }

@@ -4,7 +4,9 @@
 //! initiation set and one or more outcomes (the abstract-subgoal property of Skills to
 //! Symbols, JAIR 2018, §4). Per option, transitions are grouped by exact mask, the masked next
 //! states of each group are clustered with DBSCAN (linfa-clustering; 5 points, noise dropped,
-//! as in the reference implementation, but eps 0.01 rather than 0.05) and clusters whose start
+//! as in the reference implementation, but eps 0.01 rather than 0.05; and noise points
+//! repeated exactly [`PartitionParams::min_repeats`] times make a cluster, a deterministic
+//! effect seen rarely, the gold put in the bag) and clusters whose start
 //! states overlap are
 //! merged into one probabilistic partition, an outcome's probability being its share of the
 //! partition's transitions.
@@ -20,7 +22,7 @@
 //! partition is its no-change outcome, and one left alone is an inert partition
 //! ([`Partitioning::inert`]): no operator, but its start states are negatives.
 
-use crate::explore::Experience;
+use crate::explore::{Experience, Transition};
 use crate::rng::Rng;
 use linfa::traits::Transformer;
 use linfa_clustering::Dbscan;
@@ -34,6 +36,12 @@ pub struct PartitionParams {
     pub overlap_fraction: f64,
     /// Points of each start set used by the overlap test (a uniform subsample beyond).
     pub max_overlap_points: usize,
+    /// A noise transition is unlike a partition's outcomes when it lies further than this
+    /// share of a variable's observed range from each of them (see
+    /// [`Partition::unexplained_noise`]).
+    pub unlike_noise: f64,
+    /// Noise points repeated exactly this many times or more form a cluster (0: never).
+    pub min_repeats: usize,
 }
 
 impl Default for PartitionParams {
@@ -44,6 +52,8 @@ impl Default for PartitionParams {
             overlap_radius: 0.01,
             overlap_fraction: 0.5,
             max_overlap_points: 300,
+            unlike_noise: 0.1,
+            min_repeats: 3,
         }
     }
 }
@@ -85,6 +95,77 @@ impl Partition {
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// Whether transition `t` could be one of this partition's outcomes: one outcome has its
+    /// mask and a member within `radius[v]` of it on every variable `v` of the masked next
+    /// state (of the start state, for an outcome that changes nothing).
+    pub fn explains(&self, exp: &Experience, t: usize, radius: &[f64]) -> bool {
+        let tr = &exp.transitions[t];
+        let mask: Vec<usize> = (0..tr.mask.len()).filter(|&v| tr.mask[v]).collect();
+        // An effect is where the masked variables end; no change, where the option started.
+        let unchanged = mask.is_empty();
+        let point = |x: &'_ Transition| -> Vec<f64> {
+            if unchanged {
+                x.state.clone()
+            } else {
+                mask.iter().map(|&v| x.next_state[v]).collect()
+            }
+        };
+        let vars: Vec<usize> = if unchanged {
+            (0..tr.state.len()).collect()
+        } else {
+            mask.clone()
+        };
+        let a = point(tr);
+        self.outcomes.iter().filter(|o| o.mask == mask).any(|o| {
+            o.transitions.iter().any(|&u| {
+                let b = point(&exp.transitions[u]);
+                vars.iter()
+                    .zip(a.iter().zip(&b))
+                    .all(|(&v, (x, y))| (x - y).abs() <= radius[v])
+            })
+        })
+    }
+
+    /// The noise transitions among `noise` (of this partition's option) that it does not
+    /// explain at `radius` (see [`Partition::explains`]), in groups of alike effects (the
+    /// same mask, and chained within `radius`): evidence that the option, from those start
+    /// states, does something else. A door met closed twice among hundreds of runs through
+    /// it open is the only evidence that its bolt matters.
+    pub fn unexplained_noise(
+        &self,
+        exp: &Experience,
+        noise: &[usize],
+        radius: &[f64],
+    ) -> Vec<Vec<usize>> {
+        let left: Vec<usize> = noise
+            .iter()
+            .copied()
+            .filter(|&t| !self.explains(exp, t, radius))
+            .collect();
+        // Single-linkage groups (union–find over the few points left).
+        let effect = |t: usize| {
+            let tr = &exp.transitions[t];
+            (&tr.mask, &tr.next_state)
+        };
+        let mut parent: Vec<usize> = (0..left.len()).collect();
+        for a in 0..left.len() {
+            for b in a + 1..left.len() {
+                let ((ma, na), (mb, nb)) = (effect(left[a]), effect(left[b]));
+                let alike =
+                    ma == mb && (0..ma.len()).all(|v| !ma[v] || (na[v] - nb[v]).abs() <= radius[v]);
+                if alike {
+                    join(&mut parent, a, b);
+                }
+            }
+        }
+        let mut groups: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+        for (i, &t) in left.iter().enumerate() {
+            let r = root(&mut parent, i);
+            groups.entry(r).or_default().push(t);
+        }
+        groups.into_values().collect()
     }
 }
 
@@ -223,20 +304,12 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
             })
             .collect();
         let mut parent: Vec<usize> = (0..clusters.len()).collect();
-        fn root(p: &mut [usize], mut i: usize) -> usize {
-            while p[i] != i {
-                p[i] = p[p[i]];
-                i = p[i];
-            }
-            i
-        }
         for a in 0..clusters.len() {
             for b in a + 1..clusters.len() {
                 if root(&mut parent, a) != root(&mut parent, b)
                     && overlap(&starts[a], &starts[b], params)
                 {
-                    let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
-                    parent[ra.max(rb)] = ra.min(rb);
+                    join(&mut parent, a, b);
                 }
             }
         }
@@ -284,8 +357,26 @@ fn cluster_members(
     params: &PartitionParams,
     noise: &mut Vec<usize>,
 ) -> Vec<Vec<usize>> {
-    let labels = dbscan(rows, dim, params.eps, params.min_samples);
-    let k = labels.iter().flatten().max().map_or(0, |m| m + 1);
+    let mut labels = dbscan(rows, dim, params.eps, params.min_samples);
+    let mut k = labels.iter().flatten().max().map_or(0, |m| m + 1);
+    // Noise points repeated exactly, bit for bit, are a deterministic effect seen that many
+    // times (the gold dropped into the bag, 4 times in 40,000 runs): a cluster of their own.
+    if params.min_repeats > 0 {
+        let mut same: std::collections::BTreeMap<Vec<u64>, Vec<usize>> = Default::default();
+        for (i, l) in labels.iter().enumerate() {
+            if l.is_none() {
+                same.entry(rows[i].iter().map(|x| x.to_bits()).collect())
+                    .or_default()
+                    .push(i);
+            }
+        }
+        for group in same.values().filter(|g| g.len() >= params.min_repeats) {
+            for &i in group {
+                labels[i] = Some(k);
+            }
+            k += 1;
+        }
+    }
     let mut by: Vec<Vec<usize>> = vec![Vec::new(); k];
     for (&i, l) in members.iter().zip(&labels) {
         match l {
@@ -295,6 +386,21 @@ fn cluster_members(
     }
     by.retain(|t| !t.is_empty());
     by
+}
+
+/// The root of `i` in a union–find forest (halving the path on the way).
+pub(crate) fn root(p: &mut [usize], mut i: usize) -> usize {
+    while p[i] != i {
+        p[i] = p[p[i]];
+        i = p[i];
+    }
+    i
+}
+
+/// Joins the sets of `a` and `b`, the smaller root becoming the root.
+pub(crate) fn join(p: &mut [usize], a: usize, b: usize) {
+    let (ra, rb) = (root(p, a), root(p, b));
+    p[ra.max(rb)] = ra.min(rb);
 }
 
 /// Whether two start sets overlap (see the module docs).
@@ -329,7 +435,6 @@ fn overlap(a: &[&[f64]], b: &[&[f64]], params: &PartitionParams) -> bool {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::explore::Transition;
     use crate::rng;
 
     /// A line world: variable 0 the position, variable 1 a lever (0 or 1).
@@ -465,5 +570,53 @@ pub(crate) mod tests {
         assert!((probs.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         let big = probs.iter().copied().fold(0.0, f64::max);
         assert!((big - 0.7).abs() < 0.05, "{probs:?}");
+    }
+
+    /// Going right ends at the wall (x = 0.9) in the partition; among the option's noise, one
+    /// run ended at 0.905 (the partition's effect, noisier), two at the door (0.69) and one
+    /// moved the lever instead: two groups of evidence, the door's two runs together.
+    #[test]
+    fn noise_the_partition_does_not_explain_comes_in_groups_of_alike_effects() {
+        let tr = |x: f64, nx: f64, lever: f64| Transition {
+            episode: 0,
+            step: 0,
+            state: vec![x, 0.0],
+            option: 0,
+            reward: -1.0,
+            next_state: vec![nx, lever],
+            mask: vec![x != nx, lever != 0.0],
+            goal: false,
+            next_can_start: 0,
+        };
+        let exp = Experience {
+            world: "t".into(),
+            seed: 0,
+            variables: vec!["x".into(), "lever".into()],
+            options: vec!["(go_right, {})".into()],
+            transitions: vec![
+                tr(0.1, 0.9, 0.0),
+                tr(0.2, 0.9, 0.0),
+                tr(0.5, 0.905, 0.0),
+                tr(0.5, 0.69, 0.0),
+                tr(0.52, 0.69, 0.0),
+                tr(0.3, 0.3, 1.0),
+            ],
+            initiation: vec![],
+            starts: vec![],
+        };
+        let part = Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![0],
+                transitions: vec![0, 1],
+                probability: 1.0,
+            }],
+        };
+        let radius = [0.05, 0.05];
+        assert!(part.explains(&exp, 2, &radius));
+        assert!(!part.explains(&exp, 3, &radius));
+        let groups = part.unexplained_noise(&exp, &[2, 3, 4, 5], &radius);
+        assert_eq!(groups, vec![vec![3, 4], vec![5]]);
     }
 }

@@ -12,6 +12,7 @@
 //! feature selection runs on a smaller subsample than the final fit. The probabilities'
 //! sigmoid is fitted on out-of-fold decision values (as libsvm does).
 
+use super::partition::{join, root};
 use super::svm::{self, Platt, Svm, SvmParams};
 use crate::rng::{self, Rng};
 
@@ -29,6 +30,14 @@ pub struct ClassifierParams {
     pub drop_threshold: f64,
     /// A dropped variable comes back when adding it gains more than this.
     pub add_threshold: f64,
+    /// Samples kept for the consistency check ([`consistent`]).
+    pub max_conflict_samples: usize,
+    /// Two states coincide on a variable when they differ by at most this share of its range.
+    pub coincide: f64,
+    /// A variable separates two sets when they lie this share of its range apart.
+    pub separate: f64,
+    /// Points a region of conflicts needs (at least two of each label) to count.
+    pub min_conflict_points: usize,
 }
 
 impl Default for ClassifierParams {
@@ -40,6 +49,10 @@ impl Default for ClassifierParams {
             max_select_samples: 600,
             drop_threshold: 0.02,
             add_threshold: 0.001,
+            max_conflict_samples: 3000,
+            coincide: 0.02,
+            separate: 0.25,
+            min_conflict_points: 6,
         }
     }
 }
@@ -416,6 +429,7 @@ pub fn learn_grouped(
         }
     }
     kept.sort_unstable();
+    let kept = consistent(&groups, kept, params, rng);
     // Final fit: out-of-fold decisions for the sigmoid, then the machine on the whole sample.
     let (pts, grp) = subsample(&groups, params.max_samples, rng);
     let fin = Sample::new(pts, grp, params.folds, rng);
@@ -428,6 +442,111 @@ pub fn learn_grouped(
         cv_score,
         c,
         gamma,
+    }
+}
+
+/// Adds to `kept` the variables that the data show to matter where the cross-validation
+/// cannot see it. A region where positives and negatives coincide on the kept variables (the
+/// agent at the same place on the same floor, going right; through the door in some runs, to
+/// the door in others) is a conflict the kept variables cannot resolve. When such a region
+/// (a connected component of the coinciding pairs, with at least
+/// [`ClassifierParams::min_conflict_points`] points and two of each label) is split without
+/// exception by one more variable, its positives on one side and its negatives on the other,
+/// [`ClassifierParams::separate`] of the variable's range apart (the bolt locked in every
+/// negative, open in every positive), the variable joins: the one splitting the most points,
+/// repeatedly, while any does. The cross-validation misses it when the region's positives
+/// are a handful among a thousand: misclassified with the variable or without, they cost
+/// the score nothing either way. A variable unrelated to the label splits a region of n
+/// points without exception with a chance of about 2^(1−n).
+fn consistent(
+    groups: &[&[&[f64]]],
+    mut kept: Vec<usize>,
+    params: &ClassifierParams,
+    rng: &mut Rng,
+) -> Vec<usize> {
+    let (pts, grp) = subsample(groups, params.max_conflict_samples, rng);
+    if pts.is_empty() || kept.is_empty() {
+        return kept;
+    }
+    let dim = pts[0].len();
+    let mut range = vec![0.0f64; dim];
+    for v in 0..dim {
+        let (lo, hi) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[v]), h.max(p[v]))
+            });
+        range[v] = (hi - lo).max(0.0);
+    }
+    let pos: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] == 0).collect();
+    let neg: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] != 0).collect();
+    loop {
+        // Positives sorted on the first kept variable; each negative scans its window.
+        let key = kept[0];
+        let tol: Vec<f64> = range.iter().map(|r| r * params.coincide).collect();
+        let mut sorted = pos.clone();
+        sorted.sort_by(|&a, &b| pts[a][key].total_cmp(&pts[b][key]));
+        let mut parent: Vec<usize> = (0..pts.len()).collect();
+        let mut in_conflict = vec![false; pts.len()];
+        for &j in &neg {
+            let x = pts[j][key];
+            let from = sorted.partition_point(|&i| pts[i][key] < x - tol[key]);
+            for &i in sorted[from..].iter() {
+                if pts[i][key] > x + tol[key] {
+                    break;
+                }
+                if kept
+                    .iter()
+                    .all(|&v| (pts[i][v] - pts[j][v]).abs() <= tol[v])
+                {
+                    in_conflict[i] = true;
+                    in_conflict[j] = true;
+                    join(&mut parent, i, j);
+                }
+            }
+        }
+        let mut regions: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+        for i in (0..pts.len()).filter(|&i| in_conflict[i]) {
+            let r = root(&mut parent, i);
+            regions.entry(r).or_default().push(i);
+        }
+        let mut best: Option<(usize, usize)> = None;
+        for v in (0..dim).filter(|v| !kept.contains(v) && range[*v] > 0.0) {
+            let gap = range[v] * params.separate;
+            let mut split = 0;
+            for members in regions.values() {
+                let (p, n): (Vec<f64>, Vec<f64>) = (
+                    members
+                        .iter()
+                        .filter(|&&i| grp[i] == 0)
+                        .map(|&i| pts[i][v])
+                        .collect(),
+                    members
+                        .iter()
+                        .filter(|&&i| grp[i] != 0)
+                        .map(|&i| pts[i][v])
+                        .collect(),
+                );
+                if members.len() < params.min_conflict_points || p.len() < 2 || n.len() < 2 {
+                    continue;
+                }
+                let lo = |xs: &[f64]| xs.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = |xs: &[f64]| xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                if hi(&p) + gap < lo(&n) || hi(&n) + gap < lo(&p) {
+                    split += members.len();
+                }
+            }
+            if split > 0 && best.is_none_or(|(b, _)| split > b) {
+                best = Some((split, v));
+            }
+        }
+        match best {
+            Some((_, v)) => {
+                kept.push(v);
+                kept.sort_unstable();
+            }
+            None => return kept,
+        }
     }
 }
 
@@ -513,6 +632,73 @@ mod tests {
         assert_eq!(pre.variables, vec![0, 1]);
         assert!(pre.probability(&[0.1, 1.0, 0.5]) < 0.5);
         assert!(pre.probability(&[0.1, 0.0, 0.5]) > 0.5);
+    }
+
+    /// The seed-1 Treasure Game case: an option ends at the far wall from anywhere on three
+    /// floors, lever (variable 3) and bolt (variable 2) as they may be; on the lowest floor
+    /// (y = 0.9), from x in [0.5, 0.52], it gets there only when the bolt is open: eight runs
+    /// did, four met the door (bolt locked) and did something else. With the cross-validation
+    /// having kept the place alone, the consistency check must bring in the bolt, and only it.
+    #[test]
+    fn a_small_region_split_by_one_variable_brings_it_in() {
+        let mut r = rng::seeded(5);
+        let mut pos = Vec::new();
+        let mut other = Vec::new();
+        let mut cannot = Vec::new();
+        let lever = |r: &mut Rng| if rng::chance(r, 0.5) { 1.0 } else { 0.0 };
+        for _ in 0..3000 {
+            let y = [0.1, 0.3, 0.5][rng::below(&mut r, 3) as usize];
+            let (bolt, l) = (lever(&mut r), lever(&mut r));
+            pos.push(vec![rng::uniform(&mut r, 0.0, 0.9), y, bolt, l]);
+            // Past the wall the option cannot start.
+            cannot.push(vec![rng::uniform(&mut r, 0.92, 1.0), y, bolt, l]);
+        }
+        for k in 0..8 {
+            pos.push(vec![0.5 + 0.0025 * k as f64, 0.9, 0.0, lever(&mut r)]);
+        }
+        for k in 0..4 {
+            other.push(vec![0.5 + 0.005 * k as f64, 0.9, 1.0, lever(&mut r)]);
+        }
+        fn refs(v: &[Vec<f64>]) -> Vec<&[f64]> {
+            v.iter().map(|p| p.as_slice()).collect()
+        }
+        let (p, o, c) = (refs(&pos), refs(&other), refs(&cannot));
+        let groups: Vec<&[&[f64]]> = vec![&p, &c, &o];
+        let params = ClassifierParams::default();
+        let kept = consistent(&groups, vec![0, 1], &params, &mut rng::seeded(2));
+        assert_eq!(kept, vec![0, 1, 2]);
+        // Without the four, nothing conflicts.
+        let kept = consistent(&groups[..2], vec![0, 1], &params, &mut rng::seeded(2));
+        assert_eq!(kept, vec![0, 1]);
+    }
+
+    /// Positives left of 0.5, negatives right of it, with noisy positions: many pairs coincide
+    /// at the boundary, and an unrelated lever splits some small stretch of them by chance
+    /// only if the check is careless.
+    #[test]
+    fn a_boundary_does_not_bring_in_an_unrelated_variable() {
+        let mut r = rng::seeded(9);
+        let mut pos = Vec::new();
+        let mut neg = Vec::new();
+        for _ in 0..2000 {
+            let x = rng::unit(&mut r);
+            let p = vec![x, if rng::chance(&mut r, 0.5) { 1.0 } else { 0.0 }];
+            if x + rng::uniform(&mut r, -0.02, 0.02) < 0.5 {
+                pos.push(p);
+            } else {
+                neg.push(p);
+            }
+        }
+        let p: Vec<&[f64]> = pos.iter().map(|v| v.as_slice()).collect();
+        let n: Vec<&[f64]> = neg.iter().map(|v| v.as_slice()).collect();
+        let pre = learn(&p, &n, &ClassifierParams::default(), &mut rng::seeded(4));
+        assert_eq!(pre.variables, vec![0]);
+        let groups: Vec<&[&[f64]]> = vec![&p, &n];
+        let params = ClassifierParams::default();
+        assert_eq!(
+            consistent(&groups, vec![0], &params, &mut rng::seeded(4)),
+            vec![0]
+        );
     }
 
     #[test]
