@@ -223,9 +223,8 @@ pub fn execute<E: Env>(
     let cap = step_cap.max(1);
     let mut steps = 0;
     loop {
-        env.step(state, p, rng);
+        let now = env.step_and_available(state, p, rng);
         steps += 1;
-        let now = env.available(state);
         let ended = if once {
             Some(Ended::Once)
         } else if now & bit(p) == 0 {
@@ -374,9 +373,8 @@ pub fn discover<E: Env>(env: &E, config: &DiscoverConfig, rng: &mut Rng) -> Disc
             let mut prev = avail;
             let mut steps = 0;
             let end = loop {
-                env.step(&mut s, p, rng);
+                let now = env.step_and_available(&mut s, p, rng);
                 steps += 1;
-                let now = env.available(&s);
                 if info.once || now & bit(p) == 0 {
                     break RunEnd::Stopped;
                 }

@@ -14,7 +14,6 @@
 //! bit. A Python user loads a table with `pandas.read_csv(DIR + "/transitions.csv")`.
 
 use super::{Experience, InitiationSample, Transition};
-use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -145,20 +144,123 @@ fn starts_header(vars: &[String]) -> Vec<String> {
     h
 }
 
-fn reals(out: &mut String, xs: &[f64]) {
-    for x in xs {
-        let _ = write!(out, ",{x}");
+/// Remembered text of recently written reals: a state's variables take few distinct values
+/// (positions on a pixel grid, flags), and each state is written three times.
+struct RealTexts {
+    slots: Vec<(u64, u8, [u8; REAL_TEXT])>,
+}
+
+/// The longest text remembered (longer ones, like `1e300` written out, are formatted anew).
+const REAL_TEXT: usize = 31;
+const REAL_SLOTS_BITS: u32 = 12;
+
+impl RealTexts {
+    fn new() -> Self {
+        // length 0 marks an empty slot: no real is written as nothing
+        RealTexts {
+            slots: vec![(0, 0, [0; REAL_TEXT]); 1 << REAL_SLOTS_BITS],
+        }
+    }
+
+    /// Appends `x` as `{x}` writes it (the shortest form that reads back to the same bits).
+    #[inline]
+    fn push(&mut self, out: &mut Vec<u8>, x: f64) {
+        let bits = x.to_bits();
+        let i = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - REAL_SLOTS_BITS)) as usize;
+        let (key, len, text) = &mut self.slots[i];
+        if *len > 0 && *key == bits {
+            out.extend_from_slice(&text[..*len as usize]);
+            return;
+        }
+        let start = out.len();
+        {
+            use std::io::Write as _;
+            let _ = write!(out, "{x}");
+        }
+        let written = &out[start..];
+        if written.len() <= REAL_TEXT {
+            *key = bits;
+            *len = written.len() as u8;
+            text[..written.len()].copy_from_slice(written);
+        }
     }
 }
 
-fn bits(out: &mut String, set: u64, n: usize) {
-    for o in 0..n {
-        out.push_str(if o < 64 && set >> o & 1 == 1 {
-            ",1"
-        } else {
-            ",0"
-        });
+/// Appends `n` in decimal.
+#[inline]
+fn push_uint(out: &mut Vec<u8>, mut n: u64) {
+    let mut digits = [0u8; 20];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
     }
+    out.extend_from_slice(&digits[i..]);
+}
+
+/// One CSV file being written: rows gather in a buffer that goes to the file in large writes.
+struct TableWriter {
+    file: std::fs::File,
+    buf: Vec<u8>,
+    reals: RealTexts,
+}
+
+const TABLE_BUFFER: usize = 1 << 20;
+
+impl TableWriter {
+    fn create(dir: &Path, name: &str, header: &str) -> std::io::Result<TableWriter> {
+        let mut buf = Vec::with_capacity(TABLE_BUFFER + (64 << 10));
+        buf.extend_from_slice(header.as_bytes());
+        Ok(TableWriter {
+            file: std::fs::File::create(dir.join(name))?,
+            buf,
+            reals: RealTexts::new(),
+        })
+    }
+
+    fn reals(&mut self, xs: &[f64]) {
+        for &x in xs {
+            self.buf.push(b',');
+            self.reals.push(&mut self.buf, x);
+        }
+    }
+
+    fn bits(&mut self, set: u64, n: usize) {
+        for o in 0..n {
+            self.buf.extend_from_slice(if o < 64 && set >> o & 1 == 1 {
+                b",1"
+            } else {
+                b",0"
+            });
+        }
+    }
+
+    /// Ends a row; the buffer goes to the file when full.
+    fn end_row(&mut self) -> std::io::Result<()> {
+        self.buf.push(b'\n');
+        if self.buf.len() >= TABLE_BUFFER {
+            use std::io::Write as _;
+            self.file.write_all(&self.buf)?;
+            self.buf.clear();
+        }
+        Ok(())
+    }
+
+    fn finish(mut self) -> std::io::Result<()> {
+        use std::io::Write as _;
+        self.file.write_all(&self.buf)?;
+        self.file.flush()
+    }
+}
+
+fn header_text(names: &[String]) -> String {
+    let mut h = String::new();
+    header(&mut h, names);
+    h
 }
 
 fn write_file(dir: &Path, name: &str, text: &str) -> std::io::Result<()> {
@@ -180,42 +282,65 @@ pub fn write_dir_described(
     let vars = &exp.variables;
     let idents: Vec<String> = exp.options.iter().map(|l| ident_of(l)).collect();
     let n_opts = idents.len();
+    // option names as CSV fields, written once
+    let names: Vec<String> = idents
+        .iter()
+        .map(|i| {
+            let mut f = String::new();
+            push_field(&mut f, i);
+            f
+        })
+        .collect();
 
-    let mut t = String::with_capacity(exp.transitions.len() * 64 * (vars.len() + 1));
-    header(&mut t, &transition_header(vars, &idents));
+    let mut t = TableWriter::create(
+        dir,
+        TRANSITIONS,
+        &header_text(&transition_header(vars, &idents)),
+    )?;
     for tr in &exp.transitions {
-        let name = idents.get(tr.option).map_or("", String::as_str);
-        let _ = write!(t, "{},{},{},", tr.episode, tr.step, tr.option);
-        push_field(&mut t, name);
-        let _ = write!(t, ",{},{}", tr.reward, u8::from(tr.goal));
-        reals(&mut t, &tr.state);
-        reals(&mut t, &tr.next_state);
+        let b = &mut t.buf;
+        push_uint(b, tr.episode.into());
+        b.push(b',');
+        push_uint(b, tr.step.into());
+        b.push(b',');
+        push_uint(b, tr.option as u64);
+        b.push(b',');
+        b.extend_from_slice(names.get(tr.option).map_or("", String::as_str).as_bytes());
+        b.push(b',');
+        t.reals.push(b, tr.reward);
+        b.extend_from_slice(if tr.goal { b",1" } else { b",0" });
+        t.reals(&tr.state);
+        t.reals(&tr.next_state);
         for &m in &tr.mask {
-            t.push_str(if m { ",1" } else { ",0" });
+            t.buf.extend_from_slice(if m { b",1" } else { b",0" });
         }
-        bits(&mut t, tr.next_can_start, n_opts);
-        t.push('\n');
+        t.bits(tr.next_can_start, n_opts);
+        t.end_row()?;
     }
-    write_file(dir, TRANSITIONS, &t)?;
+    t.finish()?;
 
-    let mut i = String::with_capacity(exp.initiation.len() * 24 * (vars.len() + 1));
-    header(&mut i, &initiation_header(vars, &idents));
+    let mut i = TableWriter::create(
+        dir,
+        INITIATION,
+        &header_text(&initiation_header(vars, &idents)),
+    )?;
     for s in &exp.initiation {
-        let _ = write!(i, "{},{}", s.episode, s.step);
-        reals(&mut i, &s.state);
-        bits(&mut i, s.can_start, n_opts);
-        i.push('\n');
+        push_uint(&mut i.buf, s.episode.into());
+        i.buf.push(b',');
+        push_uint(&mut i.buf, s.step.into());
+        i.reals(&s.state);
+        i.bits(s.can_start, n_opts);
+        i.end_row()?;
     }
-    write_file(dir, INITIATION, &i)?;
+    i.finish()?;
 
-    let mut st = String::new();
-    header(&mut st, &starts_header(vars));
+    let mut st = TableWriter::create(dir, STARTS, &header_text(&starts_header(vars)))?;
     for (e, s) in exp.starts.iter().enumerate() {
-        let _ = write!(st, "{e}");
-        reals(&mut st, s);
-        st.push('\n');
+        push_uint(&mut st.buf, e as u64);
+        st.reals(s);
+        st.end_row()?;
     }
-    write_file(dir, STARTS, &st)?;
+    st.finish()?;
 
     let mut run = serde_json::Map::new();
     run.insert("format".into(), FORMAT.into());

@@ -31,6 +31,12 @@ pub trait Env {
     fn available(&self, s: &Self::State) -> PrimSet;
     /// Runs primitive `p` for one step (the caller checks availability).
     fn step(&self, s: &mut Self::State, p: usize, rng: &mut Rng);
+    /// [`Env::step`], then [`Env::available`] in the state reached: the same answer, and the
+    /// same random draws; a world may answer faster knowing what the step touched.
+    fn step_and_available(&self, s: &mut Self::State, p: usize, rng: &mut Rng) -> PrimSet {
+        self.step(s, p, rng);
+        self.available(s)
+    }
     /// Writes the observed state vector of `s` into `out` (cleared first).
     fn observe(&self, s: &Self::State, out: &mut Vec<f64>);
     /// Whether the world's goal holds in `s`.

@@ -18,6 +18,7 @@
 //! Randomness comes only from the `Rng` passed to `reset` and `step`.
 
 pub mod env;
+mod memo;
 
 pub use env::{Env, PrimSet, PrimitiveInfo};
 
@@ -56,7 +57,14 @@ pub struct Simulator {
     radius2: Vec<f64>,
     /// Per expression: its memo slot when it is shared, deterministic and not trivial.
     memo_of: Vec<u8>,
+    /// This simulator's number (its clones share it: they run the same world), naming its
+    /// memo of availability and gravity (`memo.rs`).
+    id: u64,
+    /// The slots availability and gravity read, besides the agent's position, as runs.
+    reads: Vec<(u32, u32)>,
 }
+
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 const NO_MEMO: u8 = u8::MAX;
 
@@ -152,6 +160,8 @@ struct Run<'r> {
     propagate: bool,
     /// Values of shared sub-expressions already computed in this state (see `memo_of`).
     memo: Option<&'r mut Memo>,
+    /// Whether a statement set a slot (the state memo then compares the slots again).
+    wrote: bool,
 }
 
 /// At most `MEMO` shared sub-expressions (the `let`s used in several places) are remembered
@@ -205,8 +215,13 @@ impl Simulator {
         let mut world = world;
         peephole(&mut world.exprs);
         let memo_of = memo_slots(&world);
+        let mut roots: Vec<ExprId> = world.primitives.iter().map(|p| p.available).collect();
+        roots.extend(world.gravity.map(|(_, c)| c));
+        let reads = memo::runs_of(&memo::reads_of(&world, &roots));
         Simulator {
             memo_of,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            reads,
             world,
             prims,
             vars,
@@ -483,6 +498,7 @@ impl Simulator {
         for st in stmts {
             match st {
                 S::Set { slot, value } => {
+                    run.wrote = true;
                     let v = self.eval(s, *value, run);
                     if run.propagate {
                         let mut visited = vec![*slot];
@@ -511,6 +527,7 @@ impl Simulator {
                     }
                 }
                 S::Take(o) => {
+                    run.wrote = true;
                     let w = &self.world;
                     let n = w
                         .objects
@@ -519,7 +536,10 @@ impl Simulator {
                         .count() as i32;
                     self.relocate(s, *o as usize, loc::BAG, w.cols - 1 - n, w.rows - 1);
                 }
-                S::Consume(o) => self.relocate(s, *o as usize, loc::GONE, -1, -1),
+                S::Consume(o) => {
+                    run.wrote = true;
+                    self.relocate(s, *o as usize, loc::GONE, -1, -1);
+                }
                 S::If(c, t, e) => {
                     if self.eval(s, *c, run) != 0.0 {
                         self.exec(s, t, run);
@@ -568,11 +588,88 @@ impl Simulator {
         self.eval(s, self.world.primitives[p].available, &mut Run::pure()) != 0.0
     }
 
-    fn gravity_holds(&self, s: &State) -> bool {
+    /// Whether gravity holds in `s`; `check` says whether the memo must compare the read
+    /// slots, and is `Trust` after (the caller resets it when it writes a slot).
+    fn gravity_holds(&self, s: &State, check: &mut memo::Check) -> bool {
         match self.world.gravity {
-            Some((_, c)) => self.eval(s, c, &mut Run::pure()) != 0.0,
+            Some((_, c)) => {
+                let v = memo::gravity(self.id, s, &self.reads, *check, |s| {
+                    self.eval(s, c, &mut Run::pure()) != 0.0
+                });
+                *check = memo::Check::Trust;
+                v
+            }
             None => false,
         }
+    }
+
+    /// One step (see the module docs). Returns how the memo may treat the state after: it
+    /// may trust the last comparison of the read slots when this step made one and wrote no
+    /// slot since.
+    fn step_memo(&self, s: &mut State, p: usize, rng: &mut Rng) -> memo::Check {
+        let w = &self.world;
+        let mut run = Run {
+            rng: Some(rng),
+            dx: 0,
+            dy: 0,
+            propagate: true,
+            memo: None,
+            wrote: false,
+        };
+        let mut check = memo::Check::Compare;
+        // gravity is decided by the state the step starts from
+        let falling = self.gravity_holds(s, &mut check);
+        self.exec(s, &w.primitives[p].effect, &mut run);
+        if !w.every.is_empty() {
+            self.exec(s, &w.every, &mut run);
+        }
+        if run.wrote {
+            check = memo::Check::Compare;
+        }
+        let (dx, mut dy) = (run.dx, run.dy);
+        if falling {
+            let (amount, _) = w.gravity.unwrap();
+            dy = self.eval(s, amount, &mut run).round() as i32;
+        }
+        // nothing moves further than across the map in one step
+        let dx = dx.clamp(-self.width_px, self.width_px);
+        let dy = dy.clamp(-self.height_px, self.height_px);
+        s.x = (s.x + dx).clamp(0, w.cols * w.cell - 1);
+        if dy > 0 && w.gravity.is_some() && self.gravity_holds(s, &mut check) {
+            for _ in 0..dy {
+                s.y += 1;
+                if !self.gravity_holds(s, &mut check) {
+                    break;
+                }
+            }
+        } else {
+            s.y += dy;
+        }
+        s.y = s.y.clamp(0, (w.rows * w.cell - w.agent_h).max(0));
+        check
+    }
+
+    /// `available`, evaluated (no memo).
+    fn available_now(&self, s: &State) -> PrimSet {
+        let mut memo = Memo {
+            done: 0,
+            vals: [0.0; MEMO],
+        };
+        let mut run = Run {
+            rng: None,
+            dx: 0,
+            dy: 0,
+            propagate: true,
+            memo: Some(&mut memo),
+            wrote: false,
+        };
+        let mut m = 0;
+        for (i, p) in self.world.primitives.iter().enumerate() {
+            if self.eval(s, p.available, &mut run) != 0.0 {
+                m |= 1 << i;
+            }
+        }
+        m
     }
 
     /// A state with the agent moved to (x, y): for tests and tools.
@@ -592,6 +689,7 @@ impl Run<'_> {
             dy: 0,
             propagate: true,
             memo: None,
+            wrote: false,
         }
     }
 }
@@ -627,6 +725,7 @@ impl Env for Simulator {
             dy: 0,
             propagate: false,
             memo: None,
+            wrote: false,
         };
         self.exec(&mut s, &w.init, &mut run);
         self.exec(&mut s, &w.start, &mut run);
@@ -639,61 +738,18 @@ impl Env for Simulator {
     }
 
     fn available(&self, s: &State) -> PrimSet {
-        let mut memo = Memo {
-            done: 0,
-            vals: [0.0; MEMO],
-        };
-        let mut run = Run {
-            rng: None,
-            dx: 0,
-            dy: 0,
-            propagate: true,
-            memo: Some(&mut memo),
-        };
-        let mut m = 0;
-        for (i, p) in self.world.primitives.iter().enumerate() {
-            if self.eval(s, p.available, &mut run) != 0.0 {
-                m |= 1 << i;
-            }
-        }
-        m
+        memo::available(self.id, s, &self.reads, memo::Check::Compare, |s| {
+            self.available_now(s)
+        })
     }
 
     fn step(&self, s: &mut State, p: usize, rng: &mut Rng) {
-        let w = &self.world;
-        let mut run = Run {
-            rng: Some(rng),
-            dx: 0,
-            dy: 0,
-            propagate: true,
-            memo: None,
-        };
-        // gravity is decided by the state the step starts from
-        let falling = self.gravity_holds(s);
-        self.exec(s, &w.primitives[p].effect, &mut run);
-        if !w.every.is_empty() {
-            self.exec(s, &w.every, &mut run);
-        }
-        let (dx, mut dy) = (run.dx, run.dy);
-        if falling {
-            let (amount, _) = w.gravity.unwrap();
-            dy = self.eval(s, amount, &mut run).round() as i32;
-        }
-        // nothing moves further than across the map in one step
-        let dx = dx.clamp(-self.width_px, self.width_px);
-        let dy = dy.clamp(-self.height_px, self.height_px);
-        s.x = (s.x + dx).clamp(0, w.cols * w.cell - 1);
-        if dy > 0 && w.gravity.is_some() && self.gravity_holds(s) {
-            for _ in 0..dy {
-                s.y += 1;
-                if !self.gravity_holds(s) {
-                    break;
-                }
-            }
-        } else {
-            s.y += dy;
-        }
-        s.y = s.y.clamp(0, (w.rows * w.cell - w.agent_h).max(0));
+        self.step_memo(s, p, rng);
+    }
+
+    fn step_and_available(&self, s: &mut State, p: usize, rng: &mut Rng) -> PrimSet {
+        let check = self.step_memo(s, p, rng);
+        memo::available(self.id, s, &self.reads, check, |s| self.available_now(s))
     }
 
     fn observe(&self, s: &State, out: &mut Vec<f64>) {
