@@ -335,3 +335,201 @@ pub(super) fn gravity(
     })
     .unwrap_or_else(|| compute(s))
 }
+
+/// Whether this thread's memo of simulator `sim` is switched off (`None`: it has none).
+#[cfg(test)]
+fn switched_off(sim: u64) -> Option<bool> {
+    MEMOS.with(|m| m.borrow().iter().find(|m| m.sim == sim).map(|m| m.off > 0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Env, Run, Simulator, State};
+    use crate::rng::{self, seeded, Rng};
+    use crate::world::ir::slot;
+
+    fn load(path: &str) -> Simulator {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+        match crate::world::load_path(&p) {
+            Ok((w, _)) => Simulator::new(w),
+            Err((m, d)) => panic!("{}", crate::diag::render_plain(&m, &d)),
+        }
+    }
+
+    fn gravity_now(sim: &Simulator, s: &State) -> bool {
+        sim.world
+            .gravity
+            .is_some_and(|(_, c)| sim.eval(s, c, &mut Run::pure()) != 0.0)
+    }
+
+    fn gravity_memo(sim: &Simulator, s: &State) -> bool {
+        sim.gravity_holds(s, &mut super::Check::Compare)
+    }
+
+    /// A primitive drawn uniformly from the non-empty set `av`.
+    fn pick(av: u64, rng: &mut Rng) -> usize {
+        let mut m = av;
+        for _ in 0..rng::below(rng, u64::from(av.count_ones())) {
+            m &= m - 1;
+        }
+        m.trailing_zeros() as usize
+    }
+
+    /// A random walk that checks every memo answer against evaluation, and now and then
+    /// edits the state behind the memo's back: a slot set to another value, or the agent
+    /// moved anywhere on the map.
+    fn walk_and_check(sim: &Simulator, seed: u64, steps: usize, edits: bool) {
+        let mut rng = seeded(seed);
+        let mut edit = seeded(seed + 1000);
+        let mut s = sim.reset(&mut rng);
+        let n_slots = s.slots.len() as u64;
+        let (w, h) = (sim.world.width(), sim.world.height());
+        for i in 0..steps {
+            if i % 3000 == 0 {
+                s = sim.reset(&mut rng);
+            }
+            if edits && rng::chance(&mut edit, 0.02) {
+                // next to an object: ask, change one of its slots, ask again at the same place
+                let objects = &sim.world.objects;
+                let o = &objects[rng::below(&mut edit, objects.len() as u64) as usize];
+                let c = sim.world.cell;
+                let x = o.home.0 * c + rng::below(&mut edit, 4 * c as u64) as i32 - 2 * c;
+                let y = o.home.1 * c + rng::below(&mut edit, 3 * c as u64) as i32 - c;
+                s = sim.with_agent(&s, x.clamp(0, w - 1), y.clamp(0, h - 1));
+                assert_eq!(sim.available(&s), sim.available_now(&s), "step {i}: {s:?}");
+                assert_eq!(gravity_memo(sim, &s), gravity_now(sim, &s), "step {i}");
+                let n = slot::FIRST_STATE as u64 + o.states.len() as u64;
+                let k = o.base as usize + rng::below(&mut edit, n) as usize;
+                s.slots[k] = [0.0, 1.0, 2.0, s.slots[k] + 1.0][rng::below(&mut edit, 4) as usize];
+            } else if edits && n_slots > 0 && rng::chance(&mut edit, 0.005) {
+                let k = rng::below(&mut edit, n_slots) as usize;
+                s.slots[k] = [0.0, 1.0, s.slots[k] - 1.0][rng::below(&mut edit, 3) as usize];
+            }
+            let av = sim.available(&s);
+            assert_eq!(av, sim.available_now(&s), "available, step {i}: {s:?}");
+            assert_eq!(
+                gravity_memo(sim, &s),
+                gravity_now(sim, &s),
+                "gravity, step {i}"
+            );
+            if av == 0 {
+                s = sim.reset(&mut rng);
+                continue;
+            }
+            let p = pick(av, &mut rng);
+            // step_and_available: the step's state and draws, and the evaluated answer
+            let (mut t, mut r): (State, Rng) = (s.clone(), rng.clone());
+            sim.step(&mut t, p, &mut r);
+            let got = sim.step_and_available(&mut s, p, &mut rng);
+            assert_eq!(s, t, "step {i}");
+            assert_eq!(
+                rng::unit(&mut r),
+                rng::unit(&mut rng.clone()),
+                "draws, step {i}"
+            );
+            assert_eq!(got, sim.available_now(&s), "step_and_available, step {i}");
+        }
+    }
+
+    const WORLDS: [&str; 4] = [
+        "examples/treasure.tw",
+        "examples/treasure-stock.tw",
+        "examples/vault.tw",
+        "tests/fixtures/worlds/treasure-sure-flip.tw",
+    ];
+
+    #[test]
+    fn the_memo_answers_as_evaluation_does() {
+        for path in WORLDS {
+            let sim = load(path);
+            walk_and_check(&sim, 3, 30_000, false);
+            assert_eq!(super::switched_off(sim.id), Some(false), "{path}");
+        }
+    }
+
+    #[test]
+    fn the_memo_notices_states_edited_behind_its_back() {
+        for path in WORLDS {
+            walk_and_check(&load(path), 5, 30_000, true);
+        }
+    }
+
+    #[test]
+    fn simulators_taking_turns_on_one_thread_get_their_own_answers() {
+        // more simulators than a thread remembers, a clone among them, each walked in turn
+        let a = load("examples/treasure.tw");
+        let sims = [
+            a.clone(),
+            load("examples/treasure-stock.tw"),
+            a,
+            load("examples/vault.tw"),
+            load(WORLDS[3]),
+            load("examples/treasure.tw"),
+        ];
+        let mut rngs: Vec<Rng> = (0..sims.len() as u64).map(seeded).collect();
+        let mut states: Vec<State> = sims
+            .iter()
+            .zip(&mut rngs)
+            .map(|(m, r)| m.reset(r))
+            .collect();
+        for i in 0..20_000 {
+            let k = if i % 500 < 250 {
+                i % sims.len()
+            } else {
+                (i / 7) % sims.len()
+            };
+            let (sim, s, r) = (&sims[k], &mut states[k], &mut rngs[k]);
+            let av = sim.available(s);
+            assert_eq!(av, sim.available_now(s), "simulator {k}, call {i}");
+            assert_eq!(gravity_memo(sim, s), gravity_now(sim, s));
+            if av == 0 {
+                *s = sim.reset(r);
+            } else {
+                let p = pick(av, r);
+                sim.step(s, p, r);
+            }
+        }
+    }
+
+    #[test]
+    fn the_memo_reads_doors_and_places_but_not_a_levers_angle() {
+        let sim = load("examples/treasure.tw");
+        let reads = super::reads_of(&sim.world, &{
+            let mut r: Vec<_> = sim.world.primitives.iter().map(|p| p.available).collect();
+            r.extend(sim.world.gravity.map(|(_, c)| c));
+            r
+        });
+        let slot = |n: &str| sim.slot_index(n).unwrap() as u32;
+        for n in [
+            "door0.solid",
+            "door2.solid",
+            "key.loc",
+            "gold.col",
+            "bolt.locked",
+        ] {
+            assert!(reads.contains(&slot(n)), "{n}: {reads:?}");
+        }
+        for n in ["handle0.angle", "handle1.angle", "door0.closed"] {
+            assert!(!reads.contains(&slot(n)), "{n}: {reads:?}");
+        }
+    }
+
+    #[test]
+    fn runs_bridge_gaps_of_one_slot() {
+        assert_eq!(super::runs_of(&[]), vec![]);
+        assert_eq!(super::runs_of(&[3]), vec![(3, 1)]);
+        assert_eq!(super::runs_of(&[1, 2, 3, 5, 8, 9]), vec![(1, 5), (8, 2)]);
+    }
+
+    #[test]
+    fn the_memo_switches_off_when_the_read_slots_change_every_step() {
+        // availability reads a counter that every step changes
+        let src = "use platform\nuse objects\nmap {\n    cell 48\n    legend { '/' = wall ' ' = open }\n    rows {\n        \"//////\"\n        \"/    /\"\n        \"//////\"\n    }\n}\nagent { var t: num = 0 }\nevery step { agent.t = agent.t + 1 }\nprimitive wait {\n    available agent.t < 1000000000\n    effect { move(0, 0) }\n}\nstart { agent.x = 120 agent.y = 48 }\ngoal agent.row == 0\nobserve { x = agent.x / width t = agent.t }\n";
+        let sim = match crate::world::load_str("t.tw", src) {
+            Ok((w, _)) => Simulator::new(w),
+            Err((m, d)) => panic!("{}", crate::diag::render_plain(&m, &d)),
+        };
+        walk_and_check(&sim, 1, 20_000, false);
+        assert_eq!(super::switched_off(sim.id), Some(true));
+    }
+}
