@@ -790,3 +790,48 @@ pub fn read_dir(dir: &Path) -> Result<Experience, ReadError> {
         starts,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{push_uint, RealTexts};
+    use crate::rng::{self, seeded};
+
+    #[test]
+    fn remembered_real_texts_are_the_formatted_ones() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.1 + 0.2,
+            1e-300,
+            -1e300,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        // positions on a pixel grid (few values, often repeated) and random bit patterns
+        xs.extend((0..700).map(|k| f64::from(k) / 672.0));
+        let mut r = seeded(4);
+        xs.extend((0..20_000).map(|_| f64::from_bits(rng::below(&mut r, u64::MAX))));
+        xs.extend((0..20_000).map(|_| rng::uniform(&mut r, -2.0, 2.0)));
+        let mut texts = RealTexts::new();
+        for round in 0..3 {
+            for &x in &xs {
+                let mut out = b"prefix".to_vec();
+                texts.push(&mut out, x);
+                assert_eq!(out[6..], *format!("{x}").as_bytes(), "round {round}, {x:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn integers_are_written_in_decimal() {
+        for n in [0, 7, 10, 99, 1000, 4_294_967_295, u64::MAX] {
+            let mut out = Vec::new();
+            push_uint(&mut out, n);
+            assert_eq!(out, n.to_string().into_bytes());
+        }
+    }
+}
