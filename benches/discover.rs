@@ -96,6 +96,25 @@ fn main() {
 
     let e = explore::explore(&sim, &opts, &config, &mut rng::seeded(0));
     let dir = std::env::temp_dir().join(format!("tsc-bench-explore-{}", std::process::id()));
+
+    // what `tsc explore WORLD -o DIR` does once the world is loaded: discovery, exploration
+    // with a fresh stream of the same seed, the files
+    let (mut walls, mut cpus) = (Vec::new(), Vec::new());
+    for seed in 0..5 {
+        let ((), wall, cpu) = timed(|| {
+            let d = discover::discover(&sim, &DiscoverConfig::default(), &mut rng::seeded(seed));
+            let e = explore::explore(&sim, &d.opts(), &config, &mut rng::seeded(seed));
+            explore::write_dir(&e, &dir).expect("write");
+        });
+        walls.push(wall);
+        cpus.push(cpu);
+    }
+    println!(
+        "discover + explore + write_dir (the work of `tsc explore`), 5 seeds: wall median {:.1} ms{}",
+        median(walls),
+        cpu_text(&cpus)
+    );
+
     let (w, ww, wc) = timed(|| explore::write_dir(&e, &dir));
     w.expect("write");
     let (back, rw, rc) = timed(|| explore::read_dir(&dir));

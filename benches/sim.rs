@@ -1,7 +1,8 @@
 //! Primitive steps per second on `examples/treasure.tw` (one core).
 //!
-//! `cargo bench --bench sim` prints two figures: a random walk (each step: `available`, a
-//! uniform choice among the available primitives, `step`), and `step` alone.
+//! `cargo bench --bench sim` prints three figures: a random walk (each step: `available`, a
+//! uniform choice among the available primitives, `step`), the same walk through
+//! `step_and_available` (what discovery and exploration call), and `step` alone.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -60,6 +61,27 @@ fn main() {
     }
     black_box(&s);
     report("random walk (available + step)", n, t, c0);
+
+    // the same walk, one call a step: the step, then what is available after it
+    let mut rng = rng::seeded(1);
+    let mut s = sim.reset(&mut rng);
+    let mut av = sim.available(&s);
+    let c0 = cpu_ns();
+    let t = Instant::now();
+    for i in 0..n {
+        if i % 10_000 == 0 {
+            s = sim.reset(&mut rng);
+            av = sim.available(&s);
+        }
+        let k = rng::below(&mut rng, av.count_ones() as u64) as u32;
+        let mut m = av;
+        for _ in 0..k {
+            m &= m - 1;
+        }
+        av = sim.step_and_available(&mut s, m.trailing_zeros() as usize, &mut rng);
+    }
+    black_box(&s);
+    report("random walk (step_and_available)", n, t, c0);
 
     // step alone: go_left / go_right in the corridor of floor 1, turning at the walls
     let mut rng = rng::seeded(2);
