@@ -16,6 +16,10 @@
 //! 4. keep the agent inside the map.
 //!
 //! Randomness comes only from the `Rng` passed to `reset` and `step`.
+//!
+//! `available` and the gravity condition are answered from a memo keyed by the agent's
+//! position and the slots those expressions read (`memo.rs`): the same answers, computed once
+//! per place the agent comes back to.
 
 pub mod env;
 mod memo;
