@@ -20,6 +20,27 @@ fn temp(name: &str) -> PathBuf {
 
 const VAULT: &str = "tests/fixtures/compile/vault.tw";
 
+/// `tsc plan WORLD --seed S --rollouts N --format json`: its report, after checking it
+/// succeeded.
+fn plan_world(world: &str, seed: &str, rollouts: &str) -> serde_json::Value {
+    let r = tsc(&[
+        "plan",
+        world,
+        "--seed",
+        seed,
+        "--rollouts",
+        rollouts,
+        "--format",
+        "json",
+    ]);
+    assert!(
+        r.status.success(),
+        "{world} seed {seed}: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    serde_json::from_slice(&r.stdout).unwrap()
+}
+
 #[test]
 fn same_seed_same_domain_and_experience_round_trip() {
     let d = temp("det");
@@ -85,22 +106,7 @@ fn same_seed_same_domain_and_experience_round_trip() {
 #[test]
 fn different_seeds_all_plan_to_the_goal_in_the_world() {
     for seed in ["1", "2", "3"] {
-        let r = tsc(&[
-            "plan",
-            VAULT,
-            "--seed",
-            seed,
-            "--rollouts",
-            "50",
-            "--format",
-            "json",
-        ]);
-        assert!(
-            r.status.success(),
-            "seed {seed}: {}",
-            String::from_utf8_lossy(&r.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        let v = plan_world(VAULT, seed, "50");
         assert!(
             v["world_success_rate"].as_f64().unwrap() >= 0.9,
             "seed {seed}: {v}"
@@ -116,22 +122,7 @@ fn different_seeds_all_plan_to_the_goal_in_the_world() {
 #[test]
 fn the_treasure_game_plans_to_the_goal_from_other_seeds() {
     for seed in ["1", "3", "10"] {
-        let r = tsc(&[
-            "plan",
-            "examples/treasure.tw",
-            "--seed",
-            seed,
-            "--rollouts",
-            "30",
-            "--format",
-            "json",
-        ]);
-        assert!(
-            r.status.success(),
-            "seed {seed}: {}",
-            String::from_utf8_lossy(&r.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        let v = plan_world("examples/treasure.tw", seed, "30");
         assert!(
             v["world_success_rate"].as_f64().unwrap() >= 0.9,
             "seed {seed}: {v}"
@@ -141,16 +132,7 @@ fn the_treasure_game_plans_to_the_goal_from_other_seeds() {
 
 #[test]
 fn the_treasure_game_is_fetched_and_brought_home() {
-    let r = tsc(&[
-        "plan",
-        "examples/treasure.tw",
-        "--rollouts",
-        "200",
-        "--format",
-        "json",
-    ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let v = plan_world("examples/treasure.tw", "0", "200");
     assert_eq!(v["rollouts"], 200);
     let rate = v["world_success_rate"].as_f64().unwrap();
     assert!(rate >= 0.9, "{v}");

@@ -290,10 +290,10 @@ fn build(
 mod tests {
     use super::*;
     use crate::abstraction::effect::Density;
+    use crate::abstraction::partition::tests::{experience, transition};
     use crate::abstraction::partition::Outcome;
     use crate::abstraction::precondition::Classifier;
     use crate::abstraction::symbol::{Origin, Symbol};
-    use crate::explore::Transition;
     use crate::rng;
 
     fn point(v: usize, x: f64) -> Density {
@@ -335,26 +335,12 @@ mod tests {
             start: vec![0, 3],
             by_factor: vec![vec![0, 1, 2], vec![3, 4]],
         };
-        let tr = |x: f64, nx: f64| Transition {
-            episode: 0,
-            step: 0,
-            state: vec![x, 0.0],
-            option: 0,
-            reward: -3.0,
-            next_state: vec![nx, 0.0],
-            mask: vec![x != nx, false],
-            goal: false,
-            next_can_start: 0,
-        };
-        let exp = Experience {
-            world: "t".into(),
-            seed: 0,
-            variables: vec!["x".into(), "lever".into()],
-            options: vec!["(go, {})".into()],
-            transitions: vec![tr(0.5, 0.8), tr(0.5, 0.8), tr(0.501, 0.5), tr(0.5, 0.8)],
-            initiation: vec![],
-            starts: vec![],
-        };
+        let tr = |x: f64, nx: f64| transition(vec![x, 0.0], vec![nx, 0.0], -3.0);
+        let exp = experience(
+            &["x", "lever"],
+            "(go, {})",
+            vec![tr(0.5, 0.8), tr(0.5, 0.8), tr(0.501, 0.5), tr(0.5, 0.8)],
+        );
         let part = Partition {
             option: 0,
             index: 0,
@@ -433,26 +419,8 @@ mod tests {
             start: vec![0, 2],
             by_factor: vec![vec![0, 1], vec![2, 3]],
         };
-        let tr = |x: f64| Transition {
-            episode: 0,
-            step: 0,
-            state: vec![x, x],
-            option: 0,
-            reward: -1.0,
-            next_state: vec![x, x],
-            mask: vec![false, false],
-            goal: false,
-            next_can_start: 0,
-        };
-        let exp = Experience {
-            world: "t".into(),
-            seed: 0,
-            variables: vec!["x".into(), "y".into()],
-            options: vec!["(go, {})".into()],
-            transitions: vec![tr(0.2), tr(0.8), tr(0.2)],
-            initiation: vec![],
-            starts: vec![],
-        };
+        let tr = |x: f64| transition(vec![x, x], vec![x, x], -1.0);
+        let exp = experience(&["x", "y"], "(go, {})", vec![tr(0.2), tr(0.8), tr(0.2)]);
         let part = Partition {
             option: 0,
             index: 0,

@@ -437,6 +437,38 @@ pub(crate) mod tests {
     use super::*;
     use crate::rng;
 
+    /// A transition of option 0 from `state` to `next`, its mask where they differ.
+    pub fn transition(state: Vec<f64>, next: Vec<f64>, reward: f64) -> Transition {
+        Transition {
+            episode: 0,
+            step: 0,
+            mask: state.iter().zip(&next).map(|(a, b)| a != b).collect(),
+            state,
+            option: 0,
+            reward,
+            next_state: next,
+            goal: false,
+            next_can_start: 0,
+        }
+    }
+
+    /// An experience of one option over `variables`, these its transitions.
+    pub fn experience(
+        variables: &[&str],
+        option: &str,
+        transitions: Vec<Transition>,
+    ) -> Experience {
+        Experience {
+            world: "t".into(),
+            seed: 0,
+            variables: variables.iter().map(|v| v.to_string()).collect(),
+            options: vec![option.into()],
+            transitions,
+            initiation: vec![],
+            starts: vec![],
+        }
+    }
+
     /// A line world: variable 0 the position, variable 1 a lever (0 or 1).
     /// Option 0 "right": from x < 0.5 it stops at 0.5, from x > 0.5 at 0.9 (deterministic).
     /// Option 1 "pull": at x ≈ 0.9 the lever flips with probability 0.8.
@@ -577,23 +609,11 @@ pub(crate) mod tests {
     /// moved the lever instead: two groups of evidence, the door's two runs together.
     #[test]
     fn noise_the_partition_does_not_explain_comes_in_groups_of_alike_effects() {
-        let tr = |x: f64, nx: f64, lever: f64| Transition {
-            episode: 0,
-            step: 0,
-            state: vec![x, 0.0],
-            option: 0,
-            reward: -1.0,
-            next_state: vec![nx, lever],
-            mask: vec![x != nx, lever != 0.0],
-            goal: false,
-            next_can_start: 0,
-        };
-        let exp = Experience {
-            world: "t".into(),
-            seed: 0,
-            variables: vec!["x".into(), "lever".into()],
-            options: vec!["(go_right, {})".into()],
-            transitions: vec![
+        let tr = |x: f64, nx: f64, lever: f64| transition(vec![x, 0.0], vec![nx, lever], -1.0);
+        let exp = experience(
+            &["x", "lever"],
+            "(go_right, {})",
+            vec![
                 tr(0.1, 0.9, 0.0),
                 tr(0.2, 0.9, 0.0),
                 tr(0.5, 0.905, 0.0),
@@ -601,9 +621,7 @@ pub(crate) mod tests {
                 tr(0.52, 0.69, 0.0),
                 tr(0.3, 0.3, 1.0),
             ],
-            initiation: vec![],
-            starts: vec![],
-        };
+        );
         let part = Partition {
             option: 0,
             index: 0,
