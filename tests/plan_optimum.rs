@@ -1,0 +1,328 @@
+//! An independent check of the planner's optimality on small IPPC-2006 problems.
+//!
+//! The check does not use the planner's search space or its policy evaluation: it enumerates
+//! every state reachable from the initial distribution under any action (through the grounded
+//! task's own `applicable` and `outcomes`), then computes by value iteration
+//!
+//! - the MAXPROB optimum: the largest probability of ever reaching the goal (no costs), from 0
+//!   upwards so that it converges to the least fixed point, which is the optimum;
+//! - the finite-horizon optimum: the largest probability of reaching the goal within the turn
+//!   limit (the IPPC scores a round only if it reaches the goal within that many actions);
+//! - the planner's policy, followed over the same graph: its probability of ever reaching the
+//!   goal and of reaching it within the turn limit.
+//!
+//! The corpus is not in the repository: it is read from `../shared/ppddl` (or the directory
+//! named by `TSC_PPDDL_CORPUS`); when absent these tests say so and return.
+//!
+//! `optimum_table` (ignored) prints the comparison for the problems named in `TSC_OPT_PROBLEMS`
+//! (`drive/p01,ex-blocksworld/p04`, default: the nine where the table was below mGPT's count).
+
+use std::collections::{HashMap, VecDeque};
+use std::path::{Path, PathBuf};
+use tsc::plan::{PlannerConfig, Policy};
+use tsc::ppddl::task::{State, Task};
+
+fn corpus() -> Option<PathBuf> {
+    let dir = std::env::var_os("TSC_PPDDL_CORPUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ppddl")));
+    if dir.join("ippc2006").is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "notice: the PPDDL corpus is not at `{}` (set TSC_PPDDL_CORPUS); skipping",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// Loads a problem: alone when its file defines its domain, else with the folder's domain.
+fn load(problem: &Path) -> Task {
+    let text = std::fs::read_to_string(problem).unwrap();
+    let mut files = Vec::new();
+    if !text.contains("(define (domain") {
+        let d = problem.with_file_name("domain.pddl");
+        files.push((
+            d.display().to_string(),
+            std::fs::read_to_string(&d).unwrap(),
+        ));
+    }
+    files.push((problem.display().to_string(), text));
+    let mut map = tsc::diag::SourceMap::new();
+    let ids: Vec<_> = files.into_iter().map(|(n, t)| map.add(n, t)).collect();
+    tsc::ppddl::load_task(&map, &ids).unwrap_or_else(|_| panic!("{} loads", problem.display()))
+}
+
+/// An applicable action and its successor distribution.
+type Edge = (usize, Vec<(usize, f64)>);
+
+/// The full reachable MDP: every state reachable under any action, with every applicable
+/// action's successor distribution.
+struct Mdp {
+    states: Vec<State>,
+    goal: Vec<bool>,
+    /// Per state: (action, [(successor, probability)]).
+    edges: Vec<Vec<Edge>>,
+    roots: Vec<(usize, f64)>,
+}
+
+fn explore(task: &Task, limit: usize) -> Option<Mdp> {
+    let mut index: HashMap<State, usize> = HashMap::new();
+    let mut m = Mdp {
+        states: Vec::new(),
+        goal: Vec::new(),
+        edges: Vec::new(),
+        roots: Vec::new(),
+    };
+    let mut queue = VecDeque::new();
+    let mut id = |s: &State, m: &mut Mdp, q: &mut VecDeque<usize>| -> usize {
+        if let Some(&i) = index.get(s) {
+            return i;
+        }
+        let i = m.states.len();
+        index.insert(s.clone(), i);
+        m.states.push(s.clone());
+        m.goal.push(task.is_goal(s));
+        m.edges.push(Vec::new());
+        q.push_back(i);
+        i
+    };
+    for (p, s) in &task.init {
+        let i = id(s, &mut m, &mut queue);
+        m.roots.push((i, *p));
+    }
+    while let Some(i) = queue.pop_front() {
+        if m.states.len() > limit {
+            return None;
+        }
+        if m.goal[i] {
+            continue;
+        }
+        let s = m.states[i].clone();
+        let mut edges = Vec::new();
+        for (a, act) in task.actions.iter().enumerate() {
+            if !act.applicable(&s) {
+                continue;
+            }
+            let outs = act.outcomes(&s);
+            let total: f64 = outs.iter().map(|o| o.prob).sum();
+            assert!(
+                (total - 1.0).abs() < 1e-9,
+                "{}: outcome probabilities sum to {total}",
+                act.name
+            );
+            let mut succ: Vec<(usize, f64)> = Vec::new();
+            for o in &outs {
+                let t = id(&o.apply(&s), &mut m, &mut queue);
+                match succ.iter_mut().find(|x| x.0 == t) {
+                    Some(x) => x.1 += o.prob,
+                    None => succ.push((t, o.prob)),
+                }
+            }
+            edges.push((a, succ));
+        }
+        m.edges[i] = edges;
+    }
+    Some(m)
+}
+
+fn start_value(m: &Mdp, v: &[f64]) -> f64 {
+    m.roots.iter().map(|&(i, p)| p * v[i]).sum()
+}
+
+/// MAXPROB by Gauss–Seidel value iteration from 0 (the least fixed point).
+fn maxprob(m: &Mdp) -> Vec<f64> {
+    let mut v: Vec<f64> = m.goal.iter().map(|&g| if g { 1.0 } else { 0.0 }).collect();
+    for _ in 0..1_000_000 {
+        let mut res = 0.0f64;
+        for i in 0..v.len() {
+            if m.goal[i] {
+                continue;
+            }
+            let best = m.edges[i]
+                .iter()
+                .map(|(_, succ)| succ.iter().map(|&(t, p)| p * v[t]).sum::<f64>())
+                .fold(0.0, f64::max);
+            res = res.max(best - v[i]);
+            v[i] = best;
+        }
+        if res < 1e-13 {
+            break;
+        }
+    }
+    v
+}
+
+/// The largest probability of reaching the goal within `turns` actions.
+fn horizon(m: &Mdp, turns: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = m.goal.iter().map(|&g| if g { 1.0 } else { 0.0 }).collect();
+    for _ in 0..turns {
+        v = (0..v.len())
+            .map(|i| {
+                if m.goal[i] {
+                    1.0
+                } else {
+                    m.edges[i]
+                        .iter()
+                        .map(|(_, succ)| succ.iter().map(|&(t, p)| p * v[t]).sum::<f64>())
+                        .fold(0.0, f64::max)
+                }
+            })
+            .collect();
+    }
+    v
+}
+
+/// The policy's action per state of the MDP (an index into that state's edges).
+fn policy_edges(m: &Mdp, policy: &Policy) -> Vec<Option<usize>> {
+    m.states
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let a = policy.action(s)?;
+            m.edges[i].iter().position(|(b, _)| *b == a)
+        })
+        .collect()
+}
+
+/// The policy's probability of ever reaching the goal (iteration from 0).
+fn policy_value(m: &Mdp, pe: &[Option<usize>]) -> Vec<f64> {
+    let mut v: Vec<f64> = m.goal.iter().map(|&g| if g { 1.0 } else { 0.0 }).collect();
+    for _ in 0..1_000_000 {
+        let mut res = 0.0f64;
+        for i in 0..v.len() {
+            let Some(e) = pe[i].filter(|_| !m.goal[i]) else {
+                continue;
+            };
+            let x: f64 = m.edges[i][e].1.iter().map(|&(t, p)| p * v[t]).sum();
+            res = res.max(x - v[i]);
+            v[i] = x;
+        }
+        if res < 1e-13 {
+            break;
+        }
+    }
+    v
+}
+
+/// The policy's probability of reaching the goal within `turns` actions.
+fn policy_horizon(m: &Mdp, pe: &[Option<usize>], turns: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = m.goal.iter().map(|&g| if g { 1.0 } else { 0.0 }).collect();
+    for _ in 0..turns {
+        v = (0..v.len())
+            .map(|i| match pe[i] {
+                _ if m.goal[i] => 1.0,
+                Some(e) => m.edges[i][e].1.iter().map(|&(t, p)| p * v[t]).sum(),
+                None => 0.0,
+            })
+            .collect();
+    }
+    v
+}
+
+/// P(X >= k) for X ~ Binomial(n, p).
+fn binomial_tail(n: u64, k: u64, p: f64) -> f64 {
+    let mut total = 0.0;
+    for x in k..=n {
+        let mut c = 1.0f64;
+        for j in 0..x {
+            c = c * (n - j) as f64 / (j + 1) as f64;
+        }
+        total += c * p.powi(x as i32) * (1.0 - p).powi((n - x) as i32);
+    }
+    total
+}
+
+struct Comparison {
+    states: usize,
+    maxprob: f64,
+    horizon: f64,
+    ours: f64,
+    ours_horizon: f64,
+    reported: f64,
+    converged: bool,
+}
+
+fn compare(task: &Task, turns: usize) -> Option<Comparison> {
+    let limit = std::env::var("TSC_OPT_LIMIT")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2_000_000);
+    let m = explore(task, limit)?;
+    let r = tsc::plan::solve(task, &PlannerConfig::default());
+    let pe = policy_edges(&m, &r.policy);
+    Some(Comparison {
+        states: m.states.len(),
+        maxprob: start_value(&m, &maxprob(&m)),
+        horizon: start_value(&m, &horizon(&m, turns)),
+        ours: start_value(&m, &policy_value(&m, &pe)),
+        ours_horizon: start_value(&m, &policy_horizon(&m, &pe, turns)),
+        reported: r.goal_probability,
+        converged: r.converged,
+    })
+}
+
+#[test]
+fn binomial_tail_is_right() {
+    assert!((binomial_tail(30, 0, 0.3) - 1.0).abs() < 1e-12);
+    assert!((binomial_tail(30, 30, 0.5) - 0.5f64.powi(30)).abs() < 1e-18);
+    // P(X >= 1) = 1 - (1 - p)^n
+    assert!((binomial_tail(10, 1, 0.2) - (1.0 - 0.8f64.powi(10))).abs() < 1e-12);
+}
+
+/// On the problems where the table fell below mGPT's count, the planner's policy reaches the
+/// optimum of both criteria (within 1e-6): the probability of ever reaching the goal and that
+/// of reaching it within 200 turns.
+#[test]
+fn the_planner_is_optimal_on_small_ippc_problems() {
+    let Some(dir) = corpus() else { return };
+    for p in ["drive/p01", "drive-unrolled/p05", "ex-blocksworld/p04"] {
+        let task = load(&dir.join(format!("ippc2006/{p}.pddl")));
+        let c = compare(&task, 200).expect("a small state space");
+        assert!(
+            c.ours >= c.maxprob - 1e-6,
+            "{p}: policy {} < MAXPROB optimum {}",
+            c.ours,
+            c.maxprob
+        );
+        assert!(
+            c.ours_horizon >= c.horizon - 1e-6,
+            "{p}: policy within 200 turns {} < optimum {}",
+            c.ours_horizon,
+            c.horizon
+        );
+        assert!((c.reported - c.ours).abs() < 1e-6, "{p}");
+    }
+}
+
+#[test]
+#[ignore = "prints the optimum table; see the module doc"]
+fn optimum_table() {
+    let Some(dir) = corpus() else { return };
+    let list = std::env::var("TSC_OPT_PROBLEMS").unwrap_or_else(|_| {
+        "drive/p01:25,drive/p02:24,drive/p03:23,drive/p05:28,drive-unrolled/p01:27,\
+         drive-unrolled/p03:25,drive-unrolled/p04:26,drive-unrolled/p05:27,ex-blocksworld/p04:21"
+            .into()
+    });
+    println!("| problem | states | MAXPROB optimum | optimum within 200 turns | ours | ours within 200 turns | converged | mGPT | P(X >= mGPT) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for item in list.split(',') {
+        let (p, k) = item.split_once(':').unwrap_or((item, "0"));
+        let k: u64 = k.parse().unwrap_or(0);
+        let task = load(&dir.join(format!("ippc2006/{p}.pddl")));
+        match compare(&task, 200) {
+            Some(c) => println!(
+                "| {p} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {} | {k} | {:.3} |",
+                c.states,
+                c.maxprob,
+                c.horizon,
+                c.ours,
+                c.ours_horizon,
+                if c.converged { "yes" } else { "no" },
+                binomial_tail(30, k, c.ours_horizon)
+            ),
+            None => println!("| {p} | too many | | | | | | {k} | |"),
+        }
+    }
+}
