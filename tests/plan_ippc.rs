@@ -177,6 +177,22 @@ fn mgpt() -> HashMap<(&'static str, usize), Option<u32>> {
     m
 }
 
+/// P(X >= k) for X ~ Binomial(n, p).
+fn binomial_tail(n: u64, k: u64, p: f64) -> f64 {
+    (k..=n)
+        .map(|x| {
+            let c = (0..x).fold(1.0f64, |c, j| c * (n - j) as f64 / (j + 1) as f64);
+            c * p.powi(x as i32) * (1.0 - p).powi((n - x) as i32)
+        })
+        .sum()
+}
+
+#[test]
+fn binomial_tail_sums_the_upper_terms() {
+    assert!((binomial_tail(30, 0, 0.4) - 1.0).abs() < 1e-12);
+    assert!((binomial_tail(4, 3, 0.5) - 5.0 / 16.0).abs() < 1e-12);
+}
+
 #[test]
 #[ignore = "runs the whole corpus (minutes); see the module doc"]
 fn ippc2006_table() {
@@ -237,7 +253,7 @@ fn ippc2006_table() {
                 None => "–".to_string(),
             });
             let cell = match run(&ippc.join(d).join(&file), time, turns) {
-                Err(e) => format!("does not load: {e} | | | | |"),
+                Err(e) => format!("does not load: {e} | | | | | |"),
                 Ok((_, o)) => {
                     let r = &o.result;
                     let n = o.rounds.reached_goal;
@@ -245,9 +261,14 @@ fn ippc2006_table() {
                     if n > 0 {
                         solved_all += 1;
                     }
+                    // What a round scores on average: the exact probability within the
+                    // turn limit where known, else the goal probability.
+                    let p_turns = o
+                        .goal_probability_within_turns
+                        .unwrap_or(r.goal_probability);
                     if i <= 5 {
                         ours_15 += n;
-                        expected_15 += 30.0 * r.goal_probability;
+                        expected_15 += 30.0 * p_turns;
                         if n > 0 {
                             solved_15 += 1;
                         }
@@ -257,18 +278,29 @@ fn ippc2006_table() {
                                 solved_mgpt += 1;
                             }
                             if (n as u32) < *m {
+                                let within = o.goal_probability_within_turns;
                                 below.push(format!(
-                                    "{d} p{i:02}: {n} rounds against {m} (goal probability {:.3}{})",
+                                    "{d} p{i:02}: {n} rounds against {m} (goal probability {:.3}{}{})",
                                     r.goal_probability,
-                                    if r.exact { ", exact" } else { "" }
+                                    if r.exact { ", exact" } else { "" },
+                                    within.map_or(String::new(), |p| format!(
+                                        "; {p:.3} within {turns} turns, where 30 rounds reach \
+                                         {m} or more with probability {:.2}",
+                                        binomial_tail(30, u64::from(*m), p)
+                                    ))
                                 ));
                             }
                         }
                     }
                     format!(
-                        "{n} | {:.3} {} | {} | {} | {:.2}",
+                        "{n} | {:.3} {} | {} | {} | {} | {:.2}",
                         r.goal_probability,
                         if r.exact { "exact" } else { "est." },
+                        o.goal_probability_within_turns
+                            .map_or(String::new(), |p| format!(
+                                "{p:.3}{}",
+                                if o.turn_aware { " (turn-aware)" } else { "" }
+                            )),
                         if r.converged { "yes" } else { "no" },
                         o.cpu
                             .map_or("–".into(), |c| format!("{:.2}", c.as_secs_f64())),
@@ -288,12 +320,13 @@ fn ippc2006_table() {
     let mut doc = String::new();
     doc.push_str(&format!(
         "| domain | problem | turn limit | rounds reaching the goal (of 30) | goal probability | \
-         converged | CPU (s) | wall (s) | mGPT |\n|---|---|---|---|---|---|---|---|---|\n{rows}\n"
+         within the turn limit | converged | CPU (s) | wall (s) | mGPT |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n{rows}\n"
     ));
     doc.push_str(&format!(
         "p01–p05: {ours_15} of 1500 rounds (mGPT: {mgpt_15}); {solved_15} of 50 problems with a \
          round reaching the goal (mGPT: {solved_mgpt}); expected rounds from the goal \
-         probabilities: {expected_15:.0}.\n\
+         probabilities (within the turn limit where exact): {expected_15:.0}.\n\
          All 150: {ours_all} of 4500 rounds, {solved_all} problems with a round reaching the goal.\n\
          Time limit {time} s of CPU per problem (planning and rounds), whole run {total:.0} s \
          of wall-clock time.\n"

@@ -326,3 +326,42 @@ fn optimum_table() {
         }
     }
 }
+
+/// Where the turn limit bites (pitchcatch: the search's policy maximises the probability of
+/// ever reaching the goal, 0.988 on p06, but reaches it within 200 turns only with 0.551),
+/// `tsc plan`'s rounds follow the finite-horizon optimum, and its exact probability within
+/// the limit is the one the independent check computes. Where it does not bite (drive), the
+/// rounds keep the search's policy.
+#[test]
+fn the_rounds_reach_the_optimum_within_the_turn_limit() {
+    let Some(dir) = corpus() else { return };
+    for (p, bites) in [
+        ("pitchcatch/p04", true),
+        ("pitchcatch/p06", true),
+        ("drive/p02", false),
+    ] {
+        let task = load(&dir.join(format!("ippc2006/{p}.pddl")));
+        let m = explore(&task, 100_000).expect("a small state space");
+        let optimum = start_value(&m, &horizon(&m, 200));
+        let r = tsc::plan::solve(&task, &PlannerConfig::default());
+        let pe = policy_edges(&m, &r.policy);
+        let stationary = start_value(&m, &policy_horizon(&m, &pe, 200));
+        assert_eq!(stationary < optimum - 1e-3, bites, "{p}");
+        let opts = tsc::cli::plan::Options {
+            config: PlannerConfig {
+                estimate_rounds: 0,
+                ..PlannerConfig::default()
+            },
+            time_limit: std::time::Duration::from_secs(60),
+            rounds: 30,
+            turns: 200,
+        };
+        let o = tsc::cli::plan::plan_task(&task, &opts, false);
+        assert_eq!(o.turn_aware, bites, "{p}");
+        let within = o.goal_probability_within_turns.expect("exact");
+        assert!(
+            (within - optimum).abs() < 1e-9,
+            "{p}: {within} against the optimum {optimum}"
+        );
+    }
+}

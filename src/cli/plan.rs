@@ -101,6 +101,13 @@ pub struct Outcome {
     pub replans: usize,
     /// The policy graph in dot, when asked for.
     pub dot: Option<String>,
+    /// The exact probability that the rounds' policy reaches the goal within the turn limit
+    /// (None when it could not be computed).
+    pub goal_probability_within_turns: Option<f64>,
+    /// The rounds followed the finite-horizon optimum ([`crate::plan::horizon`]), whose
+    /// actions depend on the turns left, because it scores more within the turn limit than
+    /// the search's policy.
+    pub turn_aware: bool,
     /// Wall-clock time, and the CPU time the limit counts (when the system tells it).
     pub time: Duration,
     pub cpu: Option<Duration>,
@@ -117,12 +124,21 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         .then(|| crate::plan::policy::to_dot(&planner.model, &result.policy, &task.init, 2000));
     let slice = opts.time_limit.mul_f64(0.05);
     let model = crate::plan::model::Model::new(task);
-    let rounds = crate::plan::rounds::run_rounds_with(
+    let (horizon, stationary_within) = turn_limit_policy(&planner, &result, task, opts, &total);
+    let turn_aware = horizon.is_some();
+    let goal_probability_within_turns = horizon
+        .as_ref()
+        .map(|h| h.goal_probability)
+        .or(stationary_within);
+    let rounds = crate::plan::rounds::run_rounds_turns(
         &model,
         opts.rounds,
         opts.turns,
         opts.config.seed,
-        |s| {
+        |s, left| {
+            if let Some(h) = &horizon {
+                return h.action(s, left);
+            }
             // Once the time is up, only what the planner already knows: as at the IPPC,
             // a round that needs more planning then fails.
             if total.expired() {
@@ -143,8 +159,69 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         rounds,
         replans: planner.replans(),
         dot,
+        goal_probability_within_turns,
+        turn_aware,
         time: t0.elapsed(),
         cpu: c0.and_then(|c| Some(crate::plan::cpu_time()?.saturating_sub(c))),
+    }
+}
+
+/// The most states of the whole reachable space for the finite-horizon optimum.
+const HORIZON_STATES: usize = 300_000;
+
+/// When the metric is the goal probability and the rounds have a turn limit: the
+/// finite-horizon optimum over the whole reachable space, if that space is small enough and
+/// there is time, and if it scores more within the turn limit than the search's policy (or
+/// that policy's score within the limit cannot be computed); and the search's policy's exact
+/// probability within the limit, where it can be computed.
+fn turn_limit_policy(
+    planner: &Planner,
+    result: &PlanResult,
+    task: &Task,
+    opts: &Options,
+    total: &Budget,
+) -> (Option<crate::plan::horizon::HorizonPolicy>, Option<f64>) {
+    use crate::plan::horizon;
+    if planner.model.reward_metric || opts.rounds == 0 || opts.turns == 0 {
+        return (None, None);
+    }
+    let limit = planner.config.exact_limit;
+    let stationary = (result.exact && result.converged)
+        .then(|| {
+            horizon::within_turns(
+                &planner.model,
+                &result.policy,
+                &task.init,
+                opts.turns,
+                limit,
+            )
+        })
+        .flatten();
+    if stationary.is_some_and(|p| p >= 1.0 - 1e-12) {
+        return (None, stationary);
+    }
+    // At most a fifth of the time limit and half of what is left, so the rounds keep time
+    // to replan if it gives up.
+    let budget = total
+        .slice(opts.time_limit.mul_f64(0.2))
+        .slice(total.remaining().map_or(Duration::MAX, |r| r / 2));
+    let prefer = |s: &crate::ppddl::task::State| {
+        let a = planner.act_cached(s);
+        a.or_else(|| result.policy.action(s))
+    };
+    let h = horizon::solve(
+        &planner.model,
+        &task.init,
+        opts.turns,
+        prefer,
+        HORIZON_STATES,
+        &budget,
+    );
+    match h {
+        Some(h) if stationary.is_none_or(|p| h.goal_probability > p + 1e-9) => {
+            (Some(h), stationary)
+        }
+        _ => (None, stationary),
     }
 }
 
@@ -168,6 +245,8 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
                 "rounds": o.rounds.rounds,
                 "turns": o.rounds.turn_limit,
                 "rounds_reaching_goal": o.rounds.reached_goal,
+                "goal_probability_within_turns": o.goal_probability_within_turns,
+                "turn_aware": o.turn_aware,
                 "mean_turns": o.rounds.mean_turns,
                 "dead_ends": o.rounds.dead_ends,
                 "mean_reward": o.rounds.mean_reward,
@@ -216,6 +295,18 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
                 r.time.as_secs_f64(),
                 r.states
             ));
+            if let Some(p) = o.goal_probability_within_turns {
+                s.push_str(&format!(
+                    "within {} turns: {:.6} (exact{})\n",
+                    o.rounds.turn_limit,
+                    p,
+                    if o.turn_aware {
+                        "; the rounds follow the finite-horizon optimum, whose actions depend on the turns left"
+                    } else {
+                        ", the search's policy"
+                    }
+                ));
+            }
             let mt = o
                 .rounds
                 .mean_turns

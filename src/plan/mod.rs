@@ -16,6 +16,7 @@
 //! FF-Replan style), which is also an algorithm of its own.
 
 pub mod heuristic;
+pub mod horizon;
 pub mod ilao;
 pub mod lrtdp;
 pub mod model;

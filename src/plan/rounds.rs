@@ -58,6 +58,17 @@ pub fn run_rounds_with(
     seed: u64,
     mut choose: impl FnMut(&State) -> Option<usize>,
 ) -> RoundsReport {
+    run_rounds_turns(model, rounds, turns, seed, |s, _| choose(s))
+}
+
+/// Runs rounds choosing each action with `choose(state, turns left)`.
+pub fn run_rounds_turns(
+    model: &Model,
+    rounds: usize,
+    turns: usize,
+    seed: u64,
+    mut choose: impl FnMut(&State, usize) -> Option<usize>,
+) -> RoundsReport {
     let task = model.task;
     let mut rng = rng::seeded(seed);
     let mut rep = RoundsReport {
@@ -91,7 +102,7 @@ pub fn run_rounds_with(
                 rep.turn_limit_hit += 1;
                 break;
             }
-            let a = choose(&s).filter(|&a| model.applicable(a, &s));
+            let a = choose(&s, turns - t).filter(|&a| model.applicable(a, &s));
             let Some(a) = a else {
                 model.applicable_actions(&s, &mut acts);
                 if acts.is_empty() {
