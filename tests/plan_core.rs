@@ -152,6 +152,62 @@ fn the_safe_route_beats_the_shortcut_into_a_dead_end() {
     }
 }
 
+/// From `at0`: a sure walk of `n` steps to the goal, or a dash that reaches it at once with
+/// `p` and otherwise breaks (a dead end).
+fn walk_or_dash(n: u32, p: f64) -> Task {
+    let mut names: Vec<String> = (0..=n).map(|i| format!("at{i}")).collect();
+    names.push("broken".into());
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut actions: Vec<_> = (0..n)
+        .map(|i| {
+            act(
+                &format!("walk s{i}"),
+                Cond::Atom(i),
+                eff(vec![Effect::Del(i), Effect::Add(i + 1)]),
+            )
+        })
+        .collect();
+    actions.push(act(
+        "dash",
+        Cond::Atom(0),
+        Effect::Prob(vec![
+            (p, eff(vec![Effect::Del(0), Effect::Add(n)])),
+            (1.0 - p, eff(vec![Effect::Del(0), Effect::Add(n + 1)])),
+        ]),
+    ));
+    task(&names, actions, &[0], Cond::Atom(n))
+}
+
+#[test]
+fn the_goal_probability_is_not_traded_for_steps() {
+    // With the penalty 1000 alone, the dash costs 0.05 × 1000 + 1 = 51 expected steps against
+    // the walk's 150: the search would take it and lose 0.05 of the goal probability.
+    let t = walk_or_dash(150, 0.95);
+    let one = PlannerConfig {
+        probability_first: None,
+        ..PlannerConfig::default()
+    };
+    let r = plan::solve(&t, &one);
+    assert!((r.goal_probability - 0.95).abs() < 1e-9);
+    // The second, probability-first search walks.
+    for c in configs() {
+        let r = plan::solve(&t, &c);
+        assert!(r.converged, "{c:?}");
+        assert!((r.goal_probability - 1.0).abs() < 1e-9, "{c:?}");
+        assert_eq!(r.plan.len(), 150, "{c:?}");
+    }
+    // Where the first search already has the best probability, its result stays as it was.
+    let t = walk_or_dash(20, 0.95);
+    let a = plan::solve(&t, &one);
+    let b = plan::solve(&t, &PlannerConfig::default());
+    assert_eq!(a.plan, b.plan);
+    assert_eq!(a.value, b.value);
+    let t = chain(0.8, true);
+    let a = plan::solve(&t, &one);
+    let b = plan::solve(&t, &PlannerConfig::default());
+    assert_eq!((a.plan, a.value, a.states), (b.plan, b.value, b.states));
+}
+
 #[test]
 fn a_cycle_that_the_relaxation_cannot_see_through_ends() {
     // `loop-a`/`loop-b` cycle between x and y forever; `finish` needs (and y (not y)), which

@@ -40,9 +40,11 @@ pub struct Args {
     #[arg(long, default_value_t = 200)]
     pub rollouts: usize,
     /// The cost of giving up in a dead end, in typical step costs (larger: the goal
-    /// probability weighs more against the expected cost)
-    #[arg(long, default_value_t = 1000.0, value_parser = parse_seconds)]
-    pub dead_end_penalty: f64,
+    /// probability weighs more against the expected cost). Default: 1000, then, when the
+    /// problem asks for the goal probability, a second search with 10^6 that is kept if it
+    /// finds a higher one; given, the one penalty is used as it is
+    #[arg(long, value_parser = parse_seconds)]
+    pub dead_end_penalty: Option<f64>,
     /// Write the plan (the most likely run) to this file, one action a line, for `tsc validate`
     #[arg(long, value_name = "FILE")]
     pub save_plan: Option<PathBuf>,
@@ -80,7 +82,13 @@ impl Options {
                 // The first search may take most of the time; the rest is for replanning.
                 time_limit: Some(time_limit.mul_f64(0.6)),
                 seed: a.seed,
-                dead_end_penalty: a.dead_end_penalty,
+                dead_end_penalty: a
+                    .dead_end_penalty
+                    .unwrap_or(PlannerConfig::default().dead_end_penalty),
+                probability_first: match a.dead_end_penalty {
+                    Some(_) => None,
+                    None => PlannerConfig::default().probability_first,
+                },
                 // The rounds below estimate the goal probability when it cannot be exact.
                 estimate_rounds: 0,
                 ..PlannerConfig::default()

@@ -81,6 +81,13 @@ pub struct PlannerConfig {
     /// When LRTDP or iLAO* could not solve a state in time, act by determinising and
     /// replanning there instead of following unconverged values.
     pub fallback: bool,
+    /// Under the goal-probability metric, after converging with `dead_end_penalty`, search
+    /// again with this (larger) penalty, in typical step costs, and keep the result if it
+    /// converges to a higher goal probability (None: do not). A penalty `D` lets the search
+    /// trade probability for steps: a policy can lose up to `C / D` of the largest goal
+    /// probability, `C` being the expected steps of the best policy that reaches it, so the
+    /// second search brings the loss down by a factor of `probability_first / dead_end_penalty`.
+    pub probability_first: Option<f64>,
 }
 
 impl Default for PlannerConfig {
@@ -97,6 +104,7 @@ impl Default for PlannerConfig {
             estimate_rounds: 1000,
             estimate_turns: 1000,
             fallback: true,
+            probability_first: Some(1e6),
         }
     }
 }
@@ -393,11 +401,79 @@ impl<'t> Planner<'t> {
         (reached as f64 / ran as f64, ran)
     }
 
+    /// The second search of [`PlannerConfig::probability_first`], after a converged first
+    /// one: from the first search's values (a lower bound of the new ones, as values grow with
+    /// the penalty), with every label cleared. Its result is kept only when it converges within
+    /// the budget to a higher exact goal probability; otherwise the search space is put back
+    /// as the first search left it. Returns whether the result was kept.
+    fn probability_first(&mut self, starts: &[(f64, State)], budget: &Budget) -> bool {
+        let Some(big) = self.config.probability_first else {
+            return false;
+        };
+        let unit = self.model.typical_cost();
+        let new_dead = big * unit + self.model.goal_cost().max(0.0);
+        if self.model.task.metric != crate::ppddl::task::Metric::MaximizeGoalProbability
+            || new_dead <= self.space.dead_value
+            || self.config.algorithm == Algorithm::Replan
+        {
+            return false;
+        }
+        let limit = self.config.exact_limit;
+        let Some(before) = policy::goal_probability(&self.model, &self.policy(), starts, limit)
+        else {
+            return false;
+        };
+        if before >= 1.0 - 1e-9 {
+            return false;
+        }
+        // What to put back: the nodes so far, and per node what the search changes.
+        let n = self.space.nodes.len();
+        let saved: Vec<(f64, u32, bool, bool, bool)> = self
+            .space
+            .nodes
+            .iter()
+            .map(|x| (x.value, x.best, x.solved, x.expanded, x.dead))
+            .collect();
+        let old_dead = self.space.dead_value;
+        self.space.dead_value = new_dead;
+        for x in &mut self.space.nodes {
+            if x.dead {
+                x.value = new_dead;
+            }
+            x.solved = x.goal || x.dead;
+        }
+        let converged = self.search(starts, budget);
+        let after = converged
+            .then(|| policy::goal_probability(&self.model, &self.policy(), starts, limit))
+            .flatten();
+        if after.is_some_and(|p| p > before + 1e-9) {
+            return true;
+        }
+        for x in self.space.nodes.drain(n..) {
+            self.space.index.remove(&x.state);
+        }
+        self.space.dead_value = old_dead;
+        for (x, &(value, best, solved, expanded, dead)) in self.space.nodes.iter_mut().zip(&saved) {
+            x.value = value;
+            x.best = best;
+            x.solved = solved;
+            x.dead = dead;
+            if !expanded {
+                x.expanded = false;
+                x.edges.clear();
+            }
+        }
+        false
+    }
+
     /// Searches from `starts` and sums up the result.
     pub fn solve_starts(&mut self, starts: &[(f64, State)]) -> PlanResult {
         let t0 = Instant::now();
         let budget = Budget::new(self.config.time_limit);
         let converged = self.search(starts, &budget);
+        if converged {
+            self.probability_first(starts, &budget);
+        }
         let policy = self.policy();
         // Exact only for a converged search: elsewhere [`Planner::act`] does not follow the
         // policy's unconverged greedy actions (it replans), so the estimate says what it does.
