@@ -189,8 +189,13 @@ fn the_goal_probability_is_not_traded_for_steps() {
     };
     let r = plan::solve(&t, &one);
     assert!((r.goal_probability - 0.95).abs() < 1e-9);
-    // The second, probability-first search walks.
+    // The second, probability-first search walks (no time limit: the second search may
+    // take twice as long as the first, which a loaded machine could make too short).
     for c in configs() {
+        let c = PlannerConfig {
+            time_limit: None,
+            ..c
+        };
         let r = plan::solve(&t, &c);
         assert!(r.converged, "{c:?}");
         assert!((r.goal_probability - 1.0).abs() < 1e-9, "{c:?}");

@@ -205,8 +205,13 @@ fn turn_limit_policy(
             )
         })
         .flatten();
-    if stationary.is_some_and(|p| p >= 1.0 - 1e-12) {
-        return (None, stationary);
+    // Only where the turn limit bites on a converged search's policy: it cannot bite on the
+    // optimum where it does not bite on a policy whose probability of ever reaching the goal
+    // is the largest (up to what the search leaves, see `PlannerConfig::probability_first`);
+    // and an unconverged search's space is too large to be explored whole in time.
+    match stationary {
+        Some(p) if p < result.goal_probability - 1e-6 => {}
+        _ => return (None, stationary),
     }
     // At most a fifth of the time limit and half of what is left, so the rounds keep time
     // to replan if it gives up.

@@ -402,7 +402,7 @@ impl<'t> Planner<'t> {
     }
 
     /// The second search of [`PlannerConfig::probability_first`], after a converged first
-    /// one: from the first search's values (a lower bound of the new ones, as values grow with
+    /// one, to the same relative precision: from the first search's values (a lower bound of the new ones, as values grow with
     /// the penalty), with every label cleared. Its result is kept only when it converges within
     /// the budget to a higher exact goal probability; otherwise the search space is put back
     /// as the first search left it. Returns whether the result was kept.
@@ -442,7 +442,12 @@ impl<'t> Planner<'t> {
             }
             x.solved = x.goal || x.dead;
         }
+        // The same relative precision as the first search: residuals of ε in steps there
+        // are residuals of ε · D'/D here (goal probabilities to ε / D either way).
+        let epsilon = self.epsilon;
+        self.epsilon = epsilon * new_dead / old_dead;
         let converged = self.search(starts, budget);
+        self.epsilon = epsilon;
         let after = converged
             .then(|| policy::goal_probability(&self.model, &self.policy(), starts, limit))
             .flatten();
@@ -472,7 +477,15 @@ impl<'t> Planner<'t> {
         let budget = Budget::new(self.config.time_limit);
         let converged = self.search(starts, &budget);
         if converged {
-            self.probability_first(starts, &budget);
+            // With a time limit, at most twice as long as the first search (and half a
+            // second): proving a large region hopeless takes about D' / D times as many
+            // backups as with D.
+            let first = t0.elapsed();
+            let second = match self.config.time_limit {
+                Some(_) => budget.slice((first * 2).max(Duration::from_millis(500))),
+                None => budget,
+            };
+            self.probability_first(starts, &second);
         }
         let policy = self.policy();
         // Exact only for a converged search: elsewhere [`Planner::act`] does not follow the
