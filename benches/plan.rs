@@ -1,7 +1,8 @@
 //! Planner timings: `cargo bench --bench plan`. For a few problems of each IPPC-2006 domain
 //! and the learned Treasure Game domain: the median wall time of `solve` (LRTDP and iLAO*
 //! with h_ff; 5 runs), the states it touched and the goal probability; then the heuristics'
-//! evaluation rate on the largest blocksworld problem. Needs the corpus (`../shared/ppddl`
+//! evaluation rate on the largest blocksworld problem, and the finite-horizon optimum's time
+//! (`plan::horizon::solve`, 200 turns) on a few problems. Needs the corpus (`../shared/ppddl`
 //! or `TSC_PPDDL_CORPUS`); without it, it says so and stops.
 
 use std::path::{Path, PathBuf};
@@ -107,6 +108,41 @@ fn main() {
         println!("{name:<28} {} {}", cells[0], cells[1]);
     }
     println!("(x: exact goal probability; ~: estimated; median of 5 runs, 30 s limit)");
+    // The finite-horizon optimum over the whole reachable space (200 turns), where the turn
+    // limit bites (pitchcatch) and where it does not (drive).
+    for (d, p) in [
+        ("pitchcatch", "p05.pddl"),
+        ("pitchcatch", "p08.pddl"),
+        ("drive", "p15.pddl"),
+    ] {
+        let Some(task) = load(&problem(&ippc, d, p)) else {
+            continue;
+        };
+        let model = Model::new(&task);
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let h = tsc::plan::horizon::solve(
+                &model,
+                &task.init,
+                200,
+                |_| None,
+                300_000,
+                &tsc::plan::Budget::unlimited(),
+            );
+            times.push(t.elapsed());
+            last = h;
+        }
+        if let Some(h) = last {
+            println!(
+                "horizon optimum {d}/{p}: {:.2} ms, {} states, goal probability within 200 turns {:.4}",
+                median(times).as_secs_f64() * 1e3,
+                h.states,
+                h.goal_probability
+            );
+        }
+    }
     // Heuristic evaluation rate on the largest blocksworld problem.
     if let Some(task) = load(&problem(&ippc, "blocksworld", "p15.pddl")) {
         let model = Model::new(&task);
