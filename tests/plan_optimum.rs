@@ -365,3 +365,104 @@ fn the_rounds_reach_the_optimum_within_the_turn_limit() {
         );
     }
 }
+
+fn atom(task: &Task, name: &str) -> u32 {
+    task.atoms
+        .iter()
+        .position(|a| a == name)
+        .unwrap_or_else(|| panic!("no atom `{name}`")) as u32
+}
+
+fn action(task: &Task, name: &str) -> usize {
+    task.actions
+        .iter()
+        .position(|a| a.name == name)
+        .unwrap_or_else(|| panic!("no action `{name}`"))
+}
+
+/// The successor distribution of `name` in `s`, as (probability, sorted true atoms).
+fn successors(task: &Task, name: &str, s: &State) -> Vec<(f64, Vec<String>)> {
+    let a = &task.actions[action(task, name)];
+    assert!(a.applicable(s), "{name} applies");
+    let mut out: Vec<(f64, Vec<String>)> = a
+        .outcomes(s)
+        .iter()
+        .map(|o| {
+            let t = o.apply(s);
+            let mut names: Vec<String> =
+                t.atoms().map(|x| task.atoms[x as usize].clone()).collect();
+            names.sort();
+            (o.prob, names)
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// The grounding of the two domains behind the nine problems, against the PPDDL text read by
+/// hand (mdpsim's semantics): effect conditions read the state before the action, a
+/// `probabilistic` summing to less than 1 leaves the rest as no change, deletes come before
+/// adds, independent `probabilistic` effects multiply.
+#[test]
+fn drive_and_exploding_blocks_ground_as_the_text_says() {
+    let Some(dir) = corpus() else { return };
+    let ippc = dir.join("ippc2006");
+    // exploding-blocksworld p04: b5 is held; putting it down destroys the table with 2/5
+    // while b5 has not detonated, and never once it has.
+    let t = load(&ippc.join("ex-blocksworld/p04.pddl"));
+    let mut s = t.init[0].1.clone();
+    let pick = &t.actions[action(&t, "(pick-up b5 b4)")];
+    assert_eq!(pick.outcomes(&s).len(), 1);
+    s = pick.outcomes(&s)[0].apply(&s);
+    let outs = successors(&t, "(put-down b5)", &s);
+    assert_eq!(outs.len(), 2);
+    assert!((outs[0].0 - 0.4).abs() < 1e-12 && (outs[1].0 - 0.6).abs() < 1e-12);
+    let destroyed = &outs[0].1;
+    for gone in ["(no-destroyed-table)", "(no-detonated b5)", "(holding b5)"] {
+        assert!(!destroyed.iter().any(|a| a == gone), "{gone}");
+    }
+    assert!(destroyed.iter().any(|a| a == "(on-table b5)"));
+    assert!(outs[1].1.iter().any(|a| a == "(no-destroyed-table)"));
+    let mut detonated = s.clone();
+    detonated.set(atom(&t, "(no-detonated b5)"), false);
+    let outs = successors(&t, "(put-down b5)", &detonated);
+    assert_eq!(outs.len(), 1);
+    assert!(outs[0].1.iter().any(|a| a == "(no-destroyed-table)"));
+    // Putting b5 back on b4: b4 is destroyed with 1/10.
+    let outs = successors(&t, "(put-on-block b5 b4)", &s);
+    assert!((outs[0].0 - 0.1).abs() < 1e-12);
+    assert!(!outs[0].1.iter().any(|a| a == "(no-destroyed b4)"));
+
+    // drive p01: at (c0, c0) heading east, an east–west light is green with 9/10 ...
+    let t = load(&ippc.join("drive/p01.pddl"));
+    let s = t.init[0].1.clone();
+    let outs = successors(&t, "(look_at_light c0 c0)", &s);
+    assert_eq!(outs.len(), 2);
+    assert!((outs[0].0 - 0.1).abs() < 1e-12 && (outs[1].0 - 0.9).abs() < 1e-12);
+    assert!(outs[1].1.iter().any(|a| a == "(light_color green)"));
+    assert!(!outs[1].1.iter().any(|a| a == "(light_color unknown)"));
+    // ... then going straight east on a short road: heading east is deleted and added (it
+    // stays), and the car dies with 1/50 (the medium and long roads' `when`s do not hold).
+    let mut green = s.clone();
+    green.set(atom(&t, "(light_color unknown)"), false);
+    green.set(atom(&t, "(light_color green)"), true);
+    let outs = successors(&t, "(proceed c0 c0 c1 c0 east east short straight)", &green);
+    assert_eq!(outs.len(), 2);
+    assert!((outs[0].0 - 0.02).abs() < 1e-12);
+    for (_, atoms) in &outs {
+        assert!(atoms.iter().any(|a| a == "(heading east)"));
+        assert!(atoms.iter().any(|a| a == "(at c1 c0)"));
+        assert!(atoms.iter().any(|a| a == "(light_color unknown)"));
+    }
+    assert!(!outs[0].1.iter().any(|a| a == "(alive)"));
+    // Waiting at a red quick light: dies with 1/100, turns green with 1/2, independently.
+    let mut red = s.clone();
+    red.set(atom(&t, "(light_color unknown)"), false);
+    red.set(atom(&t, "(light_color red)"), true);
+    let outs = successors(&t, "(wait_on_light c0 c0)", &red);
+    let p: Vec<f64> = outs.iter().map(|o| o.0).collect();
+    assert_eq!(outs.len(), 4, "{p:?}");
+    for (want, got) in [0.005, 0.005, 0.495, 0.495].iter().zip(&p) {
+        assert!((want - got).abs() < 1e-12, "{p:?}");
+    }
+}
