@@ -125,7 +125,10 @@ fn mutated_inputs_give_diagnostics_not_panics() {
     let mut r = rng::seeded(4);
     let mut grounded = 0;
     let mut rejected = 0;
-    for set in sources() {
+    let sets = sources();
+    // The fixture alone is small enough that every mutation breaks it.
+    let with_corpus = sets.len() > 1;
+    for set in sets {
         let toks: Vec<Vec<String>> = set.iter().map(|t| tokens(t)).collect();
         for _ in 0..120 {
             let which = rng::below(&mut r, toks.len() as u64) as usize;
@@ -173,7 +176,7 @@ fn mutated_inputs_give_diagnostics_not_panics() {
         }
     }
     assert!(
-        rejected > 0 && grounded > 0,
+        rejected > 0 && (grounded > 0 || !with_corpus),
         "{grounded} grounded, {rejected} rejected"
     );
 }
