@@ -131,6 +131,54 @@ fn the_treasure_game_plans_to_the_goal_from_other_seeds() {
 }
 
 #[test]
+fn the_trace_has_a_line_per_option_run_and_per_rollout() {
+    let d = temp("trace");
+    let path = d.join("t.jsonl");
+    let r = tsc(&[
+        "plan",
+        VAULT,
+        "--rollouts",
+        "5",
+        "--format",
+        "json",
+        "--trace",
+        path.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let ends: Vec<&serde_json::Value> = lines
+        .iter()
+        .filter(|l| l.get("reached_goal").is_some())
+        .collect();
+    assert_eq!(ends.len(), 5);
+    let runs = lines.len() - ends.len();
+    let total: u64 = ends.iter().map(|e| e["options"].as_u64().unwrap()).sum();
+    assert_eq!(runs as u64, total);
+    let mean = v["mean_options"].as_f64().unwrap();
+    assert!((mean - total as f64 / 5.0).abs() < 1e-9, "{mean} {total}");
+    let reached = ends.iter().filter(|e| e["reached_goal"] == true).count() as f64;
+    assert_eq!(reached / 5.0, v["world_success_rate"].as_f64().unwrap());
+    let first = &lines[0];
+    assert_eq!(first["rollout"], 0);
+    assert_eq!(first["option"], 1);
+    let obs = first["observation"].as_object().unwrap();
+    assert!(
+        !obs.is_empty() && obs.values().all(|x| x.is_number()),
+        "{first}"
+    );
+    // An unwritable trace is an error before any work.
+    let r = tsc(&["plan", VAULT, "--trace", "/nonexistent/dir/t.jsonl"]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("cannot write"));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
 fn the_treasure_game_is_fetched_and_brought_home() {
     let v = plan_world("examples/treasure.tw", "0", "200");
     assert_eq!(v["rollouts"], 200);

@@ -159,6 +159,24 @@ pub fn next_symbols(
     best.map(|(_, n)| n)
 }
 
+/// One option run in the world, as [`rollout`] reports it to its observer.
+pub struct Step<'a> {
+    /// 1 for the rollout's first option.
+    pub index: usize,
+    /// The true symbols before the option ran.
+    pub before: &'a [usize],
+    /// The task action chosen.
+    pub action: usize,
+    pub ended: crate::discover::Ended,
+    pub primitive_steps: usize,
+    /// The observed state after it.
+    pub observation: &'a [f64],
+    /// The true symbols after it (as decided from the observation).
+    pub after: &'a [usize],
+    /// Whether the run surprised the model (the caller then plans around it).
+    pub surprise: bool,
+}
+
 /// Runs of one action from one abstract state with the same result beyond which the policy
 /// counts as going round a cycle the model does not see (the option's cannot-start cases
 /// sent back by a fallback, say).
@@ -206,7 +224,7 @@ fn repeated_unlikely(
 /// where it can and states where it cannot, the foot of a ladder and the floor beside it), and
 /// the surprises so far: the (abstract state, action) pairs whose run the model did not
 /// foresee (the option could not start, or no outcome explained what followed), so that the
-/// caller can plan around them.
+/// caller can plan around them. `observe` sees each option run.
 #[allow(clippy::too_many_arguments)]
 pub fn rollout<E: Env>(
     env: &E,
@@ -217,6 +235,7 @@ pub fn rollout<E: Env>(
     max_options: usize,
     step_cap: usize,
     rng: &mut Rng,
+    observe: &mut dyn FnMut(&Step),
 ) -> Rollout {
     let mut s = env.reset(rng);
     let mut obs = Vec::new();
@@ -258,47 +277,88 @@ pub fn rollout<E: Env>(
         }
         let part = &c.model.partitioning.partitions[c.model.operators[op].partition];
         let opt = c.options[part.option];
-        let part = part.clone();
         let run = crate::discover::execute(env, opt, &mut s, rng, step_cap);
         r.options += 1;
         r.primitive_steps += run.steps;
         env.observe(&s, &mut obs);
+        let before = symbols.clone();
+        let surprised = surprises.len();
         if run.ended == crate::discover::Ended::CannotStart {
             r.could_not_start += 1;
             r.reread += 1;
             surprises.push((state.clone(), a));
             symbols = abstract_observation(c, &obs);
-            continue;
+        } else {
+            symbols = advance(
+                c,
+                task,
+                binding,
+                &state,
+                a,
+                &symbols,
+                &obs,
+                &mut repeats,
+                &mut surprises,
+                &mut r,
+            );
         }
-        match next_symbols(c, &symbols, op, &obs, 4.0) {
-            Some(n) => {
-                symbols = n;
-                let next = binding.state(task, &symbols);
-                if repeated_unlikely(task, &state, a, &next, &mut repeats) {
-                    surprises.push((state.clone(), a));
-                }
-            }
-            None => {
-                r.reread += 1;
-                // Every action of the same option from here would have done the same: those
-                // whose outcomes do not explain it either are surprises too.
-                for (b, &ob) in binding.operator_of_action.iter().enumerate() {
-                    if ob == usize::MAX || !task.actions[b].applicable(&state) {
-                        continue;
-                    }
-                    let same = c.model.partitioning.partitions[c.model.operators[ob].partition]
-                        .option
-                        == part.option;
-                    if b == a || (same && next_symbols(c, &symbols, ob, &obs, 4.0).is_none()) {
-                        surprises.push((state.clone(), b));
-                    }
-                }
-                symbols = abstract_observation(c, &obs);
-            }
-        }
+        observe(&Step {
+            index: r.options,
+            before: &before,
+            action: a,
+            ended: run.ended,
+            primitive_steps: run.steps,
+            observation: &obs,
+            after: &symbols,
+            surprise: surprises.len() > surprised,
+        });
     }
     if !r.reached_goal && env.goal(&s) {
         r.reached_goal = true;
     }
     r
+}
+
+/// The true symbols after action `a` ran from `state` (its symbols `symbols`) and `obs` was
+/// observed; records the surprises (see [`rollout`]).
+#[allow(clippy::too_many_arguments)]
+fn advance(
+    c: &Compiled,
+    task: &Task,
+    binding: &Binding,
+    state: &State,
+    a: usize,
+    symbols: &[usize],
+    obs: &[f64],
+    repeats: &mut HashMap<(State, usize), (u32, Option<State>)>,
+    surprises: &mut Vec<(State, usize)>,
+    r: &mut Rollout,
+) -> Vec<usize> {
+    let op = binding.operator_of_action[a];
+    let option = c.model.partitioning.partitions[c.model.operators[op].partition].option;
+    match next_symbols(c, symbols, op, obs, 4.0) {
+        Some(n) => {
+            let next = binding.state(task, &n);
+            if repeated_unlikely(task, state, a, &next, repeats) {
+                surprises.push((state.clone(), a));
+            }
+            n
+        }
+        None => {
+            r.reread += 1;
+            // Every action of the same option from here would have done the same: those
+            // whose outcomes do not explain it either are surprises too.
+            for (b, &ob) in binding.operator_of_action.iter().enumerate() {
+                if ob == usize::MAX || !task.actions[b].applicable(state) {
+                    continue;
+                }
+                let same = c.model.partitioning.partitions[c.model.operators[ob].partition].option
+                    == option;
+                if b == a || (same && next_symbols(c, symbols, ob, obs, 4.0).is_none()) {
+                    surprises.push((state.clone(), b));
+                }
+            }
+            abstract_observation(c, obs)
+        }
+    }
 }

@@ -51,6 +51,10 @@ pub struct Args {
     /// Write the policy graph to this file (Graphviz dot)
     #[arg(long, value_name = "FILE.dot")]
     pub emit_policy: Option<PathBuf>,
+    /// For a world: write every option run in the world to this file, one JSON object a line
+    /// (the symbols before and after, the action, how the option ended, the observation)
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub trace: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
@@ -384,6 +388,7 @@ pub fn run(args: Args) -> u8 {
             format: args.format,
             time_limit: args.time_limit,
             max_options: args.turns,
+            trace: args.trace.as_deref(),
         });
     }
     let (_map, task) = match load(&args.files, args.format) {

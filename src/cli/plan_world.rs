@@ -7,6 +7,7 @@ use crate::abstraction::naming::Style;
 use crate::plan::{Budget, Planner, PlannerConfig};
 use crate::ppddl::task::{Cond, State, Task};
 use serde_json::json;
+use std::io::Write;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -21,6 +22,8 @@ pub struct WorldArgs<'a> {
     pub time_limit: f64,
     /// Options one rollout may run at most.
     pub max_options: usize,
+    /// Where to write the trace of the rollouts (JSON lines).
+    pub trace: Option<&'a Path>,
 }
 
 /// Surprises a rollout replans around at most.
@@ -37,7 +40,48 @@ fn forbid(task: &Task, surprises: &[(State, usize)]) -> Task {
     t
 }
 
+/// One line of the trace: an option run of rollout `rollout`.
+fn trace_line(
+    c: &crate::abstraction::pipeline::Compiled,
+    task: &Task,
+    rollout: usize,
+    step: &closed_loop::Step,
+) -> serde_json::Value {
+    let names = |syms: &[usize]| -> Vec<&str> {
+        syms.iter().map(|&s| c.names.symbols[s].as_str()).collect()
+    };
+    let observation: serde_json::Map<String, serde_json::Value> = c
+        .model
+        .variables
+        .iter()
+        .zip(step.observation)
+        .map(|(n, &v)| (n.clone(), json!(v)))
+        .collect();
+    json!({
+        "rollout": rollout,
+        "option": step.index,
+        "before": names(step.before),
+        "action": task.actions[step.action].name.trim_start_matches('(').trim_end_matches(')'),
+        "ended": step.ended.as_str(),
+        "primitive_steps": step.primitive_steps,
+        "after": names(step.after),
+        "surprise": step.surprise,
+        "observation": observation,
+    })
+}
+
 pub fn run(a: &WorldArgs) -> u8 {
+    let mut trace = match a.trace.map(std::fs::File::create) {
+        None => None,
+        Some(Ok(f)) => Some(std::io::BufWriter::new(f)),
+        Some(Err(e)) => {
+            eprintln!(
+                "error: cannot write `{}`: {e}",
+                a.trace.expect("given").display()
+            );
+            return 1;
+        }
+    };
     let t0 = Instant::now();
     let (sim, c) =
         match super::compile::load_and_compile(a.world, a.seed, None, Style::Readable, a.format) {
@@ -77,6 +121,7 @@ pub fn run(a: &WorldArgs) -> u8 {
         })
         .collect();
     let binding = Binding::new(&c, &task);
+    let mut trace_error: Option<std::io::Error> = None;
     let t2 = Instant::now();
     let mut successes = 0usize;
     let mut options = 0usize;
@@ -144,6 +189,14 @@ pub fn run(a: &WorldArgs) -> u8 {
                 }
                 best.map(|(_, i)| i)
             };
+        let mut observe = |step: &closed_loop::Step| {
+            if let Some(w) = trace.as_mut() {
+                let line = trace_line(&c, &task, r, step);
+                if let Err(e) = writeln!(w, "{line}") {
+                    trace_error.get_or_insert(e);
+                }
+            }
+        };
         let out = closed_loop::rollout(
             &sim,
             &c,
@@ -153,12 +206,27 @@ pub fn run(a: &WorldArgs) -> u8 {
             a.max_options,
             step_cap,
             &mut rng,
+            &mut observe,
         );
+        if let Some(w) = trace.as_mut() {
+            let end =
+                json!({"rollout": r, "reached_goal": out.reached_goal, "options": out.options});
+            if let Err(e) = writeln!(w, "{end}") {
+                trace_error.get_or_insert(e);
+            }
+        }
         successes += out.reached_goal as usize;
         options += out.options;
         rereads += out.reread;
     }
     let run_s = t2.elapsed().as_secs_f64();
+    if let Some(e) = trace_error.or_else(|| trace.as_mut().and_then(|w| w.flush().err())) {
+        eprintln!(
+            "error: cannot write `{}`: {e}",
+            a.trace.expect("a trace was written").display()
+        );
+        return 1;
+    }
     let rate = if a.rollouts > 0 {
         successes as f64 / a.rollouts as f64
     } else {
