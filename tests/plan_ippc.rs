@@ -12,26 +12,14 @@
 //! ```
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Duration;
 use tsc::cli::plan::{plan_task, Options, Outcome};
 use tsc::plan::PlannerConfig;
 use tsc::ppddl::task::Task;
 
-fn corpus() -> Option<PathBuf> {
-    let dir = std::env::var_os("TSC_PPDDL_CORPUS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ppddl")));
-    if dir.join("ippc2006").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "notice: the PPDDL corpus is not at `{}` (set TSC_PPDDL_CORPUS); skipping",
-            dir.display()
-        );
-        None
-    }
-}
+mod corpus;
+use corpus::corpus;
 
 /// Loads a problem: alone when its file defines its domain, else with the folder's domain.
 fn load(problem: &Path) -> Result<Task, String> {

@@ -18,24 +18,12 @@
 //! (`drive/p01,ex-blocksworld/p04`, default: the nine where the table was below mGPT's count).
 
 use std::collections::{HashMap, VecDeque};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use tsc::plan::{PlannerConfig, Policy};
 use tsc::ppddl::task::{State, Task};
 
-fn corpus() -> Option<PathBuf> {
-    let dir = std::env::var_os("TSC_PPDDL_CORPUS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ppddl")));
-    if dir.join("ippc2006").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "notice: the PPDDL corpus is not at `{}` (set TSC_PPDDL_CORPUS); skipping",
-            dir.display()
-        );
-        None
-    }
-}
+mod corpus;
+use corpus::corpus;
 
 /// Loads a problem: alone when its file defines its domain, else with the folder's domain.
 fn load(problem: &Path) -> Task {
