@@ -121,6 +121,9 @@ pub fn parallel_map<T: Send>(
         .collect()
 }
 
+/// Noise transitions of one option that the precondition stage considers at most.
+const MAX_NOISE: usize = 2000;
+
 /// Per state variable: the width of the values it takes in the experience's states.
 fn variable_ranges(exp: &Experience) -> Vec<f64> {
     let dim = exp.variables.len();
@@ -170,6 +173,17 @@ pub fn abstract_experience(
     lap("partition", &mut timings);
 
     // 2. Preconditions.
+    // The noise each partition's negatives may draw on: at most `MAX_NOISE` of an option's,
+    // evenly spaced (the grouping is quadratic in it; an option with that much noise has an
+    // effect DBSCAN does not resolve, not a few rare runs).
+    let noise: Vec<Vec<usize>> = partitioning
+        .noise
+        .iter()
+        .map(|n| {
+            let step = n.len().div_ceil(MAX_NOISE).max(1);
+            n.iter().step_by(step).copied().collect()
+        })
+        .collect();
     let radius: Vec<f64> = variable_ranges(exp)
         .iter()
         .map(|r| r * params.partition.unlike_noise)
@@ -212,7 +226,7 @@ pub fn abstract_experience(
             }
             // And, one group per effect, the option's noise transitions (too few alike to
             // form a partition) whose effect is not this partition's.
-            for g in part.unexplained_noise(exp, &partitioning.noise[o], &radius) {
+            for g in part.unexplained_noise(exp, &noise[o], &radius) {
                 others.push(
                     g.iter()
                         .map(|&t| exp.transitions[t].state.as_slice())

@@ -33,7 +33,8 @@ pub struct OperatorParams {
     pub certain: f64,
     /// Bandwidths by which a symbol's support is widened for the candidate test.
     pub support_bandwidths: f64,
-    /// Combinations examined per partition at most (the first ones in order).
+    /// Combinations examined per partition at most (those of the first start states, in
+    /// the order of the partition's transitions).
     pub max_combinations: usize,
 }
 
@@ -150,6 +151,9 @@ pub fn operators_of(
         }
         let mut idx = vec![0usize; per.len()];
         loop {
+            if combos.len() >= params.max_combinations {
+                break 'starts;
+            }
             combos.insert(idx.iter().enumerate().map(|(k, &i)| per[k][i]).collect());
             let mut k = 0;
             while k < idx.len() {
@@ -168,7 +172,7 @@ pub fn operators_of(
     let mut ops = Vec::new();
     let mut state = vec![0.0; nvars];
     let mut buf = Vec::new();
-    for idx in combos.iter().take(params.max_combinations) {
+    for idx in &combos {
         let combo: Vec<usize> = idx.iter().enumerate().map(|(k, &i)| cands[k][i]).collect();
         let mut total = 0.0;
         for _ in 0..params.samples {

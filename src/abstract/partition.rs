@@ -5,7 +5,7 @@
 //! Symbols, JAIR 2018, §4). Per option, transitions are grouped by exact mask, the masked next
 //! states of each group are clustered with DBSCAN (linfa-clustering; 5 points, noise dropped,
 //! as in the reference implementation, but eps 0.01 rather than 0.05; and noise points
-//! repeated exactly [`PartitionParams::min_repeats`] times make a cluster, a deterministic
+//! repeated bit for bit [`PartitionParams::min_repeats`] times or more make a cluster, a deterministic
 //! effect seen rarely, the gold put in the bag) and clusters whose start
 //! states overlap are
 //! merged into one probabilistic partition, an outcome's probability being its share of the
@@ -103,34 +103,17 @@ impl Partition {
     pub fn explains(&self, exp: &Experience, t: usize, radius: &[f64]) -> bool {
         let tr = &exp.transitions[t];
         let mask: Vec<usize> = (0..tr.mask.len()).filter(|&v| tr.mask[v]).collect();
-        // An effect is where the masked variables end; no change, where the option started.
-        let unchanged = mask.is_empty();
-        let point = |x: &'_ Transition| -> Vec<f64> {
-            if unchanged {
-                x.state.clone()
-            } else {
-                mask.iter().map(|&v| x.next_state[v]).collect()
-            }
-        };
-        let vars: Vec<usize> = if unchanged {
-            (0..tr.state.len()).collect()
-        } else {
-            mask.clone()
-        };
-        let a = point(tr);
         self.outcomes.iter().filter(|o| o.mask == mask).any(|o| {
-            o.transitions.iter().any(|&u| {
-                let b = point(&exp.transitions[u]);
-                vars.iter()
-                    .zip(a.iter().zip(&b))
-                    .all(|(&v, (x, y))| (x - y).abs() <= radius[v])
-            })
+            o.transitions
+                .iter()
+                .any(|&u| alike(tr, &exp.transitions[u], radius))
         })
     }
 
     /// The noise transitions among `noise` (of this partition's option) that it does not
     /// explain at `radius` (see [`Partition::explains`]), in groups of alike effects (the
-    /// same mask, and chained within `radius`): evidence that the option, from those start
+    /// same mask, and next states chained within `radius` on it; the runs that changed
+    /// nothing are one group): evidence that the option, from those start
     /// states, does something else. A door met closed twice among hundreds of runs through
     /// it open is the only evidence that its bolt matters.
     pub fn unexplained_noise(
@@ -145,17 +128,17 @@ impl Partition {
             .filter(|&t| !self.explains(exp, t, radius))
             .collect();
         // Single-linkage groups (union–find over the few points left).
-        let effect = |t: usize| {
-            let tr = &exp.transitions[t];
-            (&tr.mask, &tr.next_state)
-        };
         let mut parent: Vec<usize> = (0..left.len()).collect();
         for a in 0..left.len() {
             for b in a + 1..left.len() {
-                let ((ma, na), (mb, nb)) = (effect(left[a]), effect(left[b]));
-                let alike =
-                    ma == mb && (0..ma.len()).all(|v| !ma[v] || (na[v] - nb[v]).abs() <= radius[v]);
-                if alike {
+                let (ta, tb) = (&exp.transitions[left[a]], &exp.transitions[left[b]]);
+                // On the masked next state: runs that changed nothing make one group (split
+                // by where they started, each stray run weighed as much as a partition, and
+                // the preconditions came out worse).
+                let same_end = (0..ta.mask.len().min(radius.len()))
+                    .filter(|&v| ta.mask[v])
+                    .all(|v| (ta.next_state[v] - tb.next_state[v]).abs() <= radius[v]);
+                if ta.mask == tb.mask && same_end {
                     join(&mut parent, a, b);
                 }
             }
@@ -386,6 +369,20 @@ fn cluster_members(
     }
     by.retain(|t| !t.is_empty());
     by
+}
+
+/// Whether a transition is like an outcome's member: within `radius[v]` on every variable
+/// `v` of their (common) mask, of the next states; of the start states, for an empty mask
+/// (the option changed nothing, and where it did so is what tells two such runs apart).
+fn alike(a: &Transition, b: &Transition, radius: &[f64]) -> bool {
+    let within = |x: &[f64], y: &[f64], v: usize| (x[v] - y[v]).abs() <= radius[v];
+    if a.mask.iter().any(|&m| m) {
+        (0..a.mask.len().min(radius.len()))
+            .filter(|&v| a.mask[v])
+            .all(|v| within(&a.next_state, &b.next_state, v))
+    } else {
+        (0..a.state.len().min(radius.len())).all(|v| within(&a.state, &b.state, v))
+    }
 }
 
 /// The root of `i` in a union–find forest (halving the path on the way).
@@ -636,5 +633,36 @@ pub(crate) mod tests {
         assert!(!part.explains(&exp, 3, &radius));
         let groups = part.unexplained_noise(&exp, &[2, 3, 4, 5], &radius);
         assert_eq!(groups, vec![vec![3, 4], vec![5]]);
+    }
+
+    /// A gold put in the bag: four runs, each ending bit for bit in the same place, among
+    /// fifty of another effect. Too few for DBSCAN's five; an effect with `min_repeats` 3.
+    #[test]
+    fn an_effect_repeated_exactly_is_a_cluster_however_rare() {
+        let mut transitions: Vec<Transition> = (0..50)
+            .map(|i| transition(vec![0.1 + 0.002 * i as f64, 0.0], vec![0.9, 0.0], -1.0))
+            .collect();
+        for i in 0..4 {
+            transitions.push(transition(
+                vec![0.6, 0.001 * i as f64],
+                vec![0.6, 1.0],
+                -1.0,
+            ));
+        }
+        // Two alike but not equal: noise still.
+        transitions.push(transition(vec![0.4, 0.0], vec![0.4, 0.5], -1.0));
+        transitions.push(transition(vec![0.4, 0.0], vec![0.4, 0.5000001], -1.0));
+        let exp = experience(&["x", "bag"], "(interact, {})", transitions);
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(1));
+        let sizes: Vec<usize> = p.partitions.iter().map(|q| q.len()).collect();
+        assert_eq!(sizes, vec![50, 4], "{sizes:?}");
+        assert_eq!(p.noise[0], vec![54, 55]);
+        let never = PartitionParams {
+            min_repeats: 0,
+            ..Default::default()
+        };
+        let p = partition(&exp, &never, &mut rng::seeded(1));
+        assert_eq!(p.partitions.len(), 1);
+        assert_eq!(p.noise[0], vec![50, 51, 52, 53, 54, 55]);
     }
 }

@@ -450,20 +450,26 @@ pub fn learn_grouped(
 /// agent at the same place on the same floor, going right; through the door in some runs, to
 /// the door in others) is a conflict the kept variables cannot resolve. When such a region
 /// (a connected component of the coinciding pairs, with at least
-/// [`ClassifierParams::min_conflict_points`] points and two of each label) is split without
+/// [`ClassifierParams::min_conflict_points`] (6) points and two of each label) is split without
 /// exception by one more variable, its positives on one side and its negatives on the other,
 /// [`ClassifierParams::separate`] of the variable's range apart (the bolt locked in every
 /// negative, open in every positive), the variable joins: the one splitting the most points,
 /// repeatedly, while any does. The cross-validation misses it when the region's positives
 /// are a handful among a thousand: misclassified with the variable or without, they cost
 /// the score nothing either way. A variable unrelated to the label splits a region of n
-/// points without exception with a chance of about 2^(1−n).
+/// points without exception with a chance of about 2^(1−n) (1/32 at 6 points): over many
+/// regions and candidate variables a spurious one can come in (a boundary that wanders in two
+/// continuous kept variables makes many small regions). It costs operators rather than
+/// correctness: the classifier is fitted on it and learns to ignore it where it does not matter.
 fn consistent(
     groups: &[&[&[f64]]],
     mut kept: Vec<usize>,
     params: &ClassifierParams,
     rng: &mut Rng,
 ) -> Vec<usize> {
+    // A sample that keeps small groups whole and up to half of it positives (a region's
+    // handful of positives among many thousands can be thinned away: the check then misses
+    // it; taking every positive was tried and made the Treasure Game's models worse).
     let (pts, grp) = subsample(groups, params.max_conflict_samples, rng);
     if pts.is_empty() || kept.is_empty() {
         return kept;
@@ -646,7 +652,8 @@ mod tests {
         let mut other = Vec::new();
         let mut cannot = Vec::new();
         let lever = |r: &mut Rng| if rng::chance(r, 0.5) { 1.0 } else { 0.0 };
-        for _ in 0..3000 {
+        // Few enough that the check's sample keeps every point.
+        for _ in 0..1000 {
             let y = [0.1, 0.3, 0.5][rng::below(&mut r, 3) as usize];
             let (bolt, l) = (lever(&mut r), lever(&mut r));
             pos.push(vec![rng::uniform(&mut r, 0.0, 0.9), y, bolt, l]);

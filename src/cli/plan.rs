@@ -183,9 +183,9 @@ const HORIZON_STATES: usize = 300_000;
 
 /// When the metric is the goal probability and the rounds have a turn limit: the
 /// finite-horizon optimum over the whole reachable space, if that space is small enough and
-/// there is time, and if it scores more within the turn limit than the search's policy (or
-/// that policy's score within the limit cannot be computed); and the search's policy's exact
-/// probability within the limit, where it can be computed.
+/// there is time, and if it scores more within the turn limit than the search's policy; and
+/// the search's policy's exact probability within the limit, where it can be computed (when
+/// it cannot, neither is given).
 fn turn_limit_policy(
     planner: &Planner,
     result: &PlanResult,
