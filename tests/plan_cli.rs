@@ -3,7 +3,6 @@
 //! plan of two drives executed blindly reaches it with 0.9 · 0.9.
 
 use std::path::PathBuf;
-use std::process::Command;
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -11,17 +10,8 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-fn tsc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tsc"))
-        .args(args)
-        .output()
-        .expect("tsc runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod cli;
+use cli::tsc;
 
 fn path(name: &str) -> String {
     fixture(name).display().to_string()

@@ -1,22 +1,11 @@
 //! `tsc check`, `tsc fmt` and `tsc ground` on PPDDL files, through the built binary: exit
 //! codes, JSON output, warnings denied, byte-identical output on a second run.
 
-use std::process::Command;
-
 const OK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/ppddl/ok");
 const BAD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/ppddl");
 
-fn tsc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tsc"))
-        .args(args)
-        .output()
-        .expect("tsc runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+mod cli;
+use cli::tsc;
 
 fn ok(name: &str) -> String {
     format!("{OK}/{name}")

@@ -1,20 +1,8 @@
 //! `tsc check` (for `.tw`) and `tsc simulate` through the built binary: exit codes, output
 //! formats, determinism.
 
-use std::process::Command;
-
-fn tsc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tsc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+mod cli;
+use cli::tsc;
 
 #[test]
 fn check_is_silent_and_exits_0_on_the_shipped_worlds() {
