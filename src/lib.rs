@@ -20,5 +20,6 @@ pub mod world;
 
 pub mod plan;
 pub mod ppddl;
+pub mod refine;
 
 pub mod cli;

@@ -160,7 +160,9 @@ pub fn next_symbols(
 }
 
 /// One option run in the world, as [`rollout`] reports it to its observer.
-pub struct Step<'a> {
+pub struct Step<'a, S> {
+    /// The world's state before the option ran (where the refinement loop explores again).
+    pub state_before: &'a S,
     /// 1 for the rollout's first option.
     pub index: usize,
     /// The true symbols before the option ran.
@@ -235,7 +237,7 @@ pub fn rollout<E: Env>(
     max_options: usize,
     step_cap: usize,
     rng: &mut Rng,
-    observe: &mut dyn FnMut(&Step),
+    observe: &mut dyn FnMut(&Step<E::State>),
 ) -> Rollout {
     let mut s = env.reset(rng);
     let mut obs = Vec::new();
@@ -277,6 +279,7 @@ pub fn rollout<E: Env>(
         }
         let part = &c.model.partitioning.partitions[c.model.operators[op].partition];
         let opt = c.options[part.option];
+        let start = s.clone();
         let run = crate::discover::execute(env, opt, &mut s, rng, step_cap);
         r.options += 1;
         r.primitive_steps += run.steps;
@@ -303,6 +306,7 @@ pub fn rollout<E: Env>(
             );
         }
         observe(&Step {
+            state_before: &start,
             index: r.options,
             before: &before,
             action: a,

@@ -33,6 +33,45 @@ pub struct Compiled {
     pub timings: Vec<StageTime>,
 }
 
+/// Why no goal was found: what the experience says of the world's goal.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GoalEvidence {
+    pub transitions: usize,
+    /// Option runs that ended where the world's goal holds (the simulator's own test).
+    pub reached: usize,
+    /// Observed states (starts, and after each run) considered.
+    pub states: usize,
+    /// Of those, the ones where the goal, evaluated on the observed vector alone, holds.
+    pub observed_goal: usize,
+    /// Of those, the ones where it cannot be decided from the observed vector.
+    pub undecided: usize,
+}
+
+impl GoalEvidence {
+    pub fn of(exp: &Experience, goal_of: &dyn Fn(&[f64]) -> Option<bool>) -> GoalEvidence {
+        let mut e = GoalEvidence {
+            transitions: exp.transitions.len(),
+            reached: exp.transitions.iter().filter(|t| t.goal).count(),
+            states: 0,
+            observed_goal: 0,
+            undecided: 0,
+        };
+        let states = exp
+            .starts
+            .iter()
+            .chain(exp.transitions.iter().map(|t| &t.next_state));
+        for s in states {
+            e.states += 1;
+            match goal_of(s) {
+                Some(true) => e.observed_goal += 1,
+                Some(false) => {}
+                None => e.undecided += 1,
+            }
+        }
+        e
+    }
+}
+
 #[derive(Debug, Clone)]
 pub enum CompileError {
     NoOptions,
@@ -40,7 +79,7 @@ pub enum CompileError {
     /// The experience's options are not the world's.
     Options(String),
     /// No combination of symbols satisfies the world's goal.
-    NoGoal,
+    NoGoal(GoalEvidence),
     /// The emitted PPDDL does not check: a bug of the pass.
     Emit(Vec<crate::diag::Diagnostic>),
 }
@@ -56,10 +95,38 @@ impl std::fmt::Display for CompileError {
             CompileError::Options(e) => {
                 write!(f, "the experience's options do not fit the world: {e}")
             }
-            CompileError::NoGoal => write!(
-                f,
-                "no combination of the learned symbols satisfies the world's goal"
-            ),
+            CompileError::NoGoal(e) => {
+                write!(
+                    f,
+                    "no combination of the learned symbols satisfies the world's goal"
+                )?;
+                if e.undecided == e.states {
+                    write!(
+                        f,
+                        "\n  note: the goal cannot be decided from the observed state vector: it reads state that `observe` does not show"
+                    )?;
+                } else if e.reached == 0 {
+                    write!(
+                        f,
+                        "\n  note: exploration never reached the goal: 0 of {} option runs ended in a goal state",
+                        e.transitions
+                    )?;
+                } else {
+                    write!(
+                        f,
+                        "\n  note: exploration reached the goal in {} of {} option runs; {} of {} observed states satisfy the goal on what `observe` shows",
+                        e.reached, e.transitions, e.observed_goal, e.states
+                    )?;
+                }
+                if e.undecided > 0 && e.undecided < e.states {
+                    write!(
+                        f,
+                        "\n  note: on {} of {} observed states the goal reads state that `observe` does not show",
+                        e.undecided, e.states
+                    )?;
+                }
+                Ok(())
+            }
             CompileError::Emit(_) => write!(
                 f,
                 "the emitted domain does not check (a bug of `tsc compile`)"
@@ -126,7 +193,10 @@ pub fn compile<E: Env + Sync>(
     let model = super::abstract_experience(&experience, &goal_of, &config.params, seed, progress);
     timings.extend(model.timings.iter().cloned());
     if model.goal.is_none() {
-        return Err(CompileError::NoGoal);
+        return Err(CompileError::NoGoal(GoalEvidence::of(
+            &experience,
+            &goal_of,
+        )));
     }
     let t = Instant::now();
     let names = naming::names(&model, config.style, describe);

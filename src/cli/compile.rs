@@ -51,6 +51,10 @@ pub struct Args {
     /// How operators and symbols are named
     #[arg(long, value_enum, default_value_t = Names::Readable)]
     pub names: Names,
+    /// Rounds of refinement: plan, run the plan in the world, explore again where the model
+    /// was wrong, recompile (0: none)
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub refine: usize,
     /// Format of the diagnostics
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -95,13 +99,27 @@ pub fn progress_printer() -> impl Fn(&str, usize, usize) + Sync {
 }
 
 /// Loads the world and compiles it (shared with `tsc plan WORLD`).
+/// How `load_and_compile` refines (none: compile once).
+pub struct Refining<'a> {
+    pub refine: &'a crate::refine::RefineConfig,
+    pub run: &'a crate::refine::RunConfig,
+}
+
+/// What `load_and_compile` gives: the world, the model kept, and the refinement rounds.
+pub struct Loaded {
+    pub sim: Simulator,
+    pub compiled: Compiled,
+    pub rounds: Vec<crate::refine::Round>,
+}
+
 pub fn load_and_compile(
     world_path: &Path,
     seed: u64,
     from_experience: Option<&Path>,
     style: Style,
     format: Format,
-) -> Result<(Simulator, Compiled), u8> {
+    refining: Option<Refining>,
+) -> Result<Loaded, u8> {
     let (world, mut map) = match crate::world::load_path(world_path) {
         Ok(x) => x,
         Err((map, diags)) => {
@@ -128,21 +146,52 @@ pub fn load_and_compile(
     let names = WorldNames::new(sim.world());
     let progress = progress_printer();
     let name = world_path.display().to_string();
-    match pipeline::compile(&sim, &name, &names, &config, seed, experience, &progress) {
-        Ok(c) => {
+    let result = match &refining {
+        None => pipeline::compile(&sim, &name, &names, &config, seed, experience, &progress)
+            .map(|c| (c, Vec::new()))
+            .map_err(crate::refine::RefineError::Compile),
+        Some(r) => crate::refine::refine(
+            &sim, &name, &names, &config, seed, experience, r.refine, r.run, &progress,
+        )
+        .map(|r| (r.compiled, r.rounds)),
+    };
+    match result {
+        Ok((c, rounds)) => {
             drop(names);
-            Ok((sim, c))
+            Ok(Loaded {
+                sim,
+                compiled: c,
+                rounds,
+            })
         }
-        Err(CompileError::Emit(diags)) => {
-            eprintln!("error: {}", CompileError::Emit(vec![]));
+        Err(crate::refine::RefineError::Ground(map, diags)) => {
+            eprintln!("error: the compiled domain does not ground (a bug of `tsc compile`)");
             super::report(&map, &diags, format);
             Err(1)
         }
-        Err(e @ CompileError::NoGoal) => {
-            eprintln!("error: {e}\n  help: exploration may not have reached the goal's states; try another `--seed`");
-            Err(1)
+        Err(crate::refine::RefineError::Compile(e)) => Err(compile_error(&sim, &map, e, format)),
+    }
+}
+
+/// Reports a failed compile; the exit code.
+fn compile_error(
+    sim: &Simulator,
+    map: &crate::diag::SourceMap,
+    e: CompileError,
+    format: Format,
+) -> u8 {
+    match e {
+        CompileError::Emit(diags) => {
+            eprintln!("error: {}", CompileError::Emit(vec![]));
+            super::report(map, &diags, format);
+            1
         }
-        Err(e) => Err(super::fail(e)),
+        e @ CompileError::NoGoal(_) => {
+            let _ = sim;
+            eprintln!("error: {e}");
+            1
+        }
+        e => super::fail(e),
     }
 }
 
@@ -263,6 +312,44 @@ pub fn print_summary(c: &Compiled, world: &str) {
     eprintln!("  seconds: {} (total {total:.2})", stages.join(", "));
 }
 
+/// The refinement rounds, one line each, on stderr.
+pub fn print_rounds(rounds: &[crate::refine::Round]) {
+    for r in rounds {
+        eprintln!(
+            "  refine round {}: +{} transitions ({} in all), {} operators, model goal probability {:.3}, world {:.3}, {} surprises, compile {:.2} s",
+            r.round,
+            r.new_transitions,
+            r.transitions,
+            r.operators,
+            r.goal_probability,
+            r.world_success,
+            r.surprises,
+            r.compile_s
+        );
+    }
+}
+
+/// The rounds as JSON.
+pub fn rounds_json(rounds: &[crate::refine::Round]) -> Value {
+    Value::Array(
+        rounds
+            .iter()
+            .map(|r| {
+                json!({
+                    "round": r.round,
+                    "new_transitions": r.new_transitions,
+                    "transitions": r.transitions,
+                    "operators": r.operators,
+                    "model_goal_probability": r.goal_probability,
+                    "world_success_rate": r.world_success,
+                    "surprises": r.surprises,
+                    "compile_s": r.compile_s,
+                })
+            })
+            .collect(),
+    )
+}
+
 fn write(path: &Path, text: &str) -> Result<(), u8> {
     std::fs::write(path, text)
         .map_err(|e| super::fail(format!("cannot write `{}`: {e}", path.display())))
@@ -273,16 +360,30 @@ pub fn run(args: Args) -> u8 {
         Names::Readable => Style::Readable,
         Names::Numeric => Style::Numeric,
     };
-    let (_sim, c) = match load_and_compile(
+    let rcfg = crate::refine::RefineConfig {
+        rounds: args.refine,
+        ..crate::refine::RefineConfig::default()
+    };
+    let run_cfg = crate::refine::RunConfig {
+        seed: args.seed,
+        ..crate::refine::RunConfig::default()
+    };
+    let loaded = match load_and_compile(
         &args.world,
         args.seed,
         args.from_experience.as_deref(),
         style,
         args.format,
+        (args.refine > 0).then_some(Refining {
+            refine: &rcfg,
+            run: &run_cfg,
+        }),
     ) {
         Ok(x) => x,
         Err(code) => return code,
     };
+    print_rounds(&loaded.rounds);
+    let c = loaded.compiled;
     let world = args.world.display().to_string();
     let base: PathBuf = match &args.out {
         Some(p) => p.clone(),

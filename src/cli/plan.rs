@@ -55,6 +55,10 @@ pub struct Args {
     /// (the symbols before and after, the action, how the option ended, the observation)
     #[arg(long, value_name = "FILE.jsonl")]
     pub trace: Option<PathBuf>,
+    /// For a world: rounds of refinement before the final run (plan, run in the world, explore
+    /// again where the model was wrong, recompile); 0 switches it off
+    #[arg(long, default_value_t = 2, value_name = "N")]
+    pub refine: usize,
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
@@ -389,6 +393,7 @@ pub fn run(args: Args) -> u8 {
             time_limit: args.time_limit,
             max_options: args.turns,
             trace: args.trace.as_deref(),
+            refine: args.refine,
         });
     }
     let (_map, task) = match load(&args.files, args.format) {

@@ -1,0 +1,522 @@
+//! Planning a compiled world and running the plan in the world; the refinement loop.
+//!
+//! Takes a world behind [`Env`] and its [`Compiled`] model; gives a [`WorldRun`]: the plan,
+//! the model's goal probability and how often the world's own goal was reached when the
+//! policy's options run in the world closed loop ([`run_in_world`]), with the places where the
+//! model was wrong (its surprises). [`refine`] is the seed paper's future work, done: plan, run,
+//! collect new experience aimed at the surprises (the surprising option again from the state
+//! where it surprised, then a short walk of options from where it led), recompile from the
+//! merged experience, and repeat until the model predicts the world or the rounds are spent.
+//! Pure but for the planner's time limits; all randomness from the seed.
+
+use crate::abstraction::closed_loop::{self, Binding, Step};
+use crate::abstraction::pipeline::{self, CompileConfig, CompileError, Compiled};
+use crate::abstraction::Progress;
+use crate::discover::Opt;
+use crate::explore::{Experience, InitiationSample, Transition};
+use crate::plan::{Budget, Planner, PlannerConfig};
+use crate::ppddl::task::{Cond, State, Task};
+use crate::rng::{self, Rng};
+use crate::sim::Env;
+use std::time::{Duration, Instant};
+
+/// How a compiled world is planned and run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    pub rollouts: usize,
+    pub seed: u64,
+    /// Seconds of planning in all: the first search, then every replan of the rollouts.
+    pub time_limit: f64,
+    /// Options one rollout may run at most.
+    pub max_options: usize,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            rollouts: 200,
+            seed: 0,
+            time_limit: 30.0,
+            max_options: 200,
+        }
+    }
+}
+
+/// A place where the world did what the model did not foresee.
+#[derive(Debug, Clone)]
+pub struct Surprise<S> {
+    /// The world's state before the option ran.
+    pub state: S,
+    /// The option (index into the compiled options).
+    pub option: usize,
+}
+
+/// What planning and running a compiled world gave.
+#[derive(Debug, Clone)]
+pub struct WorldRun<S> {
+    /// The plan of the most likely successful run, one action name each.
+    pub plan: Vec<String>,
+    pub solved: bool,
+    pub goal_probability: f64,
+    pub exact: bool,
+    pub rollouts: usize,
+    pub successes: usize,
+    /// Options run over all rollouts.
+    pub options: usize,
+    /// Times an observation was read afresh.
+    pub rereads: usize,
+    pub plan_s: f64,
+    pub run_s: f64,
+    /// Every surprise of every rollout, in order.
+    pub surprises: Vec<Surprise<S>>,
+}
+
+impl<S> WorldRun<S> {
+    pub fn success_rate(&self) -> f64 {
+        if self.rollouts == 0 {
+            0.0
+        } else {
+            self.successes as f64 / self.rollouts as f64
+        }
+    }
+    pub fn mean_options(&self) -> f64 {
+        if self.rollouts == 0 {
+            0.0
+        } else {
+            self.options as f64 / self.rollouts as f64
+        }
+    }
+}
+
+/// The grounded task of a compiled world's emitted domain and problem.
+pub fn ground(
+    c: &Compiled,
+) -> Result<Task, (crate::diag::SourceMap, Vec<crate::diag::Diagnostic>)> {
+    let mut map = crate::diag::SourceMap::new();
+    let fd = map.add("domain.ppddl", c.emitted.domain.clone());
+    let fp = map.add("problem.ppddl", c.emitted.problem.clone());
+    crate::ppddl::load_task(&map, &[fd, fp]).map_err(|d| (map, d))
+}
+
+/// Surprises a rollout replans around at most.
+const MAX_SURPRISES: usize = 64;
+
+/// Seconds one replan of a rollout may take at most.
+const REPLAN_SECONDS: f64 = 0.5;
+
+/// `task` with each action of `surprises` forbidden in the state where it surprised.
+fn forbid(task: &Task, surprises: &[(State, usize)]) -> Task {
+    let mut t = task.clone();
+    for (s, a) in surprises {
+        let here = Cond::And(s.atoms().map(Cond::Atom).collect());
+        let pre = std::mem::replace(&mut t.actions[*a].precondition, Cond::True);
+        t.actions[*a].precondition = Cond::And(vec![pre, Cond::Not(Box::new(here))]);
+    }
+    t
+}
+
+/// Plans the task of `c` and runs the policy's options in the world for `cfg.rollouts`
+/// rollouts (each with its own stream of the seed), replanning around surprises. `observe`
+/// sees every option run: (rollout, step); `finished` every rollout's end.
+pub fn run_in_world<E: Env>(
+    env: &E,
+    c: &Compiled,
+    task: &Task,
+    cfg: &RunConfig,
+    observe: &mut dyn FnMut(usize, &Step<E::State>),
+    finished: &mut dyn FnMut(usize, &closed_loop::Rollout),
+) -> WorldRun<E::State> {
+    let t1 = Instant::now();
+    let config = PlannerConfig {
+        seed: cfg.seed,
+        time_limit: Some(Duration::from_secs_f64(cfg.time_limit.max(0.0))),
+        ..PlannerConfig::default()
+    };
+    let mut planner = Planner::new(task, &config);
+    let result = planner.solve_starts(&task.init);
+    let plan_s = t1.elapsed().as_secs_f64();
+    // What is left of the time limit pays for the rollouts' replans.
+    let mut replan_left = (cfg.time_limit - plan_s).max(0.0);
+    let plan: Vec<String> = result
+        .plan
+        .iter()
+        .map(|&i| {
+            task.actions[i]
+                .name
+                .trim_start_matches('(')
+                .trim_end_matches(')')
+                .to_string()
+        })
+        .collect();
+    let binding = Binding::new(c, task);
+    let t2 = Instant::now();
+    let mut run = WorldRun {
+        plan,
+        solved: result.solved,
+        goal_probability: result.goal_probability,
+        exact: result.exact,
+        rollouts: cfg.rollouts,
+        successes: 0,
+        options: 0,
+        rereads: 0,
+        plan_s,
+        run_s: 0.0,
+        surprises: Vec::new(),
+    };
+    let step_cap = crate::discover::DEFAULT_STEP_CAP;
+    for r in 0..cfg.rollouts {
+        let mut rng = crate::abstraction::stream(cfg.seed, 100, r as u64);
+        // Replanning around surprises: the task with each surprising action forbidden in
+        // the abstract state where it surprised (one slot per number of surprises).
+        let slots: Vec<std::cell::OnceCell<Task>> = (0..MAX_SURPRISES)
+            .map(|_| std::cell::OnceCell::new())
+            .collect();
+        let mut replanner: Option<(usize, Planner)> = None;
+        // The rollout's surprises and, interleaved in the order they happened, the
+        // (abstract state, action) pairs the policy chose whose option could not start in the
+        // world there: planned around like surprises, or the fallback below may go round in a
+        // cycle of abstract states back to the one the policy is stuck in.
+        let mut all: Vec<(State, usize)> = Vec::new();
+        let mut seen = 0usize;
+        let mut act =
+            |s: &State, startable: &dyn Fn(usize) -> bool, surprises: &[(State, usize)]| {
+                all.extend(surprises[seen..].iter().cloned());
+                seen = surprises.len();
+                let a = loop {
+                    let secs = REPLAN_SECONDS.min(replan_left);
+                    let t = Instant::now();
+                    let budget = Budget::new(Some(Duration::from_secs_f64(secs)));
+                    let k = all.len().min(MAX_SURPRISES);
+                    let a = if k == 0 {
+                        planner.act(s, &budget)
+                    } else {
+                        if replanner.as_ref().map(|r| r.0) != Some(k) {
+                            let t = slots[k - 1].get_or_init(|| forbid(task, &all[..k]));
+                            replanner = Some((k, Planner::new(t, &config)));
+                        }
+                        let p = &mut replanner.as_mut().expect("just set").1;
+                        p.act(s, &budget)
+                    };
+                    replan_left = (replan_left - t.elapsed().as_secs_f64()).max(0.0);
+                    match a {
+                        Some(b) if !startable(b) && all.len() < MAX_SURPRISES => {
+                            all.push((s.clone(), b));
+                        }
+                        _ => break a,
+                    }
+                };
+                if let Some(a) = a.filter(|&a| startable(a)) {
+                    return Some(a);
+                }
+                // No choice that can start here: of the actions the model allows whose options
+                // can, the one whose outcomes lead to the lowest expected cost-to-go.
+                let mut best: Option<(f64, usize)> = None;
+                for (i, action) in task.actions.iter().enumerate() {
+                    if !action.applicable(s)
+                        || !startable(i)
+                        || all.iter().any(|(q, b)| q == s && *b == i)
+                    {
+                        continue;
+                    }
+                    let q: f64 = action
+                        .outcomes(s)
+                        .iter()
+                        .map(|o| o.prob * planner.value(&[(1.0, o.apply(s))]))
+                        .sum();
+                    if best.is_none_or(|(b, _)| q < b) {
+                        best = Some((q, i));
+                    }
+                }
+                best.map(|(_, i)| i)
+            };
+        let surprises = &mut run.surprises;
+        let mut on_step = |step: &Step<E::State>| {
+            if step.surprise {
+                let op = binding.operator_of_action[step.action];
+                let option =
+                    c.model.partitioning.partitions[c.model.operators[op].partition].option;
+                surprises.push(Surprise {
+                    state: step.state_before.clone(),
+                    option,
+                });
+            }
+            observe(r, step);
+        };
+        let out = closed_loop::rollout(
+            env,
+            c,
+            task,
+            &binding,
+            &mut act,
+            cfg.max_options,
+            step_cap,
+            &mut rng,
+            &mut on_step,
+        );
+        finished(r, &out);
+        run.successes += out.reached_goal as usize;
+        run.options += out.options;
+        run.rereads += out.reread;
+    }
+    run.run_s = t2.elapsed().as_secs_f64();
+    run
+}
+
+/// How the refinement loop spends its budget.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefineConfig {
+    /// Rounds of plan, run, collect, recompile (0: none).
+    pub rounds: usize,
+    /// Rollouts of each round's run (the surprises come from them).
+    pub rollouts: usize,
+    /// Distinct surprise places explored again per round, at most.
+    pub places: usize,
+    /// Runs of the surprising option from each place.
+    pub repeats: usize,
+    /// Options of the walk that follows each run.
+    pub walk: usize,
+    /// The loop stops when the model's goal probability is within this of the world's
+    /// success rate and the success rate is at least `1 - tolerance`.
+    pub tolerance: f64,
+}
+
+impl Default for RefineConfig {
+    fn default() -> Self {
+        RefineConfig {
+            rounds: 3,
+            rollouts: 20,
+            places: 40,
+            repeats: 8,
+            walk: 12,
+            tolerance: 0.05,
+        }
+    }
+}
+
+/// One round of the refinement loop, as reported.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Round {
+    /// 0 for the first compile.
+    pub round: usize,
+    /// Transitions added this round (0 in round 0).
+    pub new_transitions: usize,
+    pub transitions: usize,
+    pub operators: usize,
+    pub goal_probability: f64,
+    pub world_success: f64,
+    pub surprises: usize,
+    pub compile_s: f64,
+}
+
+/// Options of `options` that can start in `s`, as a bit set.
+fn can_start_set<E: Env>(env: &E, options: &[Opt], s: &E::State) -> u64 {
+    let avail = env.available(s);
+    options
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| avail & (1u64 << o.primitive) != 0)
+        .fold(0, |m, (i, _)| m | (1u64 << i))
+}
+
+/// New experience aimed at `surprises`: from each distinct place (at most `cfg.places`,
+/// evenly spread over the list), the surprising option `cfg.repeats` times, each run followed
+/// by a walk of `cfg.walk` options chosen uniformly among those that can start. Episodes are
+/// numbered from `first_episode`; each place's state is also an initiation sample (where the
+/// model thought an option could start and it could not, that is the evidence).
+pub fn collect_at<E: Env>(
+    env: &E,
+    options: &[Opt],
+    surprises: &[Surprise<E::State>],
+    cfg: &RefineConfig,
+    first_episode: u32,
+    rng: &mut Rng,
+) -> (Vec<Transition>, Vec<InitiationSample>) {
+    // Distinct places, in order of first surprise.
+    let mut places: Vec<&Surprise<E::State>> = Vec::new();
+    for s in surprises {
+        if !places
+            .iter()
+            .any(|p| p.option == s.option && p.state == s.state)
+        {
+            places.push(s);
+        }
+    }
+    if places.len() > cfg.places && cfg.places > 0 {
+        let n = places.len();
+        places = (0..cfg.places)
+            .map(|i| places[i * n / cfg.places])
+            .collect();
+    }
+    let mut transitions = Vec::new();
+    let mut initiation = Vec::new();
+    let mut obs = Vec::new();
+    let mut episode = first_episode;
+    for p in places.iter().take(cfg.places) {
+        for _ in 0..cfg.repeats.max(1) {
+            let mut s = p.state.clone();
+            let mut step = 0u32;
+            let mut o = p.option;
+            loop {
+                env.observe(&s, &mut obs);
+                let can = can_start_set(env, options, &s);
+                initiation.push(InitiationSample {
+                    episode,
+                    step,
+                    state: obs.clone(),
+                    can_start: can,
+                });
+                if can & (1u64 << o) == 0 {
+                    break;
+                }
+                let before = std::mem::take(&mut obs);
+                let run = crate::discover::execute(
+                    env,
+                    options[o],
+                    &mut s,
+                    rng,
+                    crate::discover::DEFAULT_STEP_CAP,
+                );
+                env.observe(&s, &mut obs);
+                let next_can = can_start_set(env, options, &s);
+                transitions.push(Transition {
+                    episode,
+                    step,
+                    state: before,
+                    option: o,
+                    reward: -(run.steps as f64),
+                    next_state: obs.clone(),
+                    mask: Vec::new(),
+                    goal: env.goal(&s),
+                    next_can_start: next_can,
+                });
+                step += 1;
+                if step as usize > cfg.walk || next_can == 0 {
+                    break;
+                }
+                let k = rng::below(rng, u64::from(next_can.count_ones()));
+                let mut rest = next_can;
+                for _ in 0..k {
+                    rest &= rest - 1;
+                }
+                o = rest.trailing_zeros() as usize;
+            }
+            episode = episode.saturating_add(1);
+        }
+    }
+    (transitions, initiation)
+}
+
+/// What the refinement loop gave: the model kept and every round.
+pub struct Refined {
+    pub compiled: Compiled,
+    pub task: Task,
+    pub rounds: Vec<Round>,
+}
+
+/// Why the refinement loop stopped without a model.
+#[derive(Debug)]
+pub enum RefineError {
+    Compile(CompileError),
+    /// The emitted domain does not ground: a bug of the pass.
+    Ground(crate::diag::SourceMap, Vec<crate::diag::Diagnostic>),
+}
+
+/// Compiles `env` (or learns from `experience`), then refines it for up to `rcfg.rounds`
+/// rounds (the caller runs the model kept with [`run_in_world`]). Each round plans and runs
+/// `rcfg.rollouts` rollouts, collects experience at their surprises ([`collect_at`]) and
+/// recompiles from the merged experience. A round's model is kept only if its world success
+/// (then its calibration) is no worse than the best so far; the loop stops when the model
+/// predicts the world (see [`RefineConfig::tolerance`]) or nothing surprised it.
+#[allow(clippy::too_many_arguments)]
+pub fn refine<E: Env + Sync>(
+    env: &E,
+    name: &str,
+    names: &dyn crate::abstraction::naming::Describe,
+    config: &CompileConfig,
+    seed: u64,
+    experience: Option<Experience>,
+    rcfg: &RefineConfig,
+    run: &RunConfig,
+    progress: Progress,
+) -> Result<Refined, RefineError> {
+    let t0 = Instant::now();
+    let mut compiled = pipeline::compile(env, name, names, config, seed, experience, progress)
+        .map_err(RefineError::Compile)?;
+    let mut compile_s = t0.elapsed().as_secs_f64();
+    let mut task = ground(&compiled).map_err(|(m, d)| RefineError::Ground(m, d))?;
+    let mut rounds: Vec<Round> = Vec::new();
+    let mut rng = crate::abstraction::stream(seed, 200, 0);
+    let mut best: Option<(Compiled, Task, f64, f64)> = None;
+    let mut added = 0usize;
+    let mut round = 0usize;
+    while rcfg.rounds > 0 && round <= rcfg.rounds {
+        // Each round is judged on rollouts of its own, apart from the final measurement's.
+        let probe = RunConfig {
+            rollouts: rcfg.rollouts,
+            seed: seed.wrapping_add(1_000_003 * (round as u64 + 1)),
+            ..run.clone()
+        };
+        let r = run_in_world(
+            env,
+            &compiled,
+            &task,
+            &probe,
+            &mut |_, _| {},
+            &mut |_, _| {},
+        );
+        let success = r.success_rate();
+        let gap = (r.goal_probability - success).abs();
+        rounds.push(Round {
+            round,
+            new_transitions: added,
+            transitions: compiled.experience.transitions.len(),
+            operators: compiled.model.operators.len(),
+            goal_probability: r.goal_probability,
+            world_success: success,
+            surprises: r.surprises.len(),
+            compile_s,
+        });
+        if best
+            .as_ref()
+            .is_none_or(|(_, _, bs, bg)| success > *bs || (success == *bs && gap < *bg))
+        {
+            best = Some((compiled.clone(), task.clone(), success, gap));
+        }
+        let predicted = success >= 1.0 - rcfg.tolerance && gap <= rcfg.tolerance;
+        if predicted || r.surprises.is_empty() || round == rcfg.rounds {
+            break;
+        }
+        // Collect at the surprises, merge, recompile.
+        let mut exp = compiled.experience.clone();
+        let first = exp
+            .transitions
+            .iter()
+            .map(|t| t.episode)
+            .chain(exp.initiation.iter().map(|i| i.episode))
+            .max()
+            .map_or(0, |e| e.saturating_add(1));
+        let (ts, is) = collect_at(env, &compiled.options, &r.surprises, rcfg, first, &mut rng);
+        if ts.is_empty() {
+            break;
+        }
+        added = ts.len();
+        exp.transitions.extend(ts);
+        exp.initiation.extend(is);
+        crate::explore::change_masks(&mut exp, config.explore.change_tolerance);
+        let t = Instant::now();
+        compiled = pipeline::compile(env, name, names, config, seed, Some(exp), progress)
+            .map_err(RefineError::Compile)?;
+        compile_s = t.elapsed().as_secs_f64();
+        task = ground(&compiled).map_err(|(m, d)| RefineError::Ground(m, d))?;
+        round += 1;
+    }
+    if let Some((c, t, _, _)) = best {
+        compiled = c;
+        task = t;
+    }
+    Ok(Refined {
+        compiled,
+        task,
+        rounds,
+    })
+}
