@@ -215,3 +215,63 @@ fn bad_inputs_get_diagnostics_not_panics() {
     assert_eq!(r.status.code(), Some(2));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// The README's example: the goal is a false boolean (`!d.closed`). It was never found while
+/// the goal was tested on noisy draws of the symbols (a draw of the open door's symbol was
+/// never exactly 0).
+#[test]
+fn a_goal_on_a_false_boolean_compiles_and_plans() {
+    let v = plan_world("examples/lever.tw", "0", "20");
+    assert!(v["world_success_rate"].as_f64().unwrap() >= 0.95, "{v}");
+    assert!(v["model_goal_probability"].as_f64().unwrap() >= 0.95, "{v}");
+}
+
+/// A goal that reads state the learner does not observe: the compile says so, with the
+/// evidence, instead of "try another seed".
+#[test]
+fn an_unobservable_goal_is_named_as_such() {
+    let r = tsc(&[
+        "compile",
+        "tests/fixtures/worlds/lever-unobserved.tw",
+        "-o",
+        "/dev/null",
+    ]);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("the goal is not observable"), "{err}");
+    assert!(err.contains("exploration reached the goal in"), "{err}");
+    assert!(!err.contains("another `--seed`"), "{err}");
+}
+
+/// Refinement: the rounds are reported, each adds the experience it collected, and the model
+/// kept still plans to the goal in the world.
+#[test]
+fn refinement_rounds_add_experience_and_keep_a_model_that_plans() {
+    let r = tsc(&[
+        "plan",
+        "examples/treasure.tw",
+        "--seed",
+        "5",
+        "--refine",
+        "1",
+        "--rollouts",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let rounds = v["refine"].as_array().unwrap();
+    assert!(!rounds.is_empty() && rounds.len() <= 2, "{v}");
+    assert_eq!(rounds[0]["round"], 0);
+    assert_eq!(rounds[0]["new_transitions"], 0);
+    if let Some(r1) = rounds.get(1) {
+        let added = r1["new_transitions"].as_u64().unwrap();
+        assert!(added > 0);
+        assert_eq!(
+            r1["transitions"].as_u64().unwrap(),
+            rounds[0]["transitions"].as_u64().unwrap() + added
+        );
+    }
+    assert!(v["world_success_rate"].as_f64().unwrap() >= 0.9, "{v}");
+}

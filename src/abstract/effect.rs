@@ -112,6 +112,13 @@ impl Density {
         }
     }
 
+    /// Draws one of the states the density was built from (a kernel centre, no noise): what a
+    /// symbol means, for tests that read exact values (a boolean is 0 or 1, not 0.003).
+    pub fn sample_centre(&self, rng: &mut Rng, out: &mut [f64]) {
+        let i = rng::below(rng, self.len() as u64) as usize;
+        out[..self.variables.len()].copy_from_slice(self.row(i));
+    }
+
     /// The marginal over `vars` (a subset of this density's variables).
     pub fn project(&self, vars: &[usize]) -> Density {
         let cols: Vec<usize> = vars

@@ -70,7 +70,10 @@ fn explain(symbols: &Symbols, factors: &[Factor], f: usize, state: &[f64]) -> us
 }
 
 /// P(goal) with `fixed[f]` = Some(symbol) drawn from that symbol, None drawn from a random
-/// symbol of the factor.
+/// symbol of the factor. A symbol's draw is one of the states it was built from, not a
+/// smoothed sample: the world's goal is a predicate on real states (`!bolt.locked` means the
+/// value 0 exactly, `agent.row == 0` a whole cell), and kernel noise would put every draw of a
+/// boolean symbol beside its value.
 fn goal_probability(
     symbols: &Symbols,
     nvars: usize,
@@ -91,7 +94,7 @@ fn goal_probability(
             };
             let d = &symbols.symbols[s].density;
             buf.resize(d.variables.len(), 0.0);
-            d.sample(rng, &mut buf);
+            d.sample_centre(rng, &mut buf);
             for (k, &v) in d.variables.iter().enumerate() {
                 state[v] = buf[k];
             }
@@ -294,6 +297,28 @@ mod tests {
         .unwrap();
         assert_eq!(g.symbols, vec![0, 4]);
         assert_eq!(g.goal_states, 1);
+    }
+
+    /// A goal on an exact value (a false boolean) is found although the symbols' kernels are
+    /// wide: the goal is tested on the states the symbols hold, not on noisy draws.
+    #[test]
+    fn goal_on_an_exact_value_under_wide_kernels() {
+        let (exp, factors, mut symbols) = setup();
+        for s in &mut symbols.symbols {
+            s.density.bandwidth = 0.05;
+        }
+        let exact = |s: &[f64]| Some(s[0] < 0.2 && s[2] == 0.0);
+        let g = goal(
+            &exp,
+            &factors,
+            &symbols,
+            &exact,
+            &GoalParams::default(),
+            &mut rng::seeded(1),
+        )
+        .unwrap();
+        assert_eq!(g.symbols, vec![0, 5]);
+        assert!(g.probability > 0.95);
     }
 
     #[test]

@@ -45,6 +45,8 @@ pub struct GoalEvidence {
     pub observed_goal: usize,
     /// Of those, the ones where it cannot be decided from the observed vector.
     pub undecided: usize,
+    /// Of the runs that reached the goal, those whose observed state cannot decide it.
+    pub reached_undecided: usize,
 }
 
 impl GoalEvidence {
@@ -55,6 +57,11 @@ impl GoalEvidence {
             states: 0,
             observed_goal: 0,
             undecided: 0,
+            reached_undecided: exp
+                .transitions
+                .iter()
+                .filter(|t| t.goal && goal_of(&t.next_state).is_none())
+                .count(),
         };
         let states = exp
             .starts
@@ -100,15 +107,17 @@ impl std::fmt::Display for CompileError {
                     f,
                     "no combination of the learned symbols satisfies the world's goal"
                 )?;
-                if e.undecided == e.states {
+                if e.undecided == e.states || (e.reached > 0 && e.reached_undecided == e.reached) {
                     write!(
                         f,
-                        "\n  note: the goal cannot be decided from the observed state vector: it reads state that `observe` does not show"
+                        "\n  note: the goal is not observable: it reads state that `observe` does not show (exploration reached the goal in {} of {} option runs, and on every one of those states the observed vector cannot decide it)\n  help: add the state the goal reads to the world's `observe` block",
+                        e.reached, e.transitions
                     )?;
+                    return Ok(());
                 } else if e.reached == 0 {
                     write!(
                         f,
-                        "\n  note: exploration never reached the goal: 0 of {} option runs ended in a goal state",
+                        "\n  note: exploration never reached the goal: 0 of {} option runs ended in a goal state\n  help: a larger budget (`tsc explore --episodes`, `--options-per-episode`) or a world where the goal is reachable",
                         e.transitions
                     )?;
                 } else {

@@ -1,0 +1,130 @@
+//! The refinement loop's collection (`refine::collect_at`) on a toy world: experience aimed at
+//! the places where the model was surprised.
+
+mod common;
+
+use common::{CState, Corridor, INTERACT, LEFT, RIGHT};
+use tsc::discover::Opt;
+use tsc::refine::{collect_at, RefineConfig, Surprise};
+use tsc::rng;
+use tsc::sim::Env;
+
+fn options() -> Vec<Opt> {
+    vec![
+        Opt {
+            primitive: LEFT,
+            until: None,
+        },
+        Opt {
+            primitive: RIGHT,
+            until: None,
+        },
+        Opt {
+            primitive: INTERACT,
+            until: None,
+        },
+    ]
+}
+
+#[test]
+fn each_place_gets_the_surprising_option_again_then_a_walk() {
+    let env = Corridor::new(0.5);
+    let at_lever = CState {
+        x: env.lever,
+        y: 0,
+        door_open: false,
+        angle: 0.9,
+    };
+    let surprises = vec![
+        Surprise {
+            state: at_lever.clone(),
+            option: 2,
+        },
+        // The same place twice counts once.
+        Surprise {
+            state: at_lever.clone(),
+            option: 2,
+        },
+    ];
+    let cfg = RefineConfig {
+        repeats: 6,
+        walk: 3,
+        ..RefineConfig::default()
+    };
+    let (ts, init) = collect_at(&env, &options(), &surprises, &cfg, 40, &mut rng::seeded(3));
+    let mut obs = Vec::new();
+    env.observe(&at_lever, &mut obs);
+    let firsts: Vec<_> = ts.iter().filter(|t| t.step == 0).collect();
+    assert_eq!(firsts.len(), 6, "one run of the option per repeat");
+    for t in &firsts {
+        assert_eq!(t.state, obs, "every repeat starts at the surprise");
+        assert_eq!(t.option, 2);
+    }
+    // Episodes are numbered from the one given, one per repeat.
+    let mut eps: Vec<u32> = ts.iter().map(|t| t.episode).collect();
+    eps.dedup();
+    assert_eq!(eps, (40..46).collect::<Vec<u32>>());
+    // Each repeat walks at most `walk` options after the first.
+    for e in 40..46 {
+        let n = ts.iter().filter(|t| t.episode == e).count();
+        assert!((1..=4).contains(&n), "episode {e}: {n} runs");
+    }
+    // With flips of 0.5, six pulls open the door at least once and leave it shut at least
+    // once (p = 1 - 2 / 64): the collection sees both outcomes of the surprising option.
+    let opened = firsts.iter().filter(|t| t.next_state[2] < 0.5).count();
+    assert!(opened > 0 && opened < 6, "{opened}");
+    // Every state before a run is an initiation sample.
+    assert!(init.len() >= ts.len());
+    assert!(init
+        .iter()
+        .any(|i| i.state == obs && i.can_start & 0b100 != 0));
+}
+
+#[test]
+fn an_option_that_cannot_start_there_leaves_only_the_initiation_sample() {
+    let env = Corridor::new(1.0);
+    let away = CState {
+        x: 0,
+        y: 0,
+        door_open: false,
+        angle: 0.9,
+    };
+    let surprises = vec![Surprise {
+        state: away.clone(),
+        option: 2,
+    }];
+    let cfg = RefineConfig {
+        repeats: 2,
+        ..RefineConfig::default()
+    };
+    let (ts, init) = collect_at(&env, &options(), &surprises, &cfg, 0, &mut rng::seeded(1));
+    assert!(ts.is_empty());
+    assert_eq!(init.len(), 2);
+    assert!(init.iter().all(|i| i.can_start & 0b100 == 0));
+}
+
+#[test]
+fn places_are_capped_and_spread_over_the_list() {
+    let env = Corridor::new(1.0);
+    let surprises: Vec<Surprise<CState>> = (0..10)
+        .map(|x| Surprise {
+            state: CState {
+                x,
+                y: 0,
+                door_open: false,
+                angle: 0.9,
+            },
+            option: 1,
+        })
+        .collect();
+    let cfg = RefineConfig {
+        places: 3,
+        repeats: 1,
+        walk: 0,
+        ..RefineConfig::default()
+    };
+    let (ts, _) = collect_at(&env, &options(), &surprises, &cfg, 0, &mut rng::seeded(1));
+    let xs: Vec<f64> = ts.iter().map(|t| t.state[0]).collect();
+    assert_eq!(xs.len(), 3);
+    assert!(xs[0] < xs[1] && xs[1] < xs[2], "{xs:?}");
+}
