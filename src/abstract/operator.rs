@@ -4,8 +4,13 @@
 //! [`Operator`]s (Skills to Symbols, JAIR 2018, §4.4 and the reference implementation): for
 //! each partition, the factors its precondition reads; on each, the candidate symbols; for
 //! each combination of candidates, the probability that a state drawn from those symbols lies
-//! in the initiation set (the mean classifier probability over
-//! [`OperatorParams::samples`] draws). A combination above [`OperatorParams::threshold`] (0.1)
+//! in the initiation set: the share of [`OperatorParams::samples`] draws that the precondition
+//! classifier accepts (probability at least one half). A draw is one of the states a symbol was
+//! built from (a kernel centre), not a smoothed sample. The reference averages the
+//! classifier's probabilities instead; Platt scaling fitted on a small partition (a gold
+//! pickup seen 11 times) gives 0.8 deep inside its region, so every such operator got a
+//! failure outcome of 0.2 that the world does not have, and the model's goal probability fell
+//! far below the world's success rate (0.84 against 0.99 on the Treasure Game). A combination above [`OperatorParams::threshold`] (0.1)
 //! is an operator; below [`OperatorParams::certain`] (0.95) it gets a failure outcome with
 //! the remaining probability. Outcomes add the outcome's symbols and delete the other symbols
 //! of the factors they change; the reward is the outcome's mean reward.
@@ -75,11 +80,11 @@ pub struct Operator {
     pub outcomes: Vec<OpOutcome>,
 }
 
-/// Fills `state`'s entries of factor `f` with a draw from symbol `s`.
+/// Fills `state`'s entries of factor `f` with one of the states symbol `s` was built from.
 fn draw(symbols: &Symbols, s: usize, state: &mut [f64], rng: &mut Rng, buf: &mut Vec<f64>) {
     let d = &symbols.symbols[s].density;
     buf.resize(d.variables.len(), 0.0);
-    d.sample(rng, buf);
+    d.sample_centre(rng, buf);
     for (k, &v) in d.variables.iter().enumerate() {
         state[v] = buf[k];
     }
@@ -179,7 +184,7 @@ pub fn operators_of(
             for &s in &combo {
                 draw(symbols, s, &mut state, rng, &mut buf);
             }
-            total += pre.probability(&state);
+            total += f64::from(u8::from(pre.probability(&state) >= 0.5));
         }
         let prob = if params.samples == 0 {
             0.0
@@ -453,5 +458,74 @@ mod tests {
         );
         let pres: Vec<Vec<usize>> = ops.iter().map(|o| o.precondition.clone()).collect();
         assert_eq!(pres, vec![vec![0, 2], vec![1, 3]]);
+    }
+
+    /// A classifier that is sure of the region but soft in its probabilities (Platt scaling
+    /// on a small partition gives 0.7 inside): the operator's applicability is the share of
+    /// the symbols' states the classifier accepts (all of them), not its mean probability,
+    /// so the model gets no failure outcome the world does not have.
+    #[test]
+    fn applicability_is_the_share_of_states_accepted_not_the_mean_probability() {
+        let factors = vec![Factor {
+            variables: vec![0],
+            changed_by: vec![(0, 0)],
+        }];
+        let symbols = Symbols {
+            symbols: vec![
+                Symbol {
+                    factor: 0,
+                    density: point(0, 0.5),
+                    origins: vec![Origin::Start],
+                },
+                Symbol {
+                    factor: 0,
+                    density: point(0, 0.8),
+                    origins: vec![Origin::Start],
+                },
+            ],
+            effects: vec![vec![vec![1]]],
+            start: vec![0],
+            by_factor: vec![vec![0, 1]],
+        };
+        let tr = |x: f64| transition(vec![x], vec![0.8], -1.0);
+        let exp = experience(&["x"], "(go, {})", vec![tr(0.5), tr(0.5)]);
+        let part = Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![0],
+                transitions: vec![0, 1],
+                probability: 1.0,
+            }],
+        };
+        let svm = crate::abstraction::svm::Svm {
+            gamma: 400.0,
+            support: vec![0.5],
+            dim: 1,
+            coef: vec![1.0],
+            rho: 0.5,
+        };
+        let platt = crate::abstraction::svm::Platt { a: -1.5, b: 0.0 };
+        let pre = Precondition {
+            variables: vec![0],
+            model: Classifier::Svm { svm, platt },
+            cv_score: 1.0,
+            c: 1.0,
+            gamma: 400.0,
+        };
+        assert!(pre.probability(&[0.5]) < 0.75);
+        let ops = operators_of(
+            0,
+            &part,
+            &pre,
+            &exp,
+            &factors,
+            &symbols,
+            &OperatorParams::default(),
+            &mut rng::seeded(1),
+        );
+        assert_eq!(ops.len(), 1);
+        assert_eq!(ops[0].applicability, 1.0);
+        assert!(ops[0].outcomes.iter().all(|o| !o.failure), "{:?}", ops[0]);
     }
 }
