@@ -110,6 +110,8 @@ pub struct Loaded {
     pub sim: Simulator,
     pub compiled: Compiled,
     pub rounds: Vec<crate::refine::Round>,
+    /// Seconds of planning the refinement rounds spent.
+    pub planning_s: f64,
 }
 
 pub fn load_and_compile(
@@ -148,20 +150,21 @@ pub fn load_and_compile(
     let name = world_path.display().to_string();
     let result = match &refining {
         None => pipeline::compile(&sim, &name, &names, &config, seed, experience, &progress)
-            .map(|c| (c, Vec::new()))
+            .map(|c| (c, Vec::new(), 0.0))
             .map_err(crate::refine::RefineError::Compile),
         Some(r) => crate::refine::refine(
             &sim, &name, &names, &config, seed, experience, r.refine, r.run, &progress,
         )
-        .map(|r| (r.compiled, r.rounds)),
+        .map(|r| (r.compiled, r.rounds, r.planning_s)),
     };
     match result {
-        Ok((c, rounds)) => {
+        Ok((c, rounds, planning_s)) => {
             drop(names);
             Ok(Loaded {
                 sim,
                 compiled: c,
                 rounds,
+                planning_s,
             })
         }
         Err(crate::refine::RefineError::Ground(map, diags)) => {

@@ -124,7 +124,12 @@ pub fn run(a: &WorldArgs) -> u8 {
             }
         }
     };
-    let run = crate::refine::run_in_world(sim, c, &task, &run_cfg, &mut observe, &mut finished);
+    // `--time-limit` bounds the planning of the whole command: what the rounds spent is gone.
+    let final_cfg = crate::refine::RunConfig {
+        time_limit: (a.time_limit - loaded.planning_s).max(0.0),
+        ..run_cfg.clone()
+    };
+    let run = crate::refine::run_in_world(sim, c, &task, &final_cfg, &mut observe, &mut finished);
     let mut trace = trace.into_inner();
     let trace_error = trace_error.or(end_error);
     let (plan, successes, plan_s, run_s, rereads) =

@@ -66,6 +66,8 @@ pub struct WorldRun<S> {
     /// Times an observation was read afresh.
     pub rereads: usize,
     pub plan_s: f64,
+    /// Seconds the rollouts spent replanning (within what the first search left of the limit).
+    pub replan_s: f64,
     pub run_s: f64,
     /// Every surprise of every rollout, in order.
     pub surprises: Vec<Surprise<S>>,
@@ -136,7 +138,8 @@ pub fn run_in_world<E: Env>(
     let result = planner.solve_starts(&task.init);
     let plan_s = t1.elapsed().as_secs_f64();
     // What is left of the time limit pays for the rollouts' replans.
-    let mut replan_left = (cfg.time_limit - plan_s).max(0.0);
+    let replan_pool = (cfg.time_limit - plan_s).max(0.0);
+    let mut replan_left = replan_pool;
     let plan: Vec<String> = result
         .plan
         .iter()
@@ -160,6 +163,7 @@ pub fn run_in_world<E: Env>(
         options: 0,
         rereads: 0,
         plan_s,
+        replan_s: 0.0,
         run_s: 0.0,
         surprises: Vec::new(),
     };
@@ -259,6 +263,7 @@ pub fn run_in_world<E: Env>(
         run.rereads += out.reread;
     }
     run.run_s = t2.elapsed().as_secs_f64();
+    run.replan_s = replan_pool - replan_left;
     run
 }
 
@@ -411,6 +416,8 @@ pub struct Refined {
     pub compiled: Compiled,
     pub task: Task,
     pub rounds: Vec<Round>,
+    /// Seconds of planning the rounds spent (at most half of the run's time limit).
+    pub planning_s: f64,
 }
 
 /// Why the refinement loop stopped without a model.
@@ -449,11 +456,14 @@ pub fn refine<E: Env + Sync>(
     let mut best: Option<(Compiled, Task, f64, f64)> = None;
     let mut added = 0usize;
     let mut round = 0usize;
+    let mut planning_s = 0.0;
     while rcfg.rounds > 0 && round <= rcfg.rounds {
         // Each round is judged on rollouts of its own, apart from the final measurement's.
+        // The rounds' runs share half of the time limit; the final run has the rest.
         let probe = RunConfig {
             rollouts: rcfg.rollouts,
             seed: seed.wrapping_add(1_000_003 * (round as u64 + 1)),
+            time_limit: run.time_limit / (2.0 * (rcfg.rounds + 1) as f64),
             ..run.clone()
         };
         let r = run_in_world(
@@ -464,6 +474,7 @@ pub fn refine<E: Env + Sync>(
             &mut |_, _| {},
             &mut |_, _| {},
         );
+        planning_s += r.plan_s + r.replan_s;
         let success = r.success_rate();
         let gap = (r.goal_probability - success).abs();
         rounds.push(Round {
@@ -518,5 +529,6 @@ pub fn refine<E: Env + Sync>(
         compiled,
         task,
         rounds,
+        planning_s,
     })
 }
