@@ -12,6 +12,7 @@
 pub mod closed_loop;
 pub mod effect;
 pub mod emit;
+pub mod explain;
 pub mod factor;
 pub mod initgoal;
 pub mod naming;

@@ -55,6 +55,10 @@ pub struct Args {
     /// was wrong, recompile (0: none)
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub refine: usize,
+    /// Print what each stage chose and why (its settings, and per partition the values
+    /// learned from the data), on standard error
+    #[arg(long)]
+    pub explain: bool,
     /// Format of the diagnostics
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -387,6 +391,12 @@ pub fn run(args: Args) -> u8 {
     };
     print_rounds(&loaded.rounds);
     let c = loaded.compiled;
+    if args.explain {
+        eprint!(
+            "{}",
+            crate::abstraction::explain::explain(&c.model, &CompileConfig::default().params)
+        );
+    }
     let world = args.world.display().to_string();
     let base: PathBuf = match &args.out {
         Some(p) => p.clone(),

@@ -1,0 +1,100 @@
+//! What the pass chose and why: the settings of every stage and, per partition, the values
+//! learned from the world's data (the precondition's variables, C, γ and cross-validated
+//! score; each effect's kernel bandwidth). `tsc compile --explain` prints it.
+
+use super::{Model, Params};
+use std::fmt::Write;
+
+fn names(m: &Model, vars: &[usize]) -> String {
+    if vars.is_empty() {
+        return "nothing".into();
+    }
+    vars.iter()
+        .map(|&v| m.variables[v].as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The explanation, one item a line.
+pub fn explain(m: &Model, p: &Params) -> String {
+    let mut s = String::new();
+    let pp = &p.partition;
+    let _ = writeln!(
+        s,
+        "partitions: DBSCAN over each option's effects (next state on the changed variables, each scaled by its observed range), eps {} of the range, {} points a cluster; noise repeated exactly {} times or more is a cluster; effects whose start sets overlap (radius {}, share {}) are one probabilistic partition",
+        pp.eps, pp.min_samples, pp.min_repeats, pp.overlap_radius, pp.overlap_fraction
+    );
+    let cp = &p.classifier;
+    let grid: Vec<String> = cp.grid.iter().map(|(c, g)| format!("({c}, {g})")).collect();
+    let _ = writeln!(
+        s,
+        "preconditions: an SVM per partition, (C, γ) by {}-fold balanced-accuracy cross-validation over {} (γ over variables scaled to their range); a variable is kept when dropping it costs more than {} of the score, brought back when it gains more than {}; a variable that splits a region where positives and negatives coincide (at least {} points, {} of its range apart) joins",
+        cp.folds,
+        grid.join(" "),
+        cp.drop_threshold,
+        cp.add_threshold,
+        cp.min_conflict_points,
+        cp.separate
+    );
+    let dp = &p.density;
+    let _ = writeln!(
+        s,
+        "effects: a Gaussian kernel density per outcome, bandwidth by {}-fold log-likelihood cross-validation over {} values from {:.3} to {:.3}",
+        dp.folds,
+        dp.bandwidths.len(),
+        dp.bandwidths.first().copied().unwrap_or(0.0),
+        dp.bandwidths.last().copied().unwrap_or(0.0)
+    );
+    let _ = writeln!(
+        s,
+        "symbols: two projections are one symbol when their means lie within {} and their supports overlap by {} of their union",
+        p.symbol.mean_tolerance, p.symbol.min_overlap
+    );
+    let _ = writeln!(
+        s,
+        "operators: a combination of symbols some start state lies in; applicability = share of {} of the symbols' own states the precondition accepts; kept above {}, a failure outcome below {}",
+        p.operator.samples, p.operator.threshold, p.operator.certain
+    );
+    let _ = writeln!(s, "per partition (learned from this world's data):");
+    for (i, (part, pre)) in m
+        .partitioning
+        .partitions
+        .iter()
+        .zip(&m.preconditions)
+        .enumerate()
+    {
+        let how = match &pre.model {
+            super::precondition::Classifier::Constant(q) => format!("constant {q:.2}"),
+            super::precondition::Classifier::Svm { .. } => format!(
+                "C {} γ {}, CV balanced accuracy {:.3}",
+                pre.c, pre.gamma, pre.cv_score
+            ),
+        };
+        let _ = writeln!(
+            s,
+            "  {i:>3} {} #{}: {} runs; precondition on {} ({how})",
+            m.options[part.option],
+            part.index,
+            part.len(),
+            names(m, &pre.variables),
+        );
+        for (k, o) in part.outcomes.iter().enumerate() {
+            let bw = m
+                .effects
+                .get(i)
+                .and_then(|e| e.get(k))
+                .and_then(|d| d.as_ref())
+                .map_or("no change".to_string(), |d| {
+                    format!("bandwidth {}", d.bandwidth)
+                });
+            let _ = writeln!(
+                s,
+                "        outcome {k}: p {:.3}, {} runs, changes {} ({bw})",
+                o.probability,
+                o.transitions.len(),
+                names(m, &o.mask)
+            );
+        }
+    }
+    s
+}
