@@ -564,7 +564,8 @@ impl Simulator {
     }
 
     /// Sets a slot; on a change, updates the owner's solidity, runs change handlers, then the
-    /// couplings (each slot at most once per cascade).
+    /// couplings of the value it took (each slot at most once per cascade): a two-way
+    /// coupling acts on both changes, a one-way one only when the slot becomes its trigger.
     fn set(&self, s: &mut State, sl: u32, v: f64, run: &mut Run, visited: &mut Vec<u32>) {
         if s.slots[sl as usize] == v {
             return;
@@ -577,12 +578,12 @@ impl Simulator {
         for h in &self.world.on_change[sl as usize] {
             self.exec(s, h, run);
         }
-        for &(t, neg) in &self.world.couplings[sl as usize] {
+        // a two-way coupling is in both lists, a one-way one only in the list of its trigger
+        for &(t, tv) in &self.world.couplings[sl as usize][usize::from(v != 0.0)] {
             if visited.contains(&t) {
                 continue;
             }
             visited.push(t);
-            let tv = if neg { 1.0 - v } else { v };
             self.set(s, t, tv, run, visited);
         }
     }

@@ -323,6 +323,85 @@ set lever.flip = 1
     assert_eq!((v(&s, "d0.closed"), v(&s, "d1.closed")), (1.0, 0.0));
 }
 
+/// A lever at (1, 1) and two doors, with the couplings `extra`; every pull succeeds.
+fn one_way_world(extra: &str) -> Simulator {
+    let extra = format!(
+        "
+place h: lever at (1, 1) {{ up = true }}
+place d: door at (2, 2) {{ closed = true }}
+place e: door at (3, 2) {{ closed = false }}
+set lever.flip = 1
+{extra}"
+    );
+    world(&["//////", "/    /", "/    /", "//////"], &extra, (2, 1))
+}
+
+/// The lever's and the doors' states after each of `pulls` pulls.
+fn pulls(sim: &Simulator, pulls: usize) -> Vec<(f64, f64, f64)> {
+    let mut rng = seeded(3);
+    let mut s = sim.with_agent(&sim.reset(&mut rng), 72, 48);
+    let v = |s: &State, n: &str| s.slots[sim.slot_index(n).unwrap()];
+    (0..pulls)
+        .map(|_| {
+            sim.step(&mut s, prim(sim, "interact"), &mut rng);
+            (v(&s, "h.up"), v(&s, "d.closed"), v(&s, "e.closed"))
+        })
+        .collect()
+}
+
+#[test]
+fn a_one_way_coupling_acts_only_when_its_source_becomes_its_trigger() {
+    // pulling the lever down opens d; pulling it back up leaves d open
+    let sim = one_way_world("couple !h.up => !d.closed");
+    assert_eq!(
+        pulls(&sim, 4),
+        vec![
+            (0.0, 0.0, 0.0),
+            (1.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            (1.0, 0.0, 0.0)
+        ]
+    );
+    // a trigger on `true`: nothing happens until the lever comes back up, then e closes for good
+    let sim = one_way_world("couple h.up => e.closed");
+    assert_eq!(
+        pulls(&sim, 3),
+        vec![(0.0, 1.0, 0.0), (1.0, 1.0, 1.0), (0.0, 1.0, 1.0)]
+    );
+    // the two-way form is the pair of one-way triggers
+    let two = pulls(&one_way_world("couple h.up -> d.closed, !e.closed"), 5);
+    let pair = pulls(
+        &one_way_world(
+            "couple h.up => d.closed, !e.closed
+             couple !h.up => !d.closed, e.closed",
+        ),
+        5,
+    );
+    assert_eq!(two, pair);
+    assert_eq!(two[0], (0.0, 0.0, 1.0));
+    assert_eq!(two[1], (1.0, 1.0, 0.0));
+}
+
+#[test]
+fn one_way_couplings_cascade_and_set_each_variable_once() {
+    // h down opens d; d opening closes e (one-way), and e closing would close d again: the
+    // cascade sets d once, so it stays open
+    let sim = one_way_world(
+        "couple !h.up => !d.closed
+         couple !d.closed => e.closed
+         couple e.closed => d.closed",
+    );
+    assert_eq!(pulls(&sim, 2), vec![(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)]);
+    // triggers on both values of one source, then a chain from the target
+    let sim = one_way_world(
+        "couple !h.up => e.closed
+         couple h.up => !e.closed
+         couple e.closed => d.closed",
+    );
+    let got = pulls(&sim, 3);
+    assert_eq!(got, vec![(0.0, 1.0, 1.0), (1.0, 1.0, 0.0), (0.0, 1.0, 1.0)]);
+}
+
 #[test]
 fn interact_acts_once_and_the_moves_have_reverses() {
     let sim = lever_world("");

@@ -158,10 +158,31 @@ impl VarPath {
     }
 }
 
+/// `couple [!]S -> T, …` (two-way) or `couple [!]S => T, …` (one-way).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoupleDecl {
     pub source: VarPath,
+    /// A `!` before the source, and its span (an error on a two-way coupling).
+    pub source_not: Option<Span>,
+    /// `=>`: the targets are set only when the source becomes true (false with `!`).
+    pub one_way: bool,
+    /// The arrow's span.
+    pub arrow: Span,
+    /// Each target: negated (`!`), and its path.
     pub targets: Vec<(bool, VarPath)>,
+}
+
+impl CoupleDecl {
+    /// The span of a target with its `!`.
+    pub fn target_span(&self, i: usize) -> Span {
+        let (neg, p) = &self.targets[i];
+        let s = p.span();
+        if *neg {
+            s.start.saturating_sub(1)..s.end
+        } else {
+            s
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -830,15 +830,32 @@ impl<'a> Ck<'a> {
         }
 
         // ---- couplings ------------------------------------------------------------------
-        let mut couplings: Vec<Vec<(u32, bool)>> = vec![vec![]; self.n_slots as usize];
+        // Per slot and trigger value (false, true): (target, value, file, span of the target).
+        type Entry = (u32, f64, FileId, Span);
+        let mut entries: Vec<[Vec<Entry>; 2]> = vec![[vec![], vec![]]; self.n_slots as usize];
         for (f, c) in &couples {
+            if let (Some(ns), false) = (&c.source_not, c.one_way) {
+                self.err(
+                    Diagnostic::error(
+                        "E0602",
+                        "a two-way coupling follows both changes of its source: `!` before it means nothing",
+                    )
+                    .at(*f, ns.start..c.source.span().end, "negated source")
+                    .also(*f, c.arrow.clone(), "two-way")
+                    .with_help(format!(
+                        "negate the targets instead (`couple {0} -> !…`), or write a one-way trigger \
+                         with `=>`: `couple !{0} => …` acts only when `{0}` becomes false",
+                        path_text(&c.source)
+                    )),
+                );
+            }
             let Some(src) = self.bool_state_slot(*f, &c.source) else {
                 for (_, t) in &c.targets {
                     let _ = self.bool_state_slot(*f, t);
                 }
                 continue;
             };
-            for (neg, t) in &c.targets {
+            for (i, (neg, t)) in c.targets.iter().enumerate() {
                 if let Some(ts) = self.bool_state_slot(*f, t) {
                     if ts == src {
                         self.err(
@@ -847,7 +864,61 @@ impl<'a> Ck<'a> {
                         );
                         continue;
                     }
-                    couplings[src as usize].push((ts, *neg));
+                    let span = c.target_span(i);
+                    let set = if *neg { 0.0 } else { 1.0 };
+                    if c.one_way {
+                        let on = usize::from(c.source_not.is_none());
+                        entries[src as usize][on].push((ts, set, *f, span));
+                    } else {
+                        entries[src as usize][1].push((ts, set, *f, span.clone()));
+                        entries[src as usize][0].push((ts, 1.0 - set, *f, span));
+                    }
+                }
+            }
+        }
+        let mut couplings: Vec<[Vec<(u32, f64)>; 2]> =
+            vec![[vec![], vec![]]; self.n_slots as usize];
+        for (src, lists) in entries.iter().enumerate() {
+            for (on, list) in lists.iter().enumerate() {
+                for (i, (t, v, f, sp)) in list.iter().enumerate() {
+                    // the first coupling of a target wins: a cascade sets a variable once
+                    match list[..i].iter().find(|e| e.0 == *t) {
+                        Some(first) if first.1 != *v => {
+                            let name = &slot_names[src];
+                            let target = &slot_names[*t as usize];
+                            let becomes = if on == 1 { "true" } else { "false" };
+                            self.err(
+                                Diagnostic::error(
+                                    "E0603",
+                                    format!(
+                                        "when `{name}` becomes {becomes}, two couplings set `{target}` to different values"
+                                    ),
+                                )
+                                .at(*f, sp.clone(), format!("sets it to {}", v != &0.0))
+                                .also(first.2, first.3.clone(), format!("sets it to {}", first.1 != 0.0))
+                                .with_help(
+                                    "keep one of them; for a target that follows only one change of the \
+                                     source, use a one-way trigger `=>`",
+                                ),
+                            );
+                        }
+                        Some(first) if first.3 != *sp || first.2 != *f => {
+                            self.diags.push(
+                                Diagnostic::warning(
+                                    "W0604",
+                                    format!(
+                                        "`{}` is coupled to `{}` twice",
+                                        slot_names[*t as usize], slot_names[src]
+                                    ),
+                                )
+                                .at(*f, sp.clone(), "again here")
+                                .also(first.2, first.3.clone(), "first here")
+                                .with_help("remove one of them"),
+                            );
+                        }
+                        Some(_) => {}
+                        None => couplings[src][on].push((*t, *v)),
+                    }
                 }
             }
         }
@@ -2525,4 +2596,9 @@ fn item_span(it: &Item) -> Span {
 #[allow(dead_code)]
 fn _locs() -> [f64; 3] {
     [loc::MAP, loc::BAG, loc::GONE]
+}
+
+/// `object.field` as written.
+fn path_text(p: &ast::VarPath) -> String {
+    format!("{}.{}", p.object.name, p.field.name)
 }

@@ -174,8 +174,10 @@ pub struct World {
     pub every: Vec<S>,
     /// Per slot: change handlers.
     pub on_change: Vec<Vec<Vec<S>>>,
-    /// Per slot: couplings (target slot, negated).
-    pub couplings: Vec<Vec<(u32, bool)>>,
+    /// Per slot: its couplings, `[when it becomes false, when it becomes true]`, each a list of
+    /// (target slot, value it is set to), in declaration order. A two-way `couple a -> b`
+    /// is in both lists; a one-way `couple a => b` in one.
+    pub couplings: Vec<[Vec<(u32, f64)>; 2]>,
     /// Per slot: owning object, or `u32::MAX` for agent variables.
     pub slot_obj: Vec<u32>,
 }

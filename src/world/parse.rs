@@ -245,7 +245,8 @@ fn human(rule: &Rule) -> Option<&'static str> {
         Rule::kw_step => "`step`",
         Rule::inits => "`{`",
         Rule::init | Rule::observe_entry => "`NAME = EXPR`",
-        Rule::couple_target | Rule::var_path => "`object.variable`",
+        Rule::couple_source | Rule::couple_target | Rule::var_path => "`object.variable`",
+        Rule::couple_arrow | Rule::one_way | Rule::two_way => "`->` or `=>`",
         Rule::block => "`{`",
         Rule::if_stmt | Rule::assign_stmt | Rule::call_stmt => "a statement",
         Rule::not_op => "`!`",
@@ -571,7 +572,17 @@ fn item(p: Pair<Rule>) -> Item {
         }
         Rule::couple_decl => {
             let mut it = p.into_inner();
-            let source = var_path(it.next().unwrap());
+            let mut source_not = None;
+            let mut source = None;
+            for x in it.next().unwrap().into_inner() {
+                match x.as_rule() {
+                    Rule::not_op => source_not = Some(span(&x)),
+                    _ => source = Some(var_path(x)),
+                }
+            }
+            let arrow = it.next().unwrap();
+            let one_way = arrow.clone().into_inner().next().unwrap().as_rule() == Rule::one_way;
+            let arrow = span(&arrow);
             let targets = it
                 .map(|t| {
                     let mut neg = false;
@@ -585,7 +596,13 @@ fn item(p: Pair<Rule>) -> Item {
                     (neg, path.unwrap())
                 })
                 .collect();
-            Item::Couple(CoupleDecl { source, targets })
+            Item::Couple(CoupleDecl {
+                source: source.unwrap(),
+                source_not,
+                one_way,
+                arrow,
+                targets,
+            })
         }
         Rule::set_decl => {
             let mut it = p.into_inner();
