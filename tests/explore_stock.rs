@@ -1,7 +1,10 @@
 //! Measurements on the stock map (`examples/treasure-stock.tw`): how far the gold is from the
 //! start in option executions, by a breadth-first search over option outcomes and by random
-//! walks over options (what exploration does). Ignored: they print figures, they assert only
-//! what the search proves. `cargo test --release --test explore_stock -- --ignored --nocapture`
+//! walks over options (what exploration does), and what exploration gathers at a budget.
+//! Ignored: they print figures, they assert only what the search proves.
+//! `cargo test --release --test explore_stock -- --ignored --nocapture --test-threads 1`
+//! (`TSC_STOCK_WORLD=FILE`: another world with the same objects; `TSC_WALK_BUDGET`,
+//! `TSC_EPISODES`, `TSC_OPTIONS_PER_EPISODE`, `TSC_SEGMENT`: other budgets).
 
 use std::collections::{HashMap, VecDeque};
 use tsc::discover::{self, DiscoverConfig, Opt};
@@ -10,6 +13,8 @@ use tsc::sim::{Env, Simulator, State};
 use tsc::world::ir::loc;
 
 fn load(name: &str) -> Simulator {
+    // TSC_STOCK_WORLD: another world with the same objects (an experiment on its rules)
+    let name = std::env::var("TSC_STOCK_WORLD").unwrap_or(name.to_string());
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
     match tsc::world::load_path(&path) {
         Ok((w, _)) => Simulator::new(w),
@@ -141,6 +146,44 @@ fn stock_bfs_over_option_outcomes() {
                         for line in path(&nodes, nodes.len() - 1) {
                             println!("  {line}");
                         }
+                        // from each state of the path with the bolt open and no gold yet: how
+                        // often a random walk over options picks up the gold within 200 options
+                        let mut chain = vec![];
+                        let mut i = nodes.len() - 1;
+                        while i != usize::MAX {
+                            chain.push(i);
+                            i = nodes[i].2;
+                        }
+                        chain.reverse();
+                        for &i in &chain {
+                            let st = &nodes[i].0;
+                            if marks.level(&sim, st) != 2 {
+                                continue;
+                            }
+                            let (walks, mut hit) = (400, 0);
+                            let mut r = rng::seeded(99);
+                            for _ in 0..walks {
+                                let mut t = st.clone();
+                                for _ in 0..200 {
+                                    let can: Vec<Opt> = opts
+                                        .iter()
+                                        .copied()
+                                        .filter(|&o| discover::can_start(&sim, o, &t))
+                                        .collect();
+                                    let o = can[rng::below(&mut r, can.len() as u64) as usize];
+                                    discover::execute(&sim, o, &mut t, &mut r, 1000);
+                                    if marks.level(&sim, &t) >= 3 {
+                                        hit += 1;
+                                        break;
+                                    }
+                                }
+                            }
+                            let (c, rw) = sim.agent_cell(st);
+                            println!(
+                                "  from ({c},{rw}) x={} y={} (after option {}): gold within 200 options in {hit} of {walks} walks",
+                                st.x, st.y, nodes[i].1
+                            );
+                        }
                     }
                 }
             }
@@ -170,7 +213,7 @@ fn stock_random_walk_milestones() {
     let opts = options(&sim);
     let marks = Marks::new(&sim);
     let walks = 40;
-    let budget = 200_000usize;
+    let budget: usize = std::env::var("TSC_WALK_BUDGET").map_or(200_000, |v| v.parse().unwrap());
     let mut at: Vec<Vec<usize>> = vec![vec![]; 5];
     for w in 0..walks {
         let mut rng = rng::seeded(1000 + w);
@@ -207,5 +250,84 @@ fn stock_random_walk_milestones() {
             med,
             v
         );
+    }
+}
+
+/// Exploration at the default budget (40 episodes × 1000 options), plain and novelty-seeking:
+/// how many transitions end with the gold in the bag and at the goal, seeds 0–4. With
+/// `TSC_EXPERIENCE_DIR`, each novelty run is written there (`DIR/seedS`) for `tsc compile
+/// --from-experience`.
+#[test]
+#[ignore]
+fn stock_exploration_plain_and_novelty() {
+    use tsc::explore::{self, ExploreConfig, NoveltyConfig};
+    let sim = load("examples/treasure-stock.tw");
+    let marks = Marks::new(&sim);
+    let world = std::env::var("TSC_STOCK_WORLD").unwrap_or("examples/treasure-stock.tw".into());
+    for seed in 0..5u64 {
+        let opts =
+            discover::discover(&sim, &DiscoverConfig::default(), &mut rng::seeded(seed)).opts();
+        let env_or = |k: &str, d: usize| std::env::var(k).map_or(d, |v| v.parse().unwrap());
+        let config = ExploreConfig {
+            episodes: env_or("TSC_EPISODES", 40),
+            options_per_episode: env_or("TSC_OPTIONS_PER_EPISODE", 1000),
+            ..ExploreConfig::default()
+        };
+        let novelty = NoveltyConfig {
+            segment: env_or("TSC_SEGMENT", NoveltyConfig::default().segment),
+            ..NoveltyConfig::default()
+        };
+        let plain = explore::explore(&sim, &opts, &config, &mut rng::seeded(seed));
+        let mut novel =
+            explore::explore_novelty(&sim, &opts, &config, &novelty, &mut rng::seeded(seed));
+        let var =
+            |e: &explore::Experience, n: &str| e.variables.iter().position(|v| v == n).unwrap();
+        for (name, e) in [("plain", &plain), ("novelty", &novel)] {
+            let (gx, gy) = (var(e, "gold_x"), var(e, "gold_y"));
+            let home = (sim.world().objects[marks.gold].home.0 as f64) / 14.0;
+            let gold = e
+                .transitions
+                .iter()
+                .filter(|t| t.next_state[gx] != home && t.next_state[gy] > 0.9)
+                .count();
+            let goal = e.transitions.iter().filter(|t| t.goal).count();
+            let (ky, bl) = (var(e, "key_y"), var(e, "bolt_locked"));
+            let key = e
+                .transitions
+                .iter()
+                .filter(|t| t.next_state[ky] > 0.9 || t.next_state[ky] < 0.0)
+                .count();
+            let bolt = e
+                .transitions
+                .iter()
+                .filter(|t| t.next_state[bl] == 0.0)
+                .count();
+            print!("key held or used after {key}, bolt open after {bolt}; ");
+            let eps: std::collections::BTreeSet<u32> = e
+                .transitions
+                .iter()
+                .filter(|t| t.next_state[gy] > 0.9)
+                .map(|t| t.episode)
+                .collect();
+            println!(
+                "seed {seed} {name:8}: {} transitions, gold in the bag after {gold}, goal after {goal}, episodes with the gold {}",
+                e.transitions.len(),
+                eps.len()
+            );
+            let first = e.transitions.iter().position(|t| t.next_state[gy] > 0.9);
+            println!(
+                "    first gold at transition {first:?} (episode {:?})",
+                first.map(|i| e.transitions[i].episode)
+            );
+        }
+        if let Ok(dir) = std::env::var("TSC_EXPERIENCE_DIR") {
+            novel.world = world.clone();
+            novel.seed = seed;
+            explore::write_dir(
+                &novel,
+                &std::path::Path::new(&dir).join(format!("seed{seed}")),
+            )
+            .unwrap();
+        }
     }
 }

@@ -33,7 +33,7 @@ impl Default for ExploreConfig {
     }
 }
 
-fn can_start_set<E: Env>(env: &E, options: &[Opt], s: &E::State) -> u64 {
+pub(super) fn can_start_set<E: Env>(env: &E, options: &[Opt], s: &E::State) -> u64 {
     let avail = env.available(s);
     options
         .iter()

@@ -22,9 +22,11 @@
 
 mod collect;
 mod io;
+mod novelty;
 
 pub use collect::{change_masks, explore, options_of, ExploreConfig, MAX_OPTIONS};
 pub use io::{read_dir, write_dir, write_dir_described, ReadError};
+pub use novelty::{explore_novelty, NoveltyConfig};
 
 /// One option execution.
 #[derive(Debug, Clone, PartialEq)]
