@@ -4,7 +4,7 @@
 //! Ignored: they print figures, they assert only what the search proves.
 //! `cargo test --release --test explore_stock -- --ignored --nocapture --test-threads 1`
 //! (`TSC_STOCK_WORLD=FILE`: another world with the same objects; `TSC_WALK_BUDGET`,
-//! `TSC_EPISODES`, `TSC_OPTIONS_PER_EPISODE`, `TSC_SEGMENT`: other budgets).
+//! `TSC_EPISODES`, `TSC_OPTIONS_PER_EPISODE`, `TSC_SEGMENT`, `TSC_BINS`: other budgets).
 
 use std::collections::{HashMap, VecDeque};
 use tsc::discover::{self, DiscoverConfig, Opt};
@@ -275,7 +275,7 @@ fn stock_exploration_plain_and_novelty() {
         };
         let novelty = NoveltyConfig {
             segment: env_or("TSC_SEGMENT", NoveltyConfig::default().segment),
-            ..NoveltyConfig::default()
+            bins: env_or("TSC_BINS", NoveltyConfig::default().bins as usize) as f64,
         };
         let plain = explore::explore(&sim, &opts, &config, &mut rng::seeded(seed));
         let mut novel =
