@@ -184,9 +184,21 @@ pub struct Step<'a, S> {
 /// sent back by a fallback, say).
 const MAX_REPEATS: u32 = 5;
 
-/// The chance, over runs of one action from one abstract state all with the same result, below which the
-/// model's chance of that (the product of its probabilities) counts as refuted.
-const REFUTED: f64 = 0.05;
+/// The chance, over runs of one action from one abstract state all with the same result, below
+/// which the model's chance of that (the product of its probabilities) counts as refuted. A
+/// refutation forbids the action there for the rest of the rollout, so a false one can cost
+/// the goal: at 0.05, two failed pulls of a lever (q = 0.18 in the model, 0.2 in the world)
+/// refuted the pull, and 3 of 50 Treasure Game rollouts (seed 8) then walked back and forth
+/// before a closed door until no option was left. At 10⁻³ that takes four failures in a row
+/// (0.2⁴ = 0.0016 in the world), and a result the model calls unlikely (q = 0.1) is still
+/// refuted on its third repeat.
+const REFUTED: f64 = 1e-3;
+
+/// Whether `runs` runs all with the same result, which the model gives probability `q` each,
+/// refute the model (see [`REFUTED`], [`MAX_REPEATS`]).
+fn refuted(q: f64, runs: u32) -> bool {
+    q > 0.0 && (q.powi(runs as i32) < REFUTED || runs > MAX_REPEATS)
+}
 
 /// Whether the run of action `a` from `state` to `next`, with the earlier runs of the same
 /// action from the same state in `repeats`, refutes the model: every run led to the same
@@ -217,7 +229,7 @@ fn repeated_unlikely(
         .filter(|o| &o.apply(state) == next)
         .map(|o| o.prob)
         .sum();
-    q > 0.0 && (q.powi(e.0 as i32) < REFUTED || e.0 > MAX_REPEATS)
+    refuted(q, e.0)
 }
 
 /// Runs one episode: reset, then options chosen by `act` until the world's goal holds, `act`
@@ -364,5 +376,23 @@ fn advance(
             }
             abstract_observation(c, obs)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::refuted;
+
+    /// Two failed lever pulls in a row (the model: 0.18 each; the world: 0.2) are no
+    /// refutation; four of an outcome the model calls rare (0.1) are, and so is any result
+    /// repeated more than [`super::MAX_REPEATS`] times.
+    #[test]
+    fn a_likely_failure_repeated_is_not_a_refutation() {
+        assert!(!refuted(0.18, 2));
+        assert!(!refuted(0.18, 3));
+        assert!(refuted(0.1, 4));
+        assert!(refuted(0.9, 6));
+        assert!(!refuted(0.0, 10));
+        assert!(!refuted(1.0, 5));
     }
 }
