@@ -251,7 +251,7 @@ fn refinement_rounds_add_experience_and_keep_a_model_that_plans() {
         "plan",
         "examples/treasure.tw",
         "--seed",
-        "5",
+        "6",
         "--refine",
         "1",
         "--rollouts",

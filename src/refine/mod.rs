@@ -281,7 +281,8 @@ pub struct RefineConfig {
     /// Options of the walk that follows each run.
     pub walk: usize,
     /// The loop stops when the model's goal probability is within this of the world's
-    /// success rate and the success rate is at least `1 - tolerance`.
+    /// success rate, the success rate is at least `1 - tolerance`, and fewer options than
+    /// rollouts surprised the model.
     pub tolerance: f64,
 }
 
@@ -431,9 +432,10 @@ pub enum RefineError {
 /// Compiles `env` (or learns from `experience`), then refines it for up to `rcfg.rounds`
 /// rounds (the caller runs the model kept with [`run_in_world`]). Each round plans and runs
 /// `rcfg.rollouts` rollouts, collects experience at their surprises ([`collect_at`]) and
-/// recompiles from the merged experience. A round's model is kept only if its world success
-/// (then its calibration) is no worse than the best so far; the loop stops when the model
-/// predicts the world (see [`RefineConfig::tolerance`]) or nothing surprised it.
+/// recompiles from the merged experience. The model kept is the round's with the highest world
+/// success, then the smallest gap to the model's goal probability, then the fewest surprises;
+/// the loop stops when the model predicts the world (see [`RefineConfig::tolerance`]) or
+/// nothing surprised it.
 #[allow(clippy::too_many_arguments)]
 pub fn refine<E: Env + Sync>(
     env: &E,
@@ -453,7 +455,7 @@ pub fn refine<E: Env + Sync>(
     let mut task = ground(&compiled).map_err(|(m, d)| RefineError::Ground(m, d))?;
     let mut rounds: Vec<Round> = Vec::new();
     let mut rng = crate::abstraction::stream(seed, 200, 0);
-    let mut best: Option<(Compiled, Task, f64, f64)> = None;
+    let mut best: Option<(Compiled, Task, f64, f64, usize)> = None;
     let mut added = 0usize;
     let mut round = 0usize;
     let mut planning_s = 0.0;
@@ -487,13 +489,17 @@ pub fn refine<E: Env + Sync>(
             surprises: r.surprises.len(),
             compile_s,
         });
-        if best
-            .as_ref()
-            .is_none_or(|(_, _, bs, bg)| success > *bs || (success == *bs && gap < *bg))
-        {
-            best = Some((compiled.clone(), task.clone(), success, gap));
+        let surprises = r.surprises.len();
+        if best.as_ref().is_none_or(|(_, _, bs, bg, bn)| {
+            (success, -gap, -(surprises as f64)) > (*bs, -*bg, -(*bn as f64))
+        }) {
+            best = Some((compiled.clone(), task.clone(), success, gap, surprises));
         }
-        let predicted = success >= 1.0 - rcfg.tolerance && gap <= rcfg.tolerance;
+        // Predicted: the goal as often as the model says, and on the way few options that
+        // did what the model did not foresee (fewer than one a rollout).
+        let predicted = success >= 1.0 - rcfg.tolerance
+            && gap <= rcfg.tolerance
+            && r.surprises.len() < rcfg.rollouts.max(1);
         if predicted || r.surprises.is_empty() || round == rcfg.rounds {
             break;
         }
@@ -521,7 +527,7 @@ pub fn refine<E: Env + Sync>(
         task = ground(&compiled).map_err(|(m, d)| RefineError::Ground(m, d))?;
         round += 1;
     }
-    if let Some((c, t, _, _)) = best {
+    if let Some((c, t, ..)) = best {
         compiled = c;
         task = t;
     }
