@@ -275,3 +275,40 @@ fn refinement_rounds_add_experience_and_keep_a_model_that_plans() {
     }
     assert!(v["world_success_rate"].as_f64().unwrap() >= 0.9, "{v}");
 }
+
+/// `--explain` says what each stage chose: its settings, and per partition the precondition's
+/// variables and (C, γ) and each outcome's bandwidth, one line per partition.
+#[test]
+fn explain_shows_what_was_chosen_per_partition() {
+    let d = temp("explain");
+    let out = d.join("v.ppddl");
+    let r = tsc(&[
+        "compile",
+        VAULT,
+        "-o",
+        out.to_str().unwrap(),
+        "--explain",
+        "--emit",
+        "report",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let err = String::from_utf8_lossy(&r.stderr);
+    for stage in [
+        "partitions:",
+        "preconditions:",
+        "effects:",
+        "symbols:",
+        "operators:",
+    ] {
+        assert!(err.contains(stage), "{stage}: {err}");
+    }
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("v.ppddl.report.json")).unwrap()).unwrap();
+    let partitions = report["counts"]["partitions"].as_u64().unwrap() as usize;
+    let lines = err
+        .lines()
+        .filter(|l| l.contains("runs; precondition on"))
+        .count();
+    assert_eq!(lines, partitions, "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
