@@ -433,7 +433,8 @@ pub enum RefineError {
 /// rounds (the caller runs the model kept with [`run_in_world`]). Each round plans and runs
 /// `rcfg.rollouts` rollouts, collects experience at their surprises ([`collect_at`]) and
 /// recompiles from the merged experience. The model kept is the round's with the highest world
-/// success, then the smallest gap to the model's goal probability, then the fewest surprises;
+/// success less its gap to the model's goal probability (a model that reaches the goal and
+/// says how often), then the fewest surprises;
 /// the loop stops when the model predicts the world (see [`RefineConfig::tolerance`]) or
 /// nothing surprised it.
 #[allow(clippy::too_many_arguments)]
@@ -491,7 +492,7 @@ pub fn refine<E: Env + Sync>(
         });
         let surprises = r.surprises.len();
         if best.as_ref().is_none_or(|(_, _, bs, bg, bn)| {
-            (success, -gap, -(surprises as f64)) > (*bs, -*bg, -(*bn as f64))
+            (success - gap, -(surprises as f64)) > (*bs - *bg, -(*bn as f64))
         }) {
             best = Some((compiled.clone(), task.clone(), success, gap, surprises));
         }
