@@ -7,19 +7,40 @@
 //! implementation: an RBF SVM with balanced class weights, 3-fold cross-validation, backward
 //! feature selection (a variable stays when dropping it costs more than 0.02 of CV score; if
 //! none does, the best single one; then a variable that adds more than 0.001 comes back) and
-//! Platt-scaled probabilities. Two differences, both for time: the hyper-parameters are
-//! searched on a small grid ([`ClassifierParams::grid`]) rather than 56 settings, and the
-//! feature selection runs on a smaller subsample than the final fit. The probabilities'
-//! sigmoid is fitted on out-of-fold decision values (as libsvm does).
+//! Platt-scaled probabilities. The probabilities' sigmoid is fitted on out-of-fold decision
+//! values (as libsvm does).
+//!
+//! Where it departs from the reference:
+//! - **Hyper-parameters, a scale rule**: γ = m / s², s² the mean squared distance between
+//!   two points of the sample over the variables in use (= 2 Σ Var(x_v); scikit-learn's
+//!   `gamma = "scale"` is m = 2), recomputed for every subset of variables the selection
+//!   tries, so that a kernel spans the same share of the data whatever the variables' units
+//!   and however many are kept (a fixed γ is twice as wide, relative to the data, on 2
+//!   variables as on 8). (C, m) is chosen by cross-validation on all candidate variables
+//!   from a small grid ([`ClassifierParams::grid`]: (4, 4) and (8, 8)). On the Treasure
+//!   Game's 2-variable preconditions (s² ≈ 0.27) that is γ ≈ 15–30, about the fixed 8–16
+//!   that worked there before; on all nine variables (s² ≈ 2.2) γ ≈ 2–4, smoother.
+//! - **A nearest-neighbour check** in the backward selection ([`Neighbours`]): a variable is
+//!   also kept when dropping it puts a negative among the 5 nearest neighbours of more than
+//!   a tenth of the positives. Balanced accuracy cannot see a small class lose its
+//!   separation: nine gold pickups in one cell of a row, the row's few negatives a fraction
+//!   of a percent of the score, the column was dropped and the operator needed only the row.
+//!   A variable the check keeps needs no fit. In the forward step a variable comes back on
+//!   a gain of more than 0.02, or of more than 0.001 that also separates more positives.
+//! - **Samples**: the selection runs on 300 points, the final fit on 500 (a rare class keeps
+//!   up to half of them, every negative group its share); the kernel's rows are computed as
+//!   the solver asks for them ([`svm::LazyKernel`]).
+//! - Negatives in groups that weigh the same, and a consistency check ([`consistent`]).
 
 use super::partition::{join, root};
-use super::svm::{self, Platt, Svm, SvmParams};
+use super::svm::{self, KernelRows, Platt, Svm, SvmParams};
 use crate::rng::{self, Rng};
 
 /// Settings of the classifier stage.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClassifierParams {
-    /// (C, γ) settings searched by cross-validation.
+    /// (C, m) settings searched by cross-validation; the RBF width is γ = m / s², s² the
+    /// mean squared distance between two sample points over the variables in use.
     pub grid: Vec<(f64, f64)>,
     pub folds: usize,
     /// Samples kept for the final fit (class ratio kept).
@@ -28,8 +49,16 @@ pub struct ClassifierParams {
     pub max_select_samples: usize,
     /// A variable is kept when dropping it costs more than this much CV score.
     pub drop_threshold: f64,
-    /// A dropped variable comes back when adding it gains more than this.
+    /// A dropped variable comes back when adding it gains more than this and keeps more
+    /// positives apart from their negative neighbours, or more than `drop_threshold`.
     pub add_threshold: f64,
+    /// Neighbours of a positive in the nearest-neighbour check ([`Neighbours`]).
+    pub neighbours: usize,
+    /// Positives (at most) whose neighbours the check examines.
+    pub max_neighbour_points: usize,
+    /// A variable is kept when dropping it puts a negative among the nearest neighbours of
+    /// more than this share of the positives.
+    pub separation_drop: f64,
     /// Samples kept for the consistency check ([`consistent`]).
     pub max_conflict_samples: usize,
     /// Two states coincide on a variable when they differ by at most this share of its range.
@@ -43,12 +72,15 @@ pub struct ClassifierParams {
 impl Default for ClassifierParams {
     fn default() -> Self {
         ClassifierParams {
-            grid: vec![(4.0, 8.0), (8.0, 16.0)],
+            grid: vec![(4.0, 4.0), (8.0, 8.0)],
             folds: 3,
-            max_samples: 1000,
-            max_select_samples: 600,
+            max_samples: 500,
+            max_select_samples: 300,
             drop_threshold: 0.02,
             add_threshold: 0.001,
+            neighbours: 5,
+            max_neighbour_points: 100,
+            separation_drop: 0.1,
             max_conflict_samples: 3000,
             coincide: 0.02,
             separate: 0.25,
@@ -196,6 +228,10 @@ struct Sample {
     group: Vec<usize>,
     fold: Vec<usize>,
     folds: usize,
+    /// Per variable: the population variance of its values in the sample.
+    var: Vec<f64>,
+    /// Per variable: the width of its values in the sample.
+    range: Vec<f64>,
 }
 
 /// Per row of `rows`: n / (G × n_g), G the groups present among `rows`, n_g the rows of its group.
@@ -229,12 +265,32 @@ impl Sample {
             }
         }
         let labels = group.iter().map(|&g| g == 0).collect();
+        let dim = points.first().map_or(0, |p| p.len());
+        let n = points.len().max(1) as f64;
+        let mut var = vec![0.0; dim];
+        let mut range = vec![0.0; dim];
+        for v in 0..dim {
+            let mean = points.iter().map(|p| p[v]).sum::<f64>() / n;
+            var[v] = points
+                .iter()
+                .map(|p| (p[v] - mean) * (p[v] - mean))
+                .sum::<f64>()
+                / n;
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                    (l.min(p[v]), h.max(p[v]))
+                });
+            range[v] = (hi - lo).max(0.0);
+        }
         Sample {
             points,
             labels,
             group,
             fold,
             folds,
+            var,
+            range,
         }
     }
 
@@ -246,14 +302,30 @@ impl Sample {
         out
     }
 
-    /// Group-balanced accuracy of k-fold CV and the out-of-fold decision values.
-    fn cv(&self, vars: &[usize], c: f64, gamma: f64) -> (f64, Vec<f64>) {
+    /// The RBF width for the variables `vars` and the grid's multiplier `m`: γ = m / s², s²
+    /// the mean squared distance between two points of the sample over `vars` (2 Σ Var(x_v),
+    /// scikit-learn's "scale" rule up to the factor). A kernel then spans the same share of
+    /// the data whatever the variables' units and however many of them are kept.
+    fn gamma(&self, vars: &[usize], m: f64) -> f64 {
+        let s2: f64 = 2.0 * vars.iter().map(|&v| self.var[v]).sum::<f64>();
+        if s2 > 0.0 {
+            m / s2
+        } else {
+            m
+        }
+    }
+
+    /// Group-balanced accuracy of k-fold CV and the out-of-fold decision values, at C = `c`
+    /// and γ = [`Sample::gamma`]`(vars, m)`.
+    fn cv(&self, vars: &[usize], c: f64, m: f64) -> (f64, Vec<f64>) {
         let n = self.labels.len();
         let flat = self.flat(vars);
-        let k = svm::kernel_matrix(&flat, vars.len(), gamma);
+        let gamma = self.gamma(vars, m);
+        let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
         let mut dec = vec![0.0; n];
         for f in 0..self.folds {
             let train: Vec<usize> = (0..n).filter(|&i| self.fold[i] != f).collect();
+            let test: Vec<usize> = (0..n).filter(|&i| self.fold[i] == f).collect();
             let labels: Vec<bool> = train.iter().map(|&i| self.labels[i]).collect();
             if labels.iter().all(|&l| l) || labels.iter().all(|&l| !l) {
                 let v = if labels.first() == Some(&true) {
@@ -261,22 +333,26 @@ impl Sample {
                 } else {
                     -1.0
                 };
-                for i in (0..n).filter(|&i| self.fold[i] == f) {
+                for &i in &test {
                     dec[i] = v;
                 }
                 continue;
             }
             let w = group_weights(&train, &self.group);
             let (coef, rho) =
-                svm::solve_weighted(&k, n, &train, &labels, &w, &SvmParams::new(c, gamma));
-            for i in (0..n).filter(|&i| self.fold[i] == f) {
-                let mut s = -rho;
-                for (t, &r) in train.iter().enumerate() {
-                    if coef[t] != 0.0 {
-                        s += coef[t] * k[i * n + r];
+                svm::solve_rows(&mut k, &train, &labels, &w, &SvmParams::new(c, gamma));
+            for &i in &test {
+                dec[i] = -rho;
+            }
+            // Every point with a non-zero coefficient has its kernel row: the solver moved it.
+            for (t, &r) in train.iter().enumerate() {
+                if coef[t] != 0.0 {
+                    k.prepare(r);
+                    let row = k.row(r);
+                    for &i in &test {
+                        dec[i] += coef[t] * row[i];
                     }
                 }
-                dec[i] = s;
             }
         }
         (group_accuracy(&dec, &self.group), dec)
@@ -286,12 +362,138 @@ impl Sample {
     fn fit(&self, vars: &[usize], c: f64, gamma: f64) -> Svm {
         let n = self.labels.len();
         let flat = self.flat(vars);
-        let k = svm::kernel_matrix(&flat, vars.len(), gamma);
+        let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
         let rows: Vec<usize> = (0..n).collect();
         let w = group_weights(&rows, &self.group);
         let (coef, rho) =
-            svm::solve_weighted(&k, n, &rows, &self.labels, &w, &SvmParams::new(c, gamma));
+            svm::solve_rows(&mut k, &rows, &self.labels, &w, &SvmParams::new(c, gamma));
         Svm::from_solution(&flat, vars.len(), &rows, &coef, rho, gamma)
+    }
+}
+
+/// The nearest-neighbour check of the backward selection: whether the positives stay apart
+/// from the negatives around them. For each of (up to `max_points` of) the positives, its
+/// `k` nearest other points of the sample over the variables (each scaled by its width in
+/// the sample; every point as near as the k-th counts too, as states on a grid tie); the
+/// score is the share of those positives whose neighbours are all positives. A variable
+/// whose removal puts a negative among the neighbours of more than
+/// [`ClassifierParams::separation_drop`] of the positives is kept. That is what the
+/// cross-validation misses for a small class: a handful of positives in one cell of a row,
+/// the row's few negatives near them a fraction of a percent of a balanced accuracy, but
+/// among every positive's neighbours once the column is dropped. Per-variable squared
+/// differences are computed once, so that the score without one variable is a subtraction.
+struct Neighbours {
+    /// Per evaluated positive, per variable, per point: the scaled squared difference.
+    diff: Vec<Vec<Vec<f64>>>,
+    /// Per evaluated positive, per point: the squared distance over all the variables.
+    full: Vec<Vec<f64>>,
+    /// The evaluated positives (indices into the sample).
+    from: Vec<usize>,
+    labels: Vec<bool>,
+    k: usize,
+}
+
+impl Neighbours {
+    fn new(sample: &Sample, vars: &[usize], k: usize, max_points: usize) -> Neighbours {
+        let n = sample.points.len();
+        let from: Vec<usize> = (0..n)
+            .filter(|&i| sample.labels[i])
+            .take(max_points)
+            .collect();
+        let diff: Vec<Vec<Vec<f64>>> = from
+            .iter()
+            .map(|&i| {
+                vars.iter()
+                    .map(|&v| {
+                        let w = sample.range[v];
+                        let a = sample.points[i][v];
+                        sample
+                            .points
+                            .iter()
+                            .map(|p| {
+                                if w > 0.0 {
+                                    let d = (p[v] - a) / w;
+                                    d * d
+                                } else {
+                                    0.0
+                                }
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        let full = diff
+            .iter()
+            .map(|per| {
+                let mut d = vec![0.0; n];
+                for dv in per {
+                    for (x, y) in d.iter_mut().zip(dv) {
+                        *x += y;
+                    }
+                }
+                d
+            })
+            .collect();
+        Neighbours {
+            diff,
+            full,
+            from,
+            labels: sample.labels.clone(),
+            k,
+        }
+    }
+
+    /// The score over the variables except the one at position `skip` of `vars` (none: all).
+    fn separated(&self, skip: Option<usize>) -> f64 {
+        self.score(|a, dist| {
+            dist.copy_from_slice(&self.full[a]);
+            if let Some(v) = skip {
+                for (d, x) in dist.iter_mut().zip(&self.diff[a][v]) {
+                    *d = (*d - x).max(0.0);
+                }
+            }
+        })
+    }
+
+    /// The score over the variables at the positions of `vars` where `used` is true.
+    fn separated_on(&self, used: &[bool]) -> f64 {
+        self.score(|a, dist| {
+            dist.iter_mut().for_each(|d| *d = 0.0);
+            for (dv, _) in self.diff[a].iter().zip(used).filter(|(_, &u)| u) {
+                for (d, x) in dist.iter_mut().zip(dv) {
+                    *d += x;
+                }
+            }
+        })
+    }
+
+    /// The score, `fill(a, dist)` writing the distances from the a-th evaluated positive.
+    fn score(&self, fill: impl Fn(usize, &mut [f64])) -> f64 {
+        if self.from.is_empty() {
+            return 1.0;
+        }
+        let n = self.labels.len();
+        let mut total = 0.0;
+        let mut dist = vec![0.0; n];
+        let mut sorted = Vec::with_capacity(n);
+        for (a, &i) in self.from.iter().enumerate() {
+            fill(a, &mut dist);
+            sorted.clear();
+            sorted.extend((0..n).filter(|&j| j != i).map(|j| dist[j]));
+            if sorted.is_empty() {
+                continue;
+            }
+            let k = self.k.min(sorted.len()) - 1;
+            let (_, kth, _) = sorted.select_nth_unstable_by(k, |x, y| x.total_cmp(y));
+            // Sums that differ by rounding only (a subtracted variable) still tie.
+            let reach = *kth + 1e-9;
+            let clean = (0..n)
+                .filter(|&j| j != i)
+                .all(|j| dist[j] > reach || self.labels[j]);
+            total += clean as u8 as f64;
+        }
+        total / self.from.len() as f64
     }
 }
 
@@ -380,21 +582,34 @@ pub fn learn_grouped(
     }
     // Hyper-parameters on all candidates.
     let mut best = (f64::NEG_INFINITY, 0.0, 0.0);
-    for &(c, g) in &params.grid {
-        let (s, _) = sel.cv(&candidates, c, g);
+    for &(c, m) in &params.grid {
+        let (s, _) = sel.cv(&candidates, c, m);
         if s > best.0 + 1e-12 {
-            best = (s, c, g);
+            best = (s, c, m);
         }
     }
-    let (full, c, gamma) = best;
-    // Backward: keep what costs when dropped.
+    let (full, c, m) = best;
+    // Backward: keep what costs when dropped, in the neighbours' check (first: it needs no
+    // fit) or in the cross-validation.
     let mut kept: Vec<usize> = Vec::new();
+    let near = Neighbours::new(
+        &sel,
+        &candidates,
+        params.neighbours,
+        params.max_neighbour_points,
+    );
     if candidates.len() == 1 {
         kept = candidates.clone();
     } else {
-        for &v in &candidates {
+        let base = near.separated(None);
+        for (at, &v) in candidates.iter().enumerate() {
+            let lost = base - near.separated(Some(at));
+            if lost > params.separation_drop {
+                kept.push(v);
+                continue;
+            }
             let without: Vec<usize> = candidates.iter().copied().filter(|&u| u != v).collect();
-            let (s, _) = sel.cv(&without, c, gamma);
+            let (s, _) = sel.cv(&without, c, m);
             if full - s > params.drop_threshold {
                 kept.push(v);
             }
@@ -404,7 +619,7 @@ pub fn learn_grouped(
     if kept.is_empty() {
         let mut one = (f64::NEG_INFINITY, candidates[0]);
         for &v in &candidates {
-            let (s, _) = sel.cv(&[v], c, gamma);
+            let (s, _) = sel.cv(&[v], c, m);
             if s > one.0 + 1e-12 {
                 one = (s, v);
             }
@@ -412,18 +627,28 @@ pub fn learn_grouped(
         kept.push(one.1);
         score = one.0;
     } else {
-        score = sel.cv(&kept, c, gamma).0;
+        score = sel.cv(&kept, c, m).0;
     }
-    // Forward: bring back what helps.
-    for &v in &candidates {
+    // Forward: bring back what helps: clearly in the cross-validation, or a little there and
+    // in the neighbours' check too (a gain of one sample point's worth of score, with the
+    // kernel width following the variables, is no evidence on its own).
+    for (at, &v) in candidates.iter().enumerate() {
         if kept.contains(&v) {
             continue;
         }
         let mut with = kept.clone();
         with.push(v);
         with.sort_unstable();
-        let (s, _) = sel.cv(&with, c, gamma);
-        if s - score > params.add_threshold {
+        let (s, _) = sel.cv(&with, c, m);
+        let gain = s - score;
+        let helps = gain > params.drop_threshold
+            || (gain > params.add_threshold && {
+                let mut used: Vec<bool> = candidates.iter().map(|u| kept.contains(u)).collect();
+                let before = near.separated_on(&used);
+                used[at] = true;
+                near.separated_on(&used) > before
+            });
+        if helps {
             kept = with;
             score = s;
         }
@@ -433,8 +658,9 @@ pub fn learn_grouped(
     // Final fit: out-of-fold decisions for the sigmoid, then the machine on the whole sample.
     let (pts, grp) = subsample(&groups, params.max_samples, rng);
     let fin = Sample::new(pts, grp, params.folds, rng);
-    let (cv_score, dec) = fin.cv(&kept, c, gamma);
+    let (cv_score, dec) = fin.cv(&kept, c, m);
     let platt = Platt::fit(&dec, &fin.labels);
+    let gamma = fin.gamma(&kept, m);
     let svm = fin.fit(&kept, c, gamma);
     Precondition {
         variables: kept,
@@ -706,6 +932,47 @@ mod tests {
             consistent(&groups, vec![0], &params, &mut rng::seeded(4)),
             vec![0]
         );
+    }
+
+    /// The Treasure Game's gold pickup (seed 5), reduced to two variables: nine positives in
+    /// one cell of a row (x in [0.86, 0.91], y = 0.9) among 2000 negatives spread over three
+    /// other floors and all columns, four negatives on the positives' row two cells away, and
+    /// a small group of negatives elsewhere. Without the column the positives share their row
+    /// with the four: 0.0007 of balanced accuracy, below what the cross-validation notices,
+    /// but the precondition must read both variables. Every point is in the samples, so that
+    /// the case does not depend on the subsample's draw.
+    #[test]
+    fn a_small_partition_keeps_the_variable_that_separates_it() {
+        let mut r = rng::seeded(17);
+        let jitter = |r: &mut Rng| rng::uniform(r, -0.003, 0.003);
+        let pos: Vec<Vec<f64>> = (0..9)
+            .map(|_| vec![rng::uniform(&mut r, 0.86, 0.91), 0.9 + jitter(&mut r)])
+            .collect();
+        let mut spread: Vec<Vec<f64>> = (0..2000)
+            .map(|_| {
+                let y = [0.0, 0.2, 0.4][rng::below(&mut r, 3) as usize];
+                vec![rng::uniform(&mut r, 0.05, 0.95), y + jitter(&mut r)]
+            })
+            .collect();
+        for _ in 0..4 {
+            spread.push(vec![rng::uniform(&mut r, 0.7, 0.75), 0.9 + jitter(&mut r)]);
+        }
+        let small: Vec<Vec<f64>> = (0..150)
+            .map(|_| vec![0.1 + rng::uniform(&mut r, -0.02, 0.02), jitter(&mut r)])
+            .collect();
+        fn refs(v: &[Vec<f64>]) -> Vec<&[f64]> {
+            v.iter().map(|p| p.as_slice()).collect()
+        }
+        let (p, s, o) = (refs(&pos), refs(&spread), refs(&small));
+        let params = ClassifierParams {
+            max_select_samples: 10_000,
+            max_samples: 10_000,
+            ..ClassifierParams::default()
+        };
+        let pre = learn_grouped(&p, &[&s, &o], &params, &mut rng::seeded(8));
+        assert_eq!(pre.variables, vec![0, 1]);
+        assert!(pre.probability(&[0.885, 0.9]) > 0.5);
+        assert!(pre.probability(&[0.3, 0.9]) < 0.5);
     }
 
     #[test]

@@ -82,6 +82,97 @@ pub fn kernel_matrix(points: &[f64], dim: usize, gamma: f64) -> Vec<f64> {
     k
 }
 
+/// Where a solver reads kernel values: whole rows over all `n` points, computed on demand.
+pub trait KernelRows {
+    /// Makes row `i` available to [`KernelRows::row`].
+    fn prepare(&mut self, i: usize);
+    /// Row `i` (after [`KernelRows::prepare`]): K(x_i, x_c) for every point c.
+    fn row(&self, i: usize) -> &[f64];
+    /// K(x_i, x_i).
+    fn diag(&self, i: usize) -> f64;
+}
+
+/// A precomputed n × n matrix, row-major.
+pub struct Dense<'a> {
+    pub k: &'a [f64],
+    pub n: usize,
+}
+
+impl KernelRows for Dense<'_> {
+    fn prepare(&mut self, _: usize) {}
+    fn row(&self, i: usize) -> &[f64] {
+        &self.k[i * self.n..(i + 1) * self.n]
+    }
+    fn diag(&self, i: usize) -> f64 {
+        self.k[i * self.n + i]
+    }
+}
+
+/// The RBF kernel of `points` (n rows of `dim`), a row computed the first time the solver
+/// asks for it and kept. SMO touches only the rows of the pairs it optimises, about the
+/// support vectors, so most of the n² values (and their `exp`) are never needed; every
+/// point with a non-zero coefficient has had its row computed, so the decision values of
+/// held-out points cost no new kernel values either. A value is the same whether computed
+/// here or by [`kernel_matrix`].
+pub struct LazyKernel<'a> {
+    points: &'a [f64],
+    dim: usize,
+    n: usize,
+    gamma: f64,
+    rows: Vec<Option<Box<[f64]>>>,
+}
+
+impl<'a> LazyKernel<'a> {
+    pub fn new(points: &'a [f64], dim: usize, gamma: f64) -> Self {
+        let n = points.len().checked_div(dim).unwrap_or(0);
+        LazyKernel {
+            points,
+            dim,
+            n,
+            gamma,
+            rows: (0..n).map(|_| None).collect(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Row `i` if it has been computed.
+    pub fn cached(&self, i: usize) -> Option<&[f64]> {
+        self.rows[i].as_deref()
+    }
+}
+
+impl KernelRows for LazyKernel<'_> {
+    fn prepare(&mut self, i: usize) {
+        if self.rows[i].is_some() {
+            return;
+        }
+        let d = self.dim;
+        let a = &self.points[i * d..(i + 1) * d];
+        let mut r = vec![0.0; self.n].into_boxed_slice();
+        for (c, v) in r.iter_mut().enumerate() {
+            *v = if c == i {
+                1.0
+            } else {
+                (-self.gamma * sq_dist(a, &self.points[c * d..(c + 1) * d])).exp()
+            };
+        }
+        self.rows[i] = Some(r);
+    }
+    fn row(&self, i: usize) -> &[f64] {
+        self.rows[i].as_deref().expect("row prepared")
+    }
+    fn diag(&self, _: usize) -> f64 {
+        1.0
+    }
+}
+
 /// Fits on a precomputed kernel matrix `k` (n × n) over the rows `rows` of it; returns
 /// (α_i y_i for each of `rows`, rho).
 pub fn solve(
@@ -108,11 +199,22 @@ pub fn solve_weighted(
     weights: &[f64],
     p: &SvmParams,
 ) -> (Vec<f64>, f64) {
+    solve_rows(&mut Dense { k, n: n_all }, rows, labels, weights, p)
+}
+
+/// As [`solve_weighted`], reading the kernel from any [`KernelRows`].
+pub fn solve_rows<K: KernelRows>(
+    k: &mut K,
+    rows: &[usize],
+    labels: &[bool],
+    weights: &[f64],
+    p: &SvmParams,
+) -> (Vec<f64>, f64) {
     let n = rows.len();
     debug_assert_eq!(labels.len(), n);
     let y: Vec<f64> = labels.iter().map(|&l| if l { 1.0 } else { -1.0 }).collect();
     let cap: Vec<f64> = weights.iter().map(|w| p.c * w).collect();
-    let kk = |a: usize, b: usize| k[rows[a] * n_all + rows[b]];
+    let diag: Vec<f64> = rows.iter().map(|&r| k.diag(r)).collect();
     let mut alpha = vec![0.0; n];
     let mut grad = vec![-1.0; n];
     const TAU: f64 = 1e-12;
@@ -135,26 +237,30 @@ pub fn solve_weighted(
         if i == usize::MAX {
             break;
         }
+        k.prepare(rows[i]);
         // Select j by second-order gain in I_low.
         let mut gmin = f64::INFINITY;
         let mut j = usize::MAX;
         let mut best = f64::INFINITY;
-        for t in 0..n {
-            if is_low(alpha[t], cap[t], y[t]) {
-                let v = -y[t] * grad[t];
-                if v < gmin {
-                    gmin = v;
-                }
-                let b = gmax - v;
-                if b > 0.0 {
-                    let mut a = kk(i, i) + kk(t, t) - 2.0 * kk(i, t);
-                    if a <= 0.0 {
-                        a = TAU;
+        {
+            let ki = k.row(rows[i]);
+            for t in 0..n {
+                if is_low(alpha[t], cap[t], y[t]) {
+                    let v = -y[t] * grad[t];
+                    if v < gmin {
+                        gmin = v;
                     }
-                    let obj = -(b * b) / a;
-                    if obj < best {
-                        best = obj;
-                        j = t;
+                    let b = gmax - v;
+                    if b > 0.0 {
+                        let mut a = diag[i] + diag[t] - 2.0 * ki[rows[t]];
+                        if a <= 0.0 {
+                            a = TAU;
+                        }
+                        let obj = -(b * b) / a;
+                        if obj < best {
+                            best = obj;
+                            j = t;
+                        }
                     }
                 }
             }
@@ -162,11 +268,13 @@ pub fn solve_weighted(
         if gmax - gmin < p.eps || j == usize::MAX {
             break;
         }
+        k.prepare(rows[j]);
+        let (ki, kj) = (k.row(rows[i]), k.row(rows[j]));
         let (ci, cj) = (cap[i], cap[j]);
         let (old_i, old_j) = (alpha[i], alpha[j]);
-        let qij = y[i] * y[j] * kk(i, j);
+        let qij = y[i] * y[j] * ki[rows[j]];
         if y[i] != y[j] {
-            let mut quad = kk(i, i) + kk(j, j) + 2.0 * qij;
+            let mut quad = diag[i] + diag[j] + 2.0 * qij;
             if quad <= 0.0 {
                 quad = TAU;
             }
@@ -193,7 +301,7 @@ pub fn solve_weighted(
                 alpha[i] = cj + diff;
             }
         } else {
-            let mut quad = kk(i, i) + kk(j, j) - 2.0 * qij;
+            let mut quad = diag[i] + diag[j] - 2.0 * qij;
             if quad <= 0.0 {
                 quad = TAU;
             }
@@ -225,10 +333,10 @@ pub fn solve_weighted(
         if di == 0.0 && dj == 0.0 {
             break;
         }
-        let (ri, rj) = (rows[i] * n_all, rows[j] * n_all);
+        let (ai, aj) = (y[i] * di, y[j] * dj);
         for t in 0..n {
             let rt = rows[t];
-            grad[t] += y[t] * (y[i] * k[ri + rt] * di + y[j] * k[rj + rt] * dj);
+            grad[t] += y[t] * (ki[rt] * ai + kj[rt] * aj);
         }
     }
     // rho: mean of y G over free variables, else the middle of the feasible interval.
@@ -268,9 +376,13 @@ impl Svm {
     /// Fits on `points` (rows of `dim` values) with `labels`.
     pub fn fit(points: &[f64], dim: usize, labels: &[bool], p: &SvmParams) -> Svm {
         let n = labels.len();
-        let k = kernel_matrix(points, dim, p.gamma);
+        let mut k = LazyKernel::new(points, dim, p.gamma);
         let rows: Vec<usize> = (0..n).collect();
-        let (coef, rho) = solve(&k, n, &rows, labels, p);
+        let weights: Vec<f64> = labels
+            .iter()
+            .map(|&l| if l { p.weight_pos } else { p.weight_neg })
+            .collect();
+        let (coef, rho) = solve_rows(&mut k, &rows, labels, &weights, p);
         Svm::from_solution(points, dim, &rows, &coef, rho, p.gamma)
     }
 
