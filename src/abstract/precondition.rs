@@ -29,7 +29,8 @@
 //!   a gain of more than 0.02, or of more than 0.001 that also separates more positives.
 //! - **Samples**: the selection runs on 300 points, the final fit on 500 (a rare class keeps
 //!   up to half of them, every negative group its share); the kernel's rows are computed as
-//!   the solver asks for them ([`svm::LazyKernel`]).
+//!   the solver asks for them ([`svm::LazyKernel`]); the selection's fits stop at a KKT
+//!   violation of 1e-2 (the final fit at libsvm's 1e-3).
 //! - Negatives in groups that weigh the same, and a consistency check ([`consistent`]).
 
 use super::partition::{join, root};
@@ -47,6 +48,9 @@ pub struct ClassifierParams {
     pub max_samples: usize,
     /// Samples kept for the feature selection and the grid search.
     pub max_select_samples: usize,
+    /// The solver's stopping tolerance in the feature selection and the grid search (the
+    /// final fit uses libsvm's 1e-3): their fits only compare held-out signs.
+    pub select_eps: f64,
     /// A variable is kept when dropping it costs more than this much CV score.
     pub drop_threshold: f64,
     /// A dropped variable comes back when adding it gains more than this and keeps more
@@ -76,6 +80,7 @@ impl Default for ClassifierParams {
             folds: 3,
             max_samples: 500,
             max_select_samples: 300,
+            select_eps: 1e-2,
             drop_threshold: 0.02,
             add_threshold: 0.001,
             neighbours: 5,
@@ -232,6 +237,8 @@ struct Sample {
     var: Vec<f64>,
     /// Per variable: the width of its values in the sample.
     range: Vec<f64>,
+    /// The solver's stopping tolerance.
+    eps: f64,
 }
 
 /// Per row of `rows`: n / (G × n_g), G the groups present among `rows`, n_g the rows of its group.
@@ -247,7 +254,13 @@ fn group_weights(rows: &[usize], group: &[usize]) -> Vec<f64> {
 }
 
 impl Sample {
-    fn new(points: Vec<Vec<f64>>, group: Vec<usize>, folds: usize, rng: &mut Rng) -> Sample {
+    fn new(
+        points: Vec<Vec<f64>>,
+        group: Vec<usize>,
+        folds: usize,
+        eps: f64,
+        rng: &mut Rng,
+    ) -> Sample {
         let mut fold = vec![0; group.len()];
         let ngroups = group.iter().max().map_or(0, |m| m + 1);
         let mut dealt = 0usize;
@@ -291,6 +304,14 @@ impl Sample {
             folds,
             var,
             range,
+            eps,
+        }
+    }
+
+    fn svm_params(&self, c: f64, gamma: f64) -> SvmParams {
+        SvmParams {
+            eps: self.eps,
+            ..SvmParams::new(c, gamma)
         }
     }
 
@@ -340,7 +361,7 @@ impl Sample {
             }
             let w = group_weights(&train, &self.group);
             let (coef, rho) =
-                svm::solve_rows(&mut k, &train, &labels, &w, &SvmParams::new(c, gamma));
+                svm::solve_rows(&mut k, &train, &labels, &w, &self.svm_params(c, gamma));
             for &i in &test {
                 dec[i] = -rho;
             }
@@ -366,7 +387,7 @@ impl Sample {
         let rows: Vec<usize> = (0..n).collect();
         let w = group_weights(&rows, &self.group);
         let (coef, rho) =
-            svm::solve_rows(&mut k, &rows, &self.labels, &w, &SvmParams::new(c, gamma));
+            svm::solve_rows(&mut k, &rows, &self.labels, &w, &self.svm_params(c, gamma));
         Svm::from_solution(&flat, vars.len(), &rows, &coef, rho, gamma)
     }
 }
@@ -568,7 +589,7 @@ pub fn learn_grouped(
     let mut groups: Vec<&[&[f64]]> = vec![pos];
     groups.extend(neg.iter().copied().filter(|g| !g.is_empty()));
     let (pts, grp) = subsample(&groups, params.max_select_samples, rng);
-    let sel = Sample::new(pts, grp, params.folds, rng);
+    let sel = Sample::new(pts, grp, params.folds, params.select_eps, rng);
     // Candidates: the variables that vary in the sample.
     let candidates: Vec<usize> = (0..dim)
         .filter(|&v| {
@@ -657,7 +678,7 @@ pub fn learn_grouped(
     let kept = consistent(&groups, kept, params, rng);
     // Final fit: out-of-fold decisions for the sigmoid, then the machine on the whole sample.
     let (pts, grp) = subsample(&groups, params.max_samples, rng);
-    let fin = Sample::new(pts, grp, params.folds, rng);
+    let fin = Sample::new(pts, grp, params.folds, SvmParams::new(1.0, 1.0).eps, rng);
     let (cv_score, dec) = fin.cv(&kept, c, m);
     let platt = Platt::fit(&dec, &fin.labels);
     let gamma = fin.gamma(&kept, m);

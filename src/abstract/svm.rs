@@ -221,19 +221,19 @@ pub fn solve_rows<K: KernelRows>(
     let max_iter = (100 * n).max(10_000);
     let is_up = |a: f64, c: f64, yt: f64| (yt > 0.0 && a < c) || (yt < 0.0 && a > 0.0);
     let is_low = |a: f64, c: f64, yt: f64| (yt > 0.0 && a > 0.0) || (yt < 0.0 && a < c);
-    for _ in 0..max_iter {
-        // Select i: maximal violating in I_up.
-        let mut gmax = f64::NEG_INFINITY;
-        let mut i = usize::MAX;
-        for t in 0..n {
-            if is_up(alpha[t], cap[t], y[t]) {
-                let v = -y[t] * grad[t];
-                if v > gmax {
-                    gmax = v;
-                    i = t;
-                }
+    // Select i: maximal violating in I_up (after the first, in the gradient's update pass).
+    let mut gmax = f64::NEG_INFINITY;
+    let mut i = usize::MAX;
+    for t in 0..n {
+        if is_up(alpha[t], cap[t], y[t]) {
+            let v = -y[t] * grad[t];
+            if v > gmax {
+                gmax = v;
+                i = t;
             }
         }
+    }
+    for _ in 0..max_iter {
         if i == usize::MAX {
             break;
         }
@@ -334,9 +334,18 @@ pub fn solve_rows<K: KernelRows>(
             break;
         }
         let (ai, aj) = (y[i] * di, y[j] * dj);
+        gmax = f64::NEG_INFINITY;
+        i = usize::MAX;
         for t in 0..n {
             let rt = rows[t];
             grad[t] += y[t] * (ki[rt] * ai + kj[rt] * aj);
+            if is_up(alpha[t], cap[t], y[t]) {
+                let v = -y[t] * grad[t];
+                if v > gmax {
+                    gmax = v;
+                    i = t;
+                }
+            }
         }
     }
     // rho: mean of y G over free variables, else the middle of the feasible interval.
