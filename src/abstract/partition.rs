@@ -4,20 +4,37 @@
 //! initiation set and one or more outcomes (the abstract-subgoal property of Skills to
 //! Symbols, JAIR 2018, §4). Per option, transitions are grouped by exact mask, the masked next
 //! states of each group are clustered with DBSCAN (linfa-clustering; 5 points, noise dropped,
-//! as in the reference implementation, but eps 0.01 rather than 0.05; and noise points
-//! repeated bit for bit [`PartitionParams::min_repeats`] times or more make a cluster, a deterministic
-//! effect seen rarely, the gold put in the bag) and clusters whose start
-//! states overlap are
-//! merged into one probabilistic partition, an outcome's probability being its share of the
-//! partition's transitions.
+//! as in the reference implementation; and noise points repeated bit for bit
+//! [`PartitionParams::min_repeats`] times or more make a cluster, a deterministic effect seen
+//! rarely, the gold put in the bag) and clusters whose start states overlap are merged into
+//! one probabilistic partition, an outcome's probability being its share of the partition's
+//! transitions.
+//!
+//! DBSCAN's radius is chosen per mask group from its data ([`effect_eps`]): three times the
+//! median k-distance of the group's points (k = 5), kept between 0.01 (the world scales its
+//! observations to [0, 1]) and [`PartitionParams::unlike_noise`] (0.1) of the narrowest
+//! masked variable's observed range. (Measuring the least radius in units of each variable's
+//! range instead shrinks it on a variable of small range: the two-floor fixture's landing
+//! rows split into four symbols.) The reference's
+//! fixed 0.05 joins the foot of a ladder with the floor beside it; a fixed 0.01 cuts a noisy
+//! effect that is sparse at that scale (two linked levers' angles redrawn together, a square
+//! of side 0.15 holding a few hundred points) into dozens of clusters, each an outcome and a
+//! symbol. Deterministic effects repeat exactly, their median k-distance is 0, and they keep
+//! 0.01.
 //!
 //! The overlap test differs from the reference's (DBSCAN on the union of the two start sets
 //! finding no more clusters than either alone), which merges two start regions that merely
 //! touch — the two sides of a floor where one option stops at different places. Here two
 //! start sets overlap when at least [`PartitionParams::overlap_fraction`] of the smaller one's
-//! points have a point of the other within a radius: the larger of
+//! points have a point of the other within a radius, the larger of
 //! [`PartitionParams::overlap_radius`] and the 90th percentile of the larger set's own
-//! nearest-neighbour distances (so sparse sets are judged at their own density).
+//! nearest-neighbour distances (so sparse sets are judged at their own density), *and* on
+//! every variable alone a value of the other within that variable's radius (the larger of
+//! [`PartitionParams::overlap_radius`] of its range and the 90th percentile of the gaps
+//! between the larger set's neighbouring values). The second condition keeps a sparse set
+//! in many dimensions, whose nearest-neighbour radius is wide because of variables that do
+//! not matter, from swallowing a set that lies elsewhere on one variable: the vault's
+//! treasure, taken on floor 9, was an outcome of the lever pulled on floor 7.
 //! Transitions that change nothing are clustered by start state; such a cluster merged into a
 //! partition is its no-change outcome, and one left alone is an inert partition
 //! ([`Partitioning::inert`]): no operator, but its start states are negatives.
@@ -30,7 +47,13 @@ use ndarray::Array2;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct PartitionParams {
+    /// The least DBSCAN radius, in the world's units (see [`effect_eps`]; the largest is
+    /// [`PartitionParams::unlike_noise`] of the narrowest masked variable's range).
     pub eps: f64,
+    /// DBSCAN's radius for one mask's next states is at least this many times the median,
+    /// over the points, of the distance to the `min_samples`-th nearest point (see
+    /// [`effect_eps`]).
+    pub eps_knn_factor: f64,
     pub min_samples: usize,
     pub overlap_radius: f64,
     pub overlap_fraction: f64,
@@ -48,6 +71,7 @@ impl Default for PartitionParams {
     fn default() -> Self {
         PartitionParams {
             eps: 0.01,
+            eps_knn_factor: 3.0,
             min_samples: 5,
             overlap_radius: 0.01,
             overlap_fraction: 0.5,
@@ -211,8 +235,106 @@ pub fn dbscan(rows: &[&[f64]], dim: usize, eps: f64, min_samples: usize) -> Vec<
     of_row.iter().map(|&k| labels[k]).collect()
 }
 
+/// Per state variable: the width of the values it takes in the experience (1 where it takes
+/// one value): the scale of the overlap test and of the largest DBSCAN radius.
+fn ranges(exp: &Experience) -> Vec<f64> {
+    let dim = exp.variables.len();
+    let mut lo = vec![f64::INFINITY; dim];
+    let mut hi = vec![f64::NEG_INFINITY; dim];
+    for t in &exp.transitions {
+        for x in [&t.state, &t.next_state] {
+            for v in 0..dim.min(x.len()) {
+                lo[v] = lo[v].min(x[v]);
+                hi[v] = hi[v].max(x[v]);
+            }
+        }
+    }
+    lo.iter()
+        .zip(&hi)
+        .map(|(l, h)| if h > l { h - l } else { 1.0 })
+        .collect()
+}
+
+/// Points of a mask group whose neighbourhoods [`effect_eps`] measures at most.
+const MAX_EPS_QUERIES: usize = 500;
+
+/// DBSCAN's radius for the next states `rows` of one mask (each `dim` values):
+/// `params.eps_knn_factor` times the median over the points of their k-distance (the radius
+/// of the smallest ball about the point holding `min_samples` points, itself and its exact
+/// copies included), kept between `params.eps` and `cap` (the caller's: `unlike_noise` of the
+/// narrowest masked variable's observed range; further apart than that, two effects are
+/// unlike, see [`Partition::unexplained_noise`]). Deterministic effects repeat exactly (k-distance 0) and
+/// keep the least radius; a noisy effect, say two angles drawn together in a square, gets a
+/// radius at which most of its points are core points, so that it is one cluster and not
+/// dozens. A group of fewer than `2 min_samples` points has no spacing to speak of and keeps
+/// the least radius.
+pub fn effect_eps(rows: &[&[f64]], dim: usize, cap: f64, params: &PartitionParams) -> f64 {
+    if dim == 0 || rows.len() < 2 * params.min_samples || params.eps_knn_factor <= 0.0 {
+        return params.eps;
+    }
+    let mut count: std::collections::BTreeMap<Vec<u64>, usize> = Default::default();
+    for r in rows {
+        *count
+            .entry(r[..dim].iter().map(|v| v.to_bits()).collect())
+            .or_default() += 1;
+    }
+    let distinct: Vec<(Vec<f64>, usize)> = count
+        .into_iter()
+        .map(|(k, c)| (k.into_iter().map(f64::from_bits).collect(), c))
+        .collect();
+    let k = params.min_samples.max(1);
+    let step = distinct.len().div_ceil(MAX_EPS_QUERIES).max(1);
+    // (k-distance, weight) of every queried distinct point, the weight its copies.
+    let mut kd: Vec<(f64, usize)> = Vec::new();
+    let mut near: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+    for (p, c) in distinct.iter().step_by(step) {
+        near.clear();
+        for (q, m) in &distinct {
+            let d = super::svm::sq_dist(p, q);
+            // The nearest distinct points, enough to hold k points: at most k of them.
+            if near.len() < k || d < near[near.len() - 1].0 {
+                let at = near.partition_point(|x| x.0 <= d);
+                near.insert(at, (d, *m));
+                let mut held = 0;
+                let mut keep = near.len();
+                for (i, x) in near.iter().enumerate() {
+                    held += x.1;
+                    if held >= k {
+                        keep = i + 1;
+                        break;
+                    }
+                }
+                near.truncate(keep);
+            }
+        }
+        let held: usize = near.iter().map(|x| x.1).sum();
+        let d = if held >= k {
+            near[near.len() - 1].0.sqrt()
+        } else {
+            f64::INFINITY
+        };
+        kd.push((d, *c));
+    }
+    kd.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: usize = kd.iter().map(|x| x.1).sum();
+    let mut seen = 0;
+    let median = kd
+        .iter()
+        .find(|x| {
+            seen += x.1;
+            2 * seen >= total
+        })
+        .map_or(0.0, |x| x.0);
+    if median.is_finite() {
+        (params.eps_knn_factor * median).min(cap).max(params.eps)
+    } else {
+        params.eps
+    }
+}
+
 pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> Partitioning {
     let nopt = exp.options.len();
+    let range = ranges(exp);
     let mut partitions = Vec::new();
     let mut inert = Vec::new();
     let mut noise = vec![Vec::new(); nopt];
@@ -248,7 +370,7 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
                 .map(|&i| exp.transitions[i].state.as_slice())
                 .collect();
             let dim = refs[0].len();
-            for transitions in cluster_members(un, &refs, dim, params, no) {
+            for transitions in cluster_members(un, &refs, dim, params.eps, params, no) {
                 clusters.push(Cluster {
                     mask: Vec::new(),
                     transitions,
@@ -265,7 +387,13 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
                 })
                 .collect();
             let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
-            for transitions in cluster_members(&members, &refs, mask.len(), params, no) {
+            // At most `unlike_noise` of the narrowest masked variable's range.
+            let cap = mask
+                .iter()
+                .map(|&v| params.unlike_noise * range[v])
+                .fold(f64::INFINITY, f64::min);
+            let eps = effect_eps(&refs, mask.len(), cap, params);
+            for transitions in cluster_members(&members, &refs, mask.len(), eps, params, no) {
                 clusters.push(Cluster {
                     mask: mask.clone(),
                     transitions,
@@ -286,11 +414,15 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
                     .collect()
             })
             .collect();
+        let margins: Vec<Margins> = starts
+            .iter()
+            .map(|s| Margins::of(s, &range, params))
+            .collect();
         let mut parent: Vec<usize> = (0..clusters.len()).collect();
         for a in 0..clusters.len() {
             for b in a + 1..clusters.len() {
                 if root(&mut parent, a) != root(&mut parent, b)
-                    && overlap(&starts[a], &starts[b], params)
+                    && overlap(&starts[a], &starts[b], &margins[a], &margins[b], params)
                 {
                     join(&mut parent, a, b);
                 }
@@ -337,10 +469,11 @@ fn cluster_members(
     members: &[usize],
     rows: &[&[f64]],
     dim: usize,
+    eps: f64,
     params: &PartitionParams,
     noise: &mut Vec<usize>,
 ) -> Vec<Vec<usize>> {
-    let mut labels = dbscan(rows, dim, params.eps, params.min_samples);
+    let mut labels = dbscan(rows, dim, eps, params.min_samples);
     let mut k = labels.iter().flatten().max().map_or(0, |m| m + 1);
     // Noise points repeated exactly, bit for bit, are a deterministic effect seen that many
     // times (the gold dropped into the bag, 4 times in 40,000 runs): a cluster of their own.
@@ -400,9 +533,72 @@ pub(crate) fn join(p: &mut [usize], a: usize, b: usize) {
     p[ra.max(rb)] = ra.min(rb);
 }
 
+/// One start set seen one variable at a time: per variable, its values sorted and the
+/// radius within which a value counts as one of them (the larger of
+/// [`PartitionParams::overlap_radius`] of the variable's range and the 90th percentile of
+/// the gaps between the set's neighbouring values).
+struct Margins {
+    sorted: Vec<Vec<f64>>,
+    radius: Vec<f64>,
+}
+
+impl Margins {
+    fn of(set: &[&[f64]], range: &[f64], params: &PartitionParams) -> Margins {
+        let dim = set.first().map_or(0, |p| p.len()).min(range.len());
+        let mut sorted = Vec::with_capacity(dim);
+        let mut radius = Vec::with_capacity(dim);
+        for (v, &rv) in range.iter().enumerate().take(dim) {
+            let mut x: Vec<f64> = set.iter().map(|p| p[v]).collect();
+            x.sort_by(f64::total_cmp);
+            // Each value's distance to its nearest other value.
+            let mut nn: Vec<f64> = (0..x.len())
+                .filter_map(|i| {
+                    let l = (i > 0).then(|| x[i] - x[i - 1]);
+                    let r = (i + 1 < x.len()).then(|| x[i + 1] - x[i]);
+                    match (l, r) {
+                        (Some(l), Some(r)) => Some(l.min(r)),
+                        (a, b) => a.or(b),
+                    }
+                })
+                .collect();
+            nn.sort_by(f64::total_cmp);
+            let q90 = nn
+                .get((nn.len() * 9 / 10).min(nn.len().saturating_sub(1)))
+                .copied()
+                .unwrap_or(0.0);
+            radius.push((params.overlap_radius * rv).max(q90));
+            sorted.push(x);
+        }
+        Margins { sorted, radius }
+    }
+
+    /// Whether every value of `p` is near one of the set's on its variable.
+    fn holds(&self, p: &[f64]) -> bool {
+        self.sorted
+            .iter()
+            .zip(&self.radius)
+            .enumerate()
+            .all(|(v, (x, &r))| {
+                let i = x.partition_point(|&y| y < p[v]);
+                let near = |j: usize| x.get(j).is_some_and(|&y| (y - p[v]).abs() <= r);
+                near(i) || (i > 0 && near(i - 1))
+            })
+    }
+}
+
 /// Whether two start sets overlap (see the module docs).
-fn overlap(a: &[&[f64]], b: &[&[f64]], params: &PartitionParams) -> bool {
-    let (small, large) = if a.len() <= b.len() { (a, b) } else { (b, a) };
+fn overlap(
+    a: &[&[f64]],
+    b: &[&[f64]],
+    ma: &Margins,
+    mb: &Margins,
+    params: &PartitionParams,
+) -> bool {
+    let (small, large, margins) = if a.len() <= b.len() {
+        (a, b, mb)
+    } else {
+        (b, a, ma)
+    };
     if small.is_empty() {
         return false;
     }
@@ -425,7 +621,10 @@ fn overlap(a: &[&[f64]], b: &[&[f64]], params: &PartitionParams) -> bool {
         own[(own.len() * 9 / 10).min(own.len() - 1)]
     };
     let r = params.overlap_radius.max(q90);
-    let hits = small.iter().filter(|p| nn(p, large, None) <= r).count();
+    let hits = small
+        .iter()
+        .filter(|p| margins.holds(p) && nn(p, large, None) <= r)
+        .count();
     hits as f64 >= params.overlap_fraction * small.len() as f64
 }
 
@@ -664,5 +863,83 @@ pub(crate) mod tests {
         let p = partition(&exp, &never, &mut rng::seeded(1));
         assert_eq!(p.partitions.len(), 1);
         assert_eq!(p.noise[0], vec![50, 51, 52, 53, 54, 55]);
+    }
+
+    /// Two angles redrawn together in a square of side 0.15: 150 runs are too sparse for
+    /// DBSCAN at the least radius (a few points per 0.01-ball), which cuts them into
+    /// fragments and noise; the radius from the group's own k-distances makes them one
+    /// effect. Exact repeats (k-distance 0) keep the least radius.
+    #[test]
+    fn a_sparse_noisy_effect_is_one_cluster_and_exact_repeats_keep_the_least_radius() {
+        let mut r = rng::seeded(11);
+        let mut transitions = Vec::new();
+        for _ in 0..150 {
+            let x = rng::uniform(&mut r, 0.0, 1.0);
+            let a = rng::uniform(&mut r, 0.85, 1.0);
+            let b = rng::uniform(&mut r, 0.0, 0.15);
+            transitions.push(transition(vec![x, 0.1, 0.9], vec![x, a, b], -1.0));
+        }
+        // The variables' ranges: 0 … 1.
+        transitions.push(transition(vec![0.5, 0.0, 1.0], vec![0.5, 1.0, 0.0], -1.0));
+        let exp = experience(&["x", "a", "b"], "(interact, {})", transitions);
+        let params = PartitionParams::default();
+        let p = partition(&exp, &params, &mut rng::seeded(1));
+        let big: Vec<&Outcome> = p
+            .partitions
+            .iter()
+            .flat_map(|q| &q.outcomes)
+            .filter(|o| o.mask == vec![1, 2])
+            .collect();
+        assert_eq!(big.len(), 1, "{:?}", p.partitions);
+        assert!(
+            big[0].transitions.len() >= 140,
+            "{}",
+            big[0].transitions.len()
+        );
+        let fixed = PartitionParams {
+            eps_knn_factor: 0.0,
+            ..Default::default()
+        };
+        let q = partition(&exp, &fixed, &mut rng::seeded(1));
+        let clustered: usize = q.partitions.iter().map(|q| q.len()).sum();
+        assert!(clustered < 100, "{clustered} of 151 clustered at eps 0.01");
+        // Two deterministic ends 0.02 apart, each repeated exactly: the least radius.
+        let rows: Vec<Vec<f64>> = (0..100)
+            .map(|i| vec![0.5 + 0.02 * (i % 2) as f64])
+            .collect();
+        let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+        assert_eq!(effect_eps(&refs, 1, 0.1, &params), params.eps);
+        let labels = dbscan(&refs, 1, effect_eps(&refs, 1, 0.1, &params), 5);
+        assert_ne!(labels[0], labels[1]);
+    }
+
+    /// Two effects of one option from different floors (y = 0.3 and y = 0.5), their start
+    /// states scattered over eight variables the effects do not depend on: the smaller set's
+    /// points are all within the larger's nearest-neighbour spacing in 10-D, but none is near
+    /// its values of y. Not one partition.
+    #[test]
+    fn start_sets_apart_on_one_variable_do_not_overlap_however_sparse() {
+        let mut r = rng::seeded(12);
+        let mut transitions = Vec::new();
+        let state = |y: f64, r: &mut Rng| -> Vec<f64> {
+            let mut s = vec![0.5, y];
+            s.extend((0..8).map(|_| rng::uniform(r, 0.0, 1.0)));
+            s.extend([0.0, 0.0]);
+            s
+        };
+        for (n, y, v) in [(40, 0.3, 10), (8, 0.5, 11)] {
+            for _ in 0..n {
+                let s = state(y, &mut r);
+                let mut next = s.clone();
+                next[v] = 1.0;
+                transitions.push(transition(s, next, -1.0));
+            }
+        }
+        let names: Vec<String> = (0..12).map(|v| format!("v{v}")).collect();
+        let names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+        let exp = experience(&names, "(interact, {})", transitions);
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(1));
+        let sizes: Vec<usize> = p.partitions.iter().map(|q| q.len()).collect();
+        assert_eq!(sizes, vec![40, 8]);
     }
 }
