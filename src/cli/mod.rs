@@ -13,6 +13,7 @@ pub mod plan;
 pub mod plan_world;
 pub mod simulate;
 pub mod simulate_options;
+pub mod sweep;
 pub mod validate;
 
 /// tsc: compile a described world into symbolic knowledge (PPDDL) an agent can plan with.
@@ -43,6 +44,8 @@ pub enum Command {
     Plan(plan::Args),
     /// Compute the probability that a plan reaches the goal, and where it breaks
     Validate(validate::Args),
+    /// Compile, plan and run every world × seed in parallel; one table and a summary
+    Sweep(sweep::Args),
 }
 
 /// Output format of a subcommand.
@@ -64,6 +67,7 @@ pub fn run(cli: Cli) -> u8 {
         Command::Ground(a) => ground::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Validate(a) => validate::run(a),
+        Command::Sweep(a) => sweep::run(a),
     }
 }
 
