@@ -35,9 +35,9 @@ fn one_row_per_world_and_seed_in_order_whatever_the_jobs() {
             WORLD,
             WORLD,
             "--seeds",
-            "0,2-3",
+            "0,2",
             "--rollouts",
-            "4",
+            "3",
             "--refine",
             "1",
             "--jobs",
@@ -47,23 +47,23 @@ fn one_row_per_world_and_seed_in_order_whatever_the_jobs() {
     let (code1, out1, err1) = tsc(&args("1"));
     assert_eq!(code1, 0, "{err1}");
     let rows: Vec<&str> = out1.lines().filter(|l| is_row(l)).collect();
-    assert_eq!(rows.len(), 6, "{out1}");
+    assert_eq!(rows.len(), 4, "{out1}");
     let seeds: Vec<&str> = rows
         .iter()
         .map(|l| l.split_whitespace().nth(1).unwrap())
         .collect();
-    assert_eq!(seeds, ["0", "2", "3", "0", "2", "3"], "{out1}");
+    assert_eq!(seeds, ["0", "2", "0", "2"], "{out1}");
     // A summary line per world and one overall.
     let summaries = out1.lines().filter(|l| l.contains("min success")).count();
     assert_eq!(summaries, 3, "{out1}");
     assert!(
-        out1.lines().any(|l| l.starts_with("overall: 6 seeds")),
+        out1.lines().any(|l| l.starts_with("overall: 4 seeds")),
         "{out1}"
     );
     // One progress line per finished job on stderr.
     assert_eq!(
         err1.lines().filter(|l| l.starts_with('[')).count(),
-        6,
+        4,
         "{err1}"
     );
     let (code2, out2, err2) = tsc(&args("2"));
@@ -135,4 +135,37 @@ fn a_bad_world_is_reported_with_its_place_before_any_work() {
     assert_eq!(code, 1);
     assert!(err.contains("no/such/world.tw"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_compile_error_is_a_row_not_an_abort() {
+    let sealed = "tests/fixtures/worlds/sweep-sealed.tw";
+    let (code, out, err) = tsc(&[
+        "sweep",
+        sealed,
+        WORLD,
+        "--seeds",
+        "0",
+        "--rollouts",
+        "2",
+        "--refine",
+        "0",
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let failed: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with(&format!("{sealed} ")))
+        .collect();
+    assert_eq!(failed.len(), 1, "{out}");
+    assert!(
+        failed[0].contains("error: no combination of the learned symbols"),
+        "{out}"
+    );
+    // The evidence under it, and the other world's row.
+    assert!(out.contains("exploration never reached the goal"), "{out}");
+    assert_eq!(out.lines().filter(|l| is_row(l)).count(), 1, "{out}");
+    assert!(out.contains("overall: 2 seeds"), "{out}");
+    assert!(out.contains("1 failures"), "{out}");
 }

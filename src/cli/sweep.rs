@@ -522,7 +522,11 @@ pub fn run(args: Args) -> u8 {
                 let seed = seeds[i % seeds.len()];
                 match o {
                     Outcome::Failed(e) => {
-                        println!("{world:<width$} {seed:>6} error: {}", first_line(e))
+                        println!("{world:<width$} {seed:>6} error: {}", first_line(e));
+                        // The error's notes (the evidence), indented under its row.
+                        for l in e.lines().skip(1) {
+                            println!("{:width$} {:>6}   {}", "", "", l.trim_start());
+                        }
                     }
                     Outcome::Ran(r) => println!(
                         "{world:<width$} {seed:>6} {:>15} {:>7.3} {:>6.3} {:>9} {:>5}  {:<16} {:>9.2} {:>7.2}",
