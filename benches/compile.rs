@@ -7,7 +7,7 @@
 //! 2. `grid`: the precondition learner with the default small grid against the reference's
 //!    56-setting grid on the same data: time and held-out balanced accuracy.
 //! 3. `compile`: the whole compile of a world (default `examples/treasure.tw`, or the path in
-//!    `TSC_BENCH_WORLD`), per stage.
+//!    `TSC_BENCH_WORLD`), per stage (wall), and the CPU time of the whole (user + system).
 //!
 //! `cargo bench --bench compile -- svm` runs one section.
 
@@ -121,6 +121,18 @@ fn grid_section() {
     }
 }
 
+/// CPU seconds (user + system) this process has used so far, from `/proc/self/stat` (Linux;
+/// `None` elsewhere). On a loaded machine the stages' wall times overstate the work.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    // The clock tick of Linux on every architecture it runs on today.
+    Some(ticks / 100.0)
+}
+
 fn compile_section() {
     let path = std::env::var("TSC_BENCH_WORLD").unwrap_or_else(|_| {
         concat!(env!("CARGO_MANIFEST_DIR"), "/examples/treasure.tw").to_string()
@@ -139,6 +151,7 @@ fn compile_section() {
         let mut config = tsc::abstraction::pipeline::CompileConfig::default();
         config.params.threads = threads;
         let t = Instant::now();
+        let cpu0 = cpu_seconds();
         let c = tsc::abstraction::pipeline::compile(
             &sim,
             &path,
@@ -150,13 +163,17 @@ fn compile_section() {
         )
         .expect("the world compiles");
         let total = t.elapsed().as_secs_f64();
+        let cpu = match (cpu0, cpu_seconds()) {
+            (Some(a), Some(b)) => format!(", CPU {:.2} s", b - a),
+            _ => String::new(),
+        };
         let stages: Vec<String> = c
             .timings
             .iter()
             .map(|s| format!("{} {:.2}", s.stage, s.seconds))
             .collect();
         println!(
-            "  {threads} thread(s): total {total:.2} s: {}",
+            "  {threads} thread(s): total {total:.2} s{cpu}: {}",
             stages.join(", ")
         );
         println!(
