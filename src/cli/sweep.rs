@@ -190,40 +190,29 @@ fn run_job(j: &Job) -> Outcome {
         max_options: j.turns,
     };
     let quiet = |_: &str, _: usize, _: usize| {};
-    let (compiled, task, rounds) = if j.refine.rounds == 0 {
-        let c = match crate::abstraction::pipeline::compile(
-            j.sim, j.name, &names, &config, j.seed, None, &quiet,
-        ) {
-            Ok(c) => c,
-            Err(e) => return Outcome::Failed(compile_message(&e)),
-        };
-        match crate::refine::ground(&c) {
-            Ok(t) => (c, t, Vec::new()),
-            Err(_) => {
-                return Outcome::Failed(
-                    "the compiled domain does not ground (a bug of `tsc compile`)".into(),
-                )
-            }
-        }
-    } else {
-        match crate::refine::refine(
-            j.sim, j.name, &names, &config, j.seed, None, j.refine, &run_cfg, &quiet,
-        ) {
-            Ok(r) => (r.compiled, r.task, r.rounds),
-            Err(RefineError::Compile(e)) => return Outcome::Failed(compile_message(&e)),
-            Err(RefineError::Ground(..)) => {
-                return Outcome::Failed(
-                    "the compiled domain does not ground (a bug of `tsc compile`)".into(),
-                )
-            }
+    // With 0 rounds, `refine` compiles and grounds once.
+    let (compiled, task, rounds, planning_s) = match crate::refine::refine(
+        j.sim, j.name, &names, &config, j.seed, None, j.refine, &run_cfg, &quiet,
+    ) {
+        Ok(r) => (r.compiled, r.task, r.rounds, r.planning_s),
+        Err(RefineError::Compile(e)) => return Outcome::Failed(compile_message(&e)),
+        Err(RefineError::Ground(..)) => {
+            return Outcome::Failed(
+                "the compiled domain does not ground (a bug of `tsc compile`)".into(),
+            )
         }
     };
     let compile_s = t0.elapsed().as_secs_f64();
+    // The time limit bounds the job's planning: what the rounds spent is gone.
+    let final_cfg = RunConfig {
+        time_limit: (j.time_limit - planning_s).max(0.0),
+        ..run_cfg.clone()
+    };
     let run = crate::refine::run_in_world(
         j.sim,
         &compiled,
         &task,
-        &run_cfg,
+        &final_cfg,
         &mut |_, _| {},
         &mut |_, _| {},
     );
