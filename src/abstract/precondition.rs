@@ -25,7 +25,8 @@
 //!   a tenth of the positives. Balanced accuracy cannot see a small class lose its
 //!   separation: nine gold pickups in one cell of a row, the row's few negatives a fraction
 //!   of a percent of the score, the column was dropped and the operator needed only the row.
-//!   A variable the check keeps needs no fit. In the forward step a variable comes back on
+//!   A variable the check keeps needs no fit. The check draws its own sample of 1000 points
+//!   (the selection's 300 can miss the row's few negatives: seed 6). In the forward step a variable comes back on
 //!   a gain of more than 0.02, or of more than 0.001 that also separates more positives.
 //! - **Samples**: the selection runs on 300 points, the final fit on 500 (a rare class keeps
 //!   up to half of them, every negative group its share); the kernel's rows are computed as
@@ -60,6 +61,8 @@ pub struct ClassifierParams {
     pub neighbours: usize,
     /// Positives (at most) whose neighbours the check examines.
     pub max_neighbour_points: usize,
+    /// Samples kept for the nearest-neighbour check (class ratio as in [`subsample`]).
+    pub max_neighbour_samples: usize,
     /// A variable is kept when dropping it puts a negative among the nearest neighbours of
     /// more than this share of the positives.
     pub separation_drop: f64,
@@ -85,6 +88,7 @@ impl Default for ClassifierParams {
             add_threshold: 0.001,
             neighbours: 5,
             max_neighbour_points: 100,
+            max_neighbour_samples: 1000,
             separation_drop: 0.1,
             max_conflict_samples: 3000,
             coincide: 0.02,
@@ -613,8 +617,12 @@ pub fn learn_grouped(
     // Backward: keep what costs when dropped, in the neighbours' check (first: it needs no
     // fit) or in the cross-validation.
     let mut kept: Vec<usize> = Vec::new();
+    // The neighbours' check on a sample of its own, larger: a row's few negatives near a
+    // handful of positives are thinned away from the selection's.
+    let (npts, ngrp) = subsample(&groups, params.max_neighbour_samples, rng);
+    let nsample = Sample::new(npts, ngrp, params.folds, params.select_eps, rng);
     let near = Neighbours::new(
-        &sel,
+        &nsample,
         &candidates,
         params.neighbours,
         params.max_neighbour_points,
