@@ -162,10 +162,30 @@ impl Density {
 
     /// Whether `x` lies in the box of the centres widened by `k` bandwidths.
     pub fn covers(&self, x: &[f64], k: f64) -> bool {
-        self.summary()
+        self.support(k).covers(x)
+    }
+
+    /// The box of the centres widened by `k` bandwidths, to test many points against.
+    pub fn support(&self, k: f64) -> Support {
+        Support(
+            self.summary()
+                .iter()
+                .map(|&(_, lo, hi)| (lo - k * self.bandwidth, hi + k * self.bandwidth))
+                .collect(),
+        )
+    }
+}
+
+/// A box over a density's variables (see [`Density::support`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Support(pub Vec<(f64, f64)>);
+
+impl Support {
+    pub fn covers(&self, x: &[f64]) -> bool {
+        self.0
             .iter()
             .zip(x)
-            .all(|(&(_, lo, hi), &v)| v >= lo - k * self.bandwidth && v <= hi + k * self.bandwidth)
+            .all(|(&(lo, hi), &v)| v >= lo && v <= hi)
     }
 }
 

@@ -112,18 +112,31 @@ pub fn operators_of(
         .iter()
         .map(|&t| exp.transitions[t].state.as_slice())
         .collect();
+    // Each candidate symbol's support, computed once.
+    let mut support: std::collections::HashMap<usize, super::effect::Support> = Default::default();
+    for &f in &pre_factors {
+        for &s in &symbols.by_factor[f] {
+            support.insert(
+                s,
+                symbols.symbols[s]
+                    .density
+                    .support(params.support_bandwidths),
+            );
+        }
+    }
     // Candidates per factor: symbols whose support holds a start state.
     let mut cands: Vec<Vec<usize>> = Vec::new();
+    let mut v = Vec::new();
     for &f in &pre_factors {
         let vars = &factors[f].variables;
         let mut c: Vec<usize> = symbols.by_factor[f]
             .iter()
             .copied()
             .filter(|&s| {
-                let d = &symbols.symbols[s].density;
                 starts.iter().any(|st| {
-                    let v: Vec<f64> = vars.iter().map(|&u| st[u]).collect();
-                    d.covers(&v, params.support_bandwidths)
+                    v.clear();
+                    v.extend(vars.iter().map(|&u| st[u]));
+                    support[&s].covers(&v)
                 })
             })
             .collect();
@@ -143,11 +156,7 @@ pub fn operators_of(
             x.clear();
             x.extend(factors[f].variables.iter().map(|&u| st[u]));
             let here: Vec<usize> = (0..c.len())
-                .filter(|&i| {
-                    symbols.symbols[c[i]]
-                        .density
-                        .covers(&x, params.support_bandwidths)
-                })
+                .filter(|&i| support[&c[i]].covers(&x))
                 .collect();
             if here.is_empty() {
                 continue 'starts;
