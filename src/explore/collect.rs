@@ -33,7 +33,8 @@ impl Default for ExploreConfig {
     }
 }
 
-pub(super) fn can_start_set<E: Env>(env: &E, options: &[Opt], s: &E::State) -> u64 {
+/// The options of `options` that can start in `s`, as a bit set.
+pub fn can_start_set<E: Env>(env: &E, options: &[Opt], s: &E::State) -> u64 {
     let avail = env.available(s);
     options
         .iter()
@@ -81,12 +82,7 @@ pub fn explore<E: Env>(
             if can == 0 {
                 break;
             }
-            let k = rng::below(rng, u64::from(can.count_ones()));
-            let mut rest = can;
-            for _ in 0..k {
-                rest &= rest - 1;
-            }
-            let o = rest.trailing_zeros() as usize;
+            let o = pick(can, rng);
             let before = std::mem::take(&mut obs);
             let run = discover::execute(env, options[o], &mut s, rng, config.step_cap);
             env.observe(&s, &mut obs);
@@ -106,6 +102,16 @@ pub fn explore<E: Env>(
     }
     change_masks(&mut exp, config.change_tolerance);
     exp
+}
+
+/// One of the bits of the non-empty set `set`, chosen uniformly (one draw of `rng`).
+pub fn pick(set: u64, rng: &mut Rng) -> usize {
+    let k = rng::below(rng, u64::from(set.count_ones()));
+    let mut rest = set;
+    for _ in 0..k {
+        rest &= rest - 1;
+    }
+    rest.trailing_zeros() as usize
 }
 
 /// Whether a variable changed from `a` to `b` under the tolerance `tol` (absolute).

@@ -24,7 +24,9 @@ mod collect;
 mod io;
 mod novelty;
 
-pub use collect::{change_masks, explore, options_of, ExploreConfig, MAX_OPTIONS};
+pub use collect::{
+    can_start_set, change_masks, explore, options_of, pick, ExploreConfig, MAX_OPTIONS,
+};
 pub use io::{read_dir, write_dir, write_dir_described, ReadError};
 pub use novelty::{explore_novelty, NoveltyConfig};
 

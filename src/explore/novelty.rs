@@ -30,7 +30,9 @@
 //! experiment in the test), it picks up the gold on 4 of 5 seeds at 40 × 1000 (uniform
 //! choice: 0 of 5).
 
-use super::{collect::can_start_set, Experience, ExploreConfig, InitiationSample, Transition};
+use super::{
+    collect::can_start_set, collect::pick, Experience, ExploreConfig, InitiationSample, Transition,
+};
 use crate::discover::{self, Opt};
 use crate::rng::{self, Rng};
 use crate::sim::Env;
@@ -205,12 +207,7 @@ pub fn explore_novelty<E: Env>(
             if can == 0 {
                 break;
             }
-            let k = rng::below(rng, u64::from(can.count_ones()));
-            let mut rest = can;
-            for _ in 0..k {
-                rest &= rest - 1;
-            }
-            let o = rest.trailing_zeros() as usize;
+            let o = pick(can, rng);
             let before = std::mem::take(&mut obs);
             let run = discover::execute(env, options[o], &mut s, rng, config.step_cap);
             env.observe(&s, &mut obs);

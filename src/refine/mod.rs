@@ -13,10 +13,10 @@ use crate::abstraction::closed_loop::{self, Binding, Step};
 use crate::abstraction::pipeline::{self, CompileConfig, CompileError, Compiled};
 use crate::abstraction::Progress;
 use crate::discover::Opt;
-use crate::explore::{Experience, InitiationSample, Transition};
+use crate::explore::{can_start_set, Experience, InitiationSample, Transition};
 use crate::plan::{Budget, Planner, PlannerConfig};
 use crate::ppddl::task::{Cond, State, Task};
-use crate::rng::{self, Rng};
+use crate::rng::Rng;
 use crate::sim::Env;
 use std::time::{Duration, Instant};
 
@@ -314,16 +314,6 @@ pub struct Round {
     pub compile_s: f64,
 }
 
-/// Options of `options` that can start in `s`, as a bit set.
-fn can_start_set<E: Env>(env: &E, options: &[Opt], s: &E::State) -> u64 {
-    let avail = env.available(s);
-    options
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| avail & (1u64 << o.primitive) != 0)
-        .fold(0, |m, (i, _)| m | (1u64 << i))
-}
-
 /// New experience aimed at `surprises`: from each distinct place (at most `cfg.places`,
 /// evenly spread over the list), the surprising option `cfg.repeats` times, each run followed
 /// by a walk of `cfg.walk` options chosen uniformly among those that can start. Episodes are
@@ -399,12 +389,7 @@ pub fn collect_at<E: Env>(
                 if step as usize > cfg.walk || next_can == 0 {
                     break;
                 }
-                let k = rng::below(rng, u64::from(next_can.count_ones()));
-                let mut rest = next_can;
-                for _ in 0..k {
-                    rest &= rest - 1;
-                }
-                o = rest.trailing_zeros() as usize;
+                o = crate::explore::pick(next_can, rng);
             }
             episode = episode.saturating_add(1);
         }
