@@ -21,18 +21,27 @@ pub fn explain(m: &Model, p: &Params) -> String {
     let pp = &p.partition;
     let _ = writeln!(
         s,
-        "partitions: DBSCAN over each option's effects (next state on the changed variables, each scaled by its observed range), eps {} of the range, {} points a cluster; noise repeated exactly {} times or more is a cluster; effects whose start sets overlap (radius {}, share {}) are one probabilistic partition",
-        pp.eps, pp.min_samples, pp.min_repeats, pp.overlap_radius, pp.overlap_fraction
+        "partitions: DBSCAN over each option's effects (next state on the changed variables), per mask group a radius of {} × the median distance of its points to their {}th nearest, at least {} and at most {} of the narrowest changed variable's range; {} points a cluster; noise repeated exactly {} times or more is a cluster; effects whose start sets overlap (share {}, and on every variable alone) are one probabilistic partition",
+        pp.eps_knn_factor,
+        pp.min_samples,
+        pp.eps,
+        pp.unlike_noise,
+        pp.min_samples,
+        pp.min_repeats,
+        pp.overlap_fraction
     );
     let cp = &p.classifier;
     let grid: Vec<String> = cp.grid.iter().map(|(c, g)| format!("({c}, {g})")).collect();
     let _ = writeln!(
         s,
-        "preconditions: an SVM per partition, (C, γ) by {}-fold balanced-accuracy cross-validation over {} (γ over variables scaled to their range); a variable is kept when dropping it costs more than {} of the score, brought back when it gains more than {}; a variable that splits a region where positives and negatives coincide (at least {} points, {} of its range apart) joins",
+        "preconditions: an SVM per partition, (C, m) by {}-fold balanced-accuracy cross-validation over {}, with γ = m / s² (s² the mean squared distance between two sample points over the variables in use); a variable is kept when dropping it costs more than {} of the score or puts a negative among the {} nearest neighbours of more than {} of the positives; it comes back when it gains more than {} and separates more positives, or more than {}; a variable that splits a region where positives and negatives coincide (at least {} points, {} of its range apart) joins",
         cp.folds,
         grid.join(" "),
         cp.drop_threshold,
+        cp.neighbours,
+        cp.separation_drop,
         cp.add_threshold,
+        cp.drop_threshold,
         cp.min_conflict_points,
         cp.separate
     );
