@@ -238,20 +238,9 @@ pub fn dbscan(rows: &[&[f64]], dim: usize, eps: f64, min_samples: usize) -> Vec<
 /// Per state variable: the width of the values it takes in the experience (1 where it takes
 /// one value): the scale of the overlap test and of the largest DBSCAN radius.
 fn ranges(exp: &Experience) -> Vec<f64> {
-    let dim = exp.variables.len();
-    let mut lo = vec![f64::INFINITY; dim];
-    let mut hi = vec![f64::NEG_INFINITY; dim];
-    for t in &exp.transitions {
-        for x in [&t.state, &t.next_state] {
-            for v in 0..dim.min(x.len()) {
-                lo[v] = lo[v].min(x[v]);
-                hi[v] = hi[v].max(x[v]);
-            }
-        }
-    }
-    lo.iter()
-        .zip(&hi)
-        .map(|(l, h)| if h > l { h - l } else { 1.0 })
+    super::variable_ranges(exp)
+        .into_iter()
+        .map(|w| if w > 0.0 { w } else { 1.0 })
         .collect()
 }
 

@@ -83,25 +83,52 @@ pub fn explore<E: Env>(
                 break;
             }
             let o = pick(can, rng);
-            let before = std::mem::take(&mut obs);
-            let run = discover::execute(env, options[o], &mut s, rng, config.step_cap);
-            env.observe(&s, &mut obs);
-            can = can_start_set(env, options, &s);
-            exp.transitions.push(Transition {
-                episode: episode_u32,
-                step: step_u32,
-                state: before,
-                option: o,
-                reward: -(run.steps as f64),
-                next_state: obs.clone(),
-                mask: Vec::new(),
-                goal: env.goal(&s),
-                next_can_start: can,
-            });
+            let t = run_option(
+                env,
+                options,
+                o,
+                &mut s,
+                &mut obs,
+                (episode_u32, step_u32),
+                config.step_cap,
+                rng,
+            );
+            can = t.next_can_start;
+            exp.transitions.push(t);
         }
     }
     change_masks(&mut exp, config.change_tolerance);
     exp
+}
+
+/// Runs option `o` from `s`, whose observation `obs` holds, and gives the transition, numbered
+/// `(episode, step)`, its mask left for [`change_masks`]; `s` and `obs` are left at the state
+/// reached. The one place an option execution becomes a record.
+#[allow(clippy::too_many_arguments)]
+pub fn run_option<E: Env>(
+    env: &E,
+    options: &[Opt],
+    o: usize,
+    s: &mut E::State,
+    obs: &mut Vec<f64>,
+    (episode, step): (u32, u32),
+    step_cap: usize,
+    rng: &mut Rng,
+) -> Transition {
+    let before = std::mem::take(obs);
+    let run = discover::execute(env, options[o], s, rng, step_cap);
+    env.observe(s, obs);
+    Transition {
+        episode,
+        step,
+        state: before,
+        option: o,
+        reward: -(run.steps as f64),
+        next_state: obs.clone(),
+        mask: Vec::new(),
+        goal: env.goal(s),
+        next_can_start: can_start_set(env, options, s),
+    }
 }
 
 /// One of the bits of the non-empty set `set`, chosen uniformly (one draw of `rng`).

@@ -31,9 +31,10 @@
 //! choice: 0 of 5).
 
 use super::{
-    collect::can_start_set, collect::pick, Experience, ExploreConfig, InitiationSample, Transition,
+    collect::can_start_set, collect::pick, collect::run_option, Experience, ExploreConfig,
+    InitiationSample,
 };
-use crate::discover::{self, Opt};
+use crate::discover::Opt;
 use crate::rng::{self, Rng};
 use crate::sim::Env;
 use std::collections::HashMap;
@@ -208,25 +209,22 @@ pub fn explore_novelty<E: Env>(
                 break;
             }
             let o = pick(can, rng);
-            let before = std::mem::take(&mut obs);
-            let run = discover::execute(env, options[o], &mut s, rng, config.step_cap);
-            env.observe(&s, &mut obs);
-            can = can_start_set(env, options, &s);
+            let t = run_option(
+                env,
+                options,
+                o,
+                &mut s,
+                &mut obs,
+                (episode_u32, step_u32),
+                config.step_cap,
+                rng,
+            );
+            can = t.next_can_start;
             match &grid {
                 Some(g) => archive.enter(g.cell(&obs), &s, rng),
                 None => first.push((obs.clone(), s.clone())),
             }
-            exp.transitions.push(Transition {
-                episode: episode_u32,
-                step: step_u32,
-                state: before,
-                option: o,
-                reward: -(run.steps as f64),
-                next_state: obs.clone(),
-                mask: Vec::new(),
-                goal: env.goal(&s),
-                next_can_start: can,
-            });
+            exp.transitions.push(t);
         }
         if grid.is_none() {
             let states: Vec<Vec<f64>> = first.iter().map(|(o, _)| o.clone()).collect();

@@ -364,27 +364,18 @@ pub fn collect_at<E: Env>(
                 if can & (1u64 << o) == 0 {
                     break;
                 }
-                let before = std::mem::take(&mut obs);
-                let run = crate::discover::execute(
+                let t = crate::explore::run_option(
                     env,
-                    options[o],
+                    options,
+                    o,
                     &mut s,
-                    rng,
+                    &mut obs,
+                    (episode, step),
                     crate::discover::DEFAULT_STEP_CAP,
+                    rng,
                 );
-                env.observe(&s, &mut obs);
-                let next_can = can_start_set(env, options, &s);
-                transitions.push(Transition {
-                    episode,
-                    step,
-                    state: before,
-                    option: o,
-                    reward: -(run.steps as f64),
-                    next_state: obs.clone(),
-                    mask: Vec::new(),
-                    goal: env.goal(&s),
-                    next_can_start: next_can,
-                });
+                let next_can = t.next_can_start;
+                transitions.push(t);
                 step += 1;
                 if step as usize > cfg.walk || next_can == 0 {
                     break;
