@@ -176,17 +176,12 @@ pub fn load_and_compile(
             super::report(&map, &diags, format);
             Err(1)
         }
-        Err(crate::refine::RefineError::Compile(e)) => Err(compile_error(&sim, &map, e, format)),
+        Err(crate::refine::RefineError::Compile(e)) => Err(compile_error(&map, e, format)),
     }
 }
 
 /// Reports a failed compile; the exit code.
-fn compile_error(
-    sim: &Simulator,
-    map: &crate::diag::SourceMap,
-    e: CompileError,
-    format: Format,
-) -> u8 {
+fn compile_error(map: &crate::diag::SourceMap, e: CompileError, format: Format) -> u8 {
     match e {
         CompileError::Emit(diags) => {
             eprintln!("error: {}", CompileError::Emit(vec![]));
@@ -194,7 +189,6 @@ fn compile_error(
             1
         }
         e @ CompileError::NoGoal(_) => {
-            let _ = sim;
             eprintln!("error: {e}");
             1
         }
