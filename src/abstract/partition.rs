@@ -65,6 +65,14 @@ pub struct PartitionParams {
     pub unlike_noise: f64,
     /// Noise points repeated exactly this many times or more form a cluster (0: never).
     pub min_repeats: usize,
+    /// A probabilistic partition is split where its outcome depends on the start state (see
+    /// [`split_by_start`]): the G statistic of the split must exceed the chi-square quantile
+    /// of this upper tail probability,
+    pub split_alpha: f64,
+    /// the two sides' outcome distributions must differ by this total variation distance,
+    pub split_distance: f64,
+    /// and each side must hold this many transitions.
+    pub split_min_side: usize,
 }
 
 impl Default for PartitionParams {
@@ -78,6 +86,9 @@ impl Default for PartitionParams {
             max_overlap_points: 300,
             unlike_noise: 0.1,
             min_repeats: 3,
+            split_alpha: 1e-6,
+            split_distance: 0.2,
+            split_min_side: 10,
         }
     }
 }
@@ -411,7 +422,8 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
         for a in 0..clusters.len() {
             for b in a + 1..clusters.len() {
                 if root(&mut parent, a) != root(&mut parent, b)
-                    && overlap(&starts[a], &starts[b], &margins[a], &margins[b], params)
+                    && (overlap(&starts[a], &starts[b], &margins[a], &margins[b], params)
+                        || within(exp, &clusters, a, b, &starts, &margins, params))
                 {
                     join(&mut parent, a, b);
                 }
@@ -424,25 +436,40 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
         }
         let mut index = 0;
         for members in merged.values() {
-            let total: usize = members.iter().map(|&c| clusters[c].transitions.len()).sum();
-            let outcomes = members
+            // (transition, its cluster) over the merged clusters, split where the outcome
+            // depends on the start state.
+            let labelled: Vec<(usize, usize)> = members
                 .iter()
-                .map(|&c| Outcome {
-                    mask: clusters[c].mask.clone(),
-                    transitions: clusters[c].transitions.clone(),
-                    probability: clusters[c].transitions.len() as f64 / total as f64,
-                })
+                .flat_map(|&c| clusters[c].transitions.iter().map(move |&t| (t, c)))
                 .collect();
-            let p = Partition {
-                option: o,
-                index,
-                outcomes,
-            };
-            if p.outcomes.iter().all(|c| c.mask.is_empty()) {
-                inert.push(p);
-            } else {
-                index += 1;
-                partitions.push(p);
+            for leaf in split_by_start(exp, labelled, params) {
+                let total = leaf.len();
+                let outcomes = members
+                    .iter()
+                    .filter_map(|&c| {
+                        let transitions: Vec<usize> = leaf
+                            .iter()
+                            .filter(|&&(_, l)| l == c)
+                            .map(|&(t, _)| t)
+                            .collect();
+                        (!transitions.is_empty()).then(|| Outcome {
+                            mask: clusters[c].mask.clone(),
+                            probability: transitions.len() as f64 / total as f64,
+                            transitions,
+                        })
+                    })
+                    .collect();
+                let p = Partition {
+                    option: o,
+                    index,
+                    outcomes,
+                };
+                if p.outcomes.iter().all(|c| c.mask.is_empty()) {
+                    inert.push(p);
+                } else {
+                    index += 1;
+                    partitions.push(p);
+                }
             }
         }
     }
@@ -450,6 +477,160 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
         partitions,
         inert,
         noise,
+    }
+}
+
+/// Splits a partition's transitions, each labelled with its outcome, where the outcome
+/// depends on the start state; gives the leaves, each in the order given.
+///
+/// Skills to Symbols assumes that a partition's outcome distribution is the same from every
+/// start state in it. Effects whose start sets overlap break that when the overlap is only
+/// in the union: a lever's pull sets its angle high from down (it flipped) and from up (it
+/// failed and the angle was drawn again), so "high" and "low" both start anywhere, and the
+/// merged partition says "a pull: high or low, half and half" where the world says "the
+/// other way, four times in five". The split is a binary tree over the start states: at
+/// each node, the one variable and threshold (between two neighbouring values) whose two
+/// sides differ most in their outcome counts (the G statistic of the 2 × k table); the node
+/// splits when G exceeds the chi-square quantile of [`PartitionParams::split_alpha`] with
+/// k − 1 degrees of freedom, the sides' outcome distributions lie
+/// [`PartitionParams::split_distance`] apart in total variation and each side holds
+/// [`PartitionParams::split_min_side`] transitions. A partition whose outcomes do not depend
+/// on where it starts (a noisy landing, a door that sticks anywhere) stays whole.
+pub fn split_by_start(
+    exp: &Experience,
+    labelled: Vec<(usize, usize)>,
+    params: &PartitionParams,
+) -> Vec<Vec<(usize, usize)>> {
+    let mut labels: Vec<usize> = labelled.iter().map(|&(_, l)| l).collect();
+    labels.sort_unstable();
+    labels.dedup();
+    let k = labels.len();
+    let n = labelled.len();
+    if k < 2 || n < 2 * params.split_min_side.max(1) {
+        return vec![labelled];
+    }
+    let slot = |l: usize| labels.binary_search(&l).unwrap_or(0);
+    let xlogx = |x: f64| if x > 0.0 { x * x.ln() } else { 0.0 };
+    let mut total = vec![0.0f64; k];
+    for &(_, l) in &labelled {
+        total[slot(l)] += 1.0;
+    }
+    let fixed = xlogx(n as f64) - total.iter().map(|&t| xlogx(t)).sum::<f64>();
+    let dim = exp.variables.len();
+    // The variable whose best threshold has the largest G, and its thresholds:
+    // (G, the gap between the two neighbouring values, the threshold).
+    let mut best: Option<(f64, usize, Vec<(f64, f64, f64)>)> = None;
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut left = vec![0.0f64; k];
+    for v in 0..dim {
+        let value = |i: usize| exp.transitions[labelled[i].0].state[v];
+        order.sort_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
+        left.iter_mut().for_each(|x| *x = 0.0);
+        let mut cands = Vec::new();
+        for (j, &i) in order.iter().enumerate().take(n - 1) {
+            left[slot(labelled[i].1)] += 1.0;
+            let (nl, nr) = (j + 1, n - j - 1);
+            let (a, b) = (value(i), value(order[j + 1]));
+            if a == b || nl < params.split_min_side || nr < params.split_min_side {
+                continue;
+            }
+            let (fl, fr) = (nl as f64, nr as f64);
+            let g = 2.0
+                * (fixed
+                    + left
+                        .iter()
+                        .zip(&total)
+                        .map(|(&l, &t)| xlogx(l) + xlogx(t - l))
+                        .sum::<f64>()
+                    - xlogx(fl)
+                    - xlogx(fr));
+            let tv = 0.5
+                * left
+                    .iter()
+                    .zip(&total)
+                    .map(|(&l, &t)| (l / fl - (t - l) / fr).abs())
+                    .sum::<f64>();
+            if tv >= params.split_distance {
+                cands.push((g, b - a, 0.5 * (a + b)));
+            }
+        }
+        let top = cands.iter().map(|c| c.0).fold(f64::NEG_INFINITY, f64::max);
+        if !cands.is_empty() && best.as_ref().is_none_or(|(bg, _, _)| top > *bg) {
+            best = Some((top, v, cands));
+        }
+    }
+    let quantile = chi_square_quantile(params.split_alpha, k - 1);
+    match best {
+        Some((g, v, cands)) if g > quantile => {
+            // Where the start values leave a gap, the outcome counts on either side of any
+            // threshold near the best differ by chance only: of the thresholds within the
+            // test's margin of the best G (its chi-square quantile), the one in the widest gap
+            // (a lever's 0.15 to 0.85, not the first few noisy values past it).
+            let slack = quantile;
+            let at = cands
+                .iter()
+                .filter(|c| c.0 >= g - slack)
+                .fold((f64::NEG_INFINITY, 0.0), |acc, c| {
+                    if c.1 > acc.0 {
+                        (c.1, c.2)
+                    } else {
+                        acc
+                    }
+                })
+                .1;
+            let (lo, hi): (Vec<_>, Vec<_>) = labelled
+                .into_iter()
+                .partition(|&(t, _)| exp.transitions[t].state[v] < at);
+            let mut leaves = split_by_start(exp, lo, params);
+            leaves.extend(split_by_start(exp, hi, params));
+            leaves
+        }
+        _ => vec![labelled],
+    }
+}
+
+/// The chi-square quantile with `df` degrees of freedom whose upper tail is `alpha`, by the
+/// Wilson–Hilferty approximation (within a few per cent for the small `alpha` used here).
+fn chi_square_quantile(alpha: f64, df: usize) -> f64 {
+    let k = df.max(1) as f64;
+    let z = normal_upper_quantile(alpha);
+    let c = 2.0 / (9.0 * k);
+    k * (1.0 - c + z * c.sqrt()).powi(3)
+}
+
+/// The standard normal's upper `alpha` quantile, by bisection on its tail ([`erfc`]).
+fn normal_upper_quantile(alpha: f64) -> f64 {
+    let tail = |z: f64| 0.5 * erfc(z / std::f64::consts::SQRT_2);
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if tail(mid) > alpha {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The complementary error function (Numerical Recipes' Chebyshev fit, relative error below
+/// 1.2e-7 everywhere).
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 {
+        r
+    } else {
+        2.0 - r
     }
 }
 
@@ -573,6 +754,77 @@ impl Margins {
                 near(i) || (i > 0 && near(i - 1))
             })
     }
+}
+
+/// Whether the larger of clusters `a` and `b` started, [`PartitionParams::min_samples`] times
+/// or more, inside the smaller one's start region: within the smaller set's own spacing (the
+/// 90th percentile of its nearest-neighbour distances, at least
+/// [`PartitionParams::overlap_radius`]) of one of its points, and inside its margins on
+/// every variable. The option then has both effects from that region, however rare the
+/// larger one is there: a door opened by the lever's first pull, and the pulls there that
+/// failed, whose angle redraws are a handful among the hundreds from elsewhere. Only a
+/// smaller set of [`PartitionParams::split_min_side`] or more is tested, so that
+/// [`split_by_start`] can carve it out again where the two merely touch.
+fn within(
+    exp: &Experience,
+    clusters: &[Cluster],
+    a: usize,
+    b: usize,
+    starts: &[Vec<&[f64]>],
+    margins: &[Margins],
+    params: &PartitionParams,
+) -> bool {
+    let (s, l) = if clusters[a].transitions.len() <= clusters[b].transitions.len() {
+        (a, b)
+    } else {
+        (b, a)
+    };
+    let small = &starts[s];
+    if clusters[s].transitions.len() < params.split_min_side || small.is_empty() {
+        return false;
+    }
+    let dim = small[0].len();
+    let mut own: Vec<f64> = (0..small.len())
+        .filter_map(|i| {
+            small
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, q)| super::svm::sq_dist(small[i], q))
+                .min_by(f64::total_cmp)
+        })
+        .map(f64::sqrt)
+        .collect();
+    own.sort_by(f64::total_cmp);
+    let q90 = own
+        .get((own.len() * 9 / 10).min(own.len().saturating_sub(1)))
+        .copied()
+        .unwrap_or(0.0);
+    let r = params.overlap_radius.max(q90);
+    // The smaller set's box, widened by the radius: a cheap filter before the distances.
+    let mut lo = vec![f64::INFINITY; dim];
+    let mut hi = vec![f64::NEG_INFINITY; dim];
+    for p in small {
+        for v in 0..dim {
+            lo[v] = lo[v].min(p[v] - r);
+            hi[v] = hi[v].max(p[v] + r);
+        }
+    }
+    let r2 = r * r;
+    let mut hits = 0;
+    for &t in &clusters[l].transitions {
+        let p = exp.transitions[t].state.as_slice();
+        if (0..dim).any(|v| p[v] < lo[v] || p[v] > hi[v]) || !margins[s].holds(p) {
+            continue;
+        }
+        if small.iter().any(|q| super::svm::sq_dist(p, q) <= r2) {
+            hits += 1;
+            if hits >= params.min_samples {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// Whether two start sets overlap (see the module docs).
@@ -787,6 +1039,140 @@ pub(crate) mod tests {
         assert!((probs.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         let big = probs.iter().copied().fold(0.0, f64::max);
         assert!((big - 0.7).abs() < 0.05, "{probs:?}");
+    }
+
+    /// A lever whose angle is seen: a pull flips it with probability 0.8, and a failed pull
+    /// draws the angle again on the same side. "High" and "low" both start from either side,
+    /// so their start sets overlap and merge; the outcome depends on the side, and the
+    /// partition splits there: two partitions, each "the other side" with p ≈ 0.8 (without
+    /// the split: one partition, half and half).
+    #[test]
+    fn a_partition_splits_where_its_outcome_depends_on_the_start() {
+        let mut r = rng::seeded(3);
+        let mut ts = Vec::new();
+        for _ in 0..1000 {
+            let up = rng::chance(&mut r, 0.5);
+            let side = |up: bool, r: &mut Rng| {
+                if up {
+                    rng::uniform(r, 0.85, 1.0)
+                } else {
+                    rng::uniform(r, 0.0, 0.15)
+                }
+            };
+            let a = side(up, &mut r);
+            let flip = rng::chance(&mut r, 0.8);
+            let b = side(up != flip, &mut r);
+            ts.push(transition(vec![0.5, a], vec![0.5, b], -1.0));
+        }
+        let exp = experience(&["x", "lever"], "pull", ts);
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(2));
+        let desc: Vec<_> = p
+            .partitions
+            .iter()
+            .map(|q| {
+                (
+                    q.len(),
+                    q.outcomes
+                        .iter()
+                        .map(|o| {
+                            (
+                                o.transitions.len(),
+                                exp.transitions[o.transitions[0]].next_state[1],
+                            )
+                        })
+                        .collect::<Vec<_>>(),
+                    q.transitions()
+                        .iter()
+                        .filter(|&&t| exp.transitions[t].state[1] > 0.5)
+                        .count(),
+                )
+            })
+            .collect();
+        assert_eq!(p.partitions.len(), 2, "{desc:?}");
+        for q in &p.partitions {
+            let up = exp.transitions[q.transitions()[0]].state[1] > 0.5;
+            assert!(
+                q.transitions()
+                    .iter()
+                    .all(|&t| (exp.transitions[t].state[1] > 0.5) == up),
+                "{desc:?}"
+            );
+            // The probability of ending on the other side.
+            let other: f64 = q
+                .outcomes
+                .iter()
+                .filter(|o| (exp.transitions[o.transitions[0]].next_state[1] > 0.5) != up)
+                .map(|o| o.probability)
+                .sum();
+            assert!((other - 0.8).abs() < 0.05, "{other}");
+        }
+    }
+
+    /// Outcomes that do not depend on the start (a landing spread at random) keep one
+    /// partition, however many thresholds the tree tries.
+    #[test]
+    fn a_partition_whose_outcome_is_independent_of_the_start_stays_whole() {
+        let mut r = rng::seeded(4);
+        let ts = (0..2000)
+            .map(|_| {
+                let x = rng::uniform(&mut r, 0.1, 0.4);
+                let y = rng::uniform(&mut r, 0.0, 1.0);
+                let next = if rng::chance(&mut r, 0.7) { 0.6 } else { 0.8 };
+                transition(vec![x, y], vec![next, y], -1.0)
+            })
+            .collect();
+        let exp = experience(&["x", "y"], "jump", ts);
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(2));
+        assert_eq!(p.partitions.len(), 1);
+        assert_eq!(p.partitions[0].outcomes.len(), 2);
+    }
+
+    /// The first pull of a lever also opens a door (40 runs, the lever and the door change);
+    /// the failed pulls there (10 runs) only redraw the angle, like 900 pulls elsewhere with
+    /// the door already open. The redraw's start set is dense elsewhere and sparse here, so
+    /// only a test inside the smaller set's region sees that both effects start there: one
+    /// partition for the closed door, "opens" with p 0.8, not an "opens" that the failed
+    /// pulls' start states contradict.
+    #[test]
+    fn a_rare_effect_inside_a_smaller_start_set_merges_with_it() {
+        let mut r = rng::seeded(6);
+        let mut ts = Vec::new();
+        let angle = |r: &mut Rng| rng::uniform(r, 0.85, 1.0);
+        for i in 0..950 {
+            let x = 0.2 + rng::uniform(&mut r, -0.01, 0.01);
+            let closed = if i < 50 { 1.0 } else { 0.0 };
+            let a = angle(&mut r);
+            let opens = closed == 1.0 && i % 5 != 0;
+            let next = if opens {
+                vec![x, 0.1, 0.0]
+            } else {
+                vec![x, angle(&mut r), closed]
+            };
+            ts.push(transition(vec![x, a, closed], next, -1.0));
+        }
+        let exp = experience(&["x", "lever", "door"], "pull", ts);
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(2));
+        let door = p
+            .partitions
+            .iter()
+            .find(|q| q.outcomes.iter().any(|o| o.mask.contains(&2)))
+            .expect("a partition that opens the door");
+        assert_eq!(
+            door.len(),
+            50,
+            "the 10 failed pulls at the closed door join it"
+        );
+        let opens = door
+            .outcomes
+            .iter()
+            .find(|o| o.mask.contains(&2))
+            .unwrap()
+            .probability;
+        assert!((opens - 0.8).abs() < 1e-9, "{opens}");
+        assert!(door
+            .transitions()
+            .iter()
+            .all(|&t| exp.transitions[t].state[2] == 1.0));
     }
 
     /// Going right ends at the wall (x = 0.9) in the partition; among the option's noise, one
