@@ -69,8 +69,13 @@ pub fn domain_name(world: &str) -> String {
 pub fn build(model: &Model, names: &Names, world: &str) -> (Domain, Problem) {
     let dname = domain_name(world);
     let mut d = Domain::new(dname.clone());
+    let disjunctive = model
+        .goal
+        .as_ref()
+        .is_some_and(|g| g.alternatives.len() > 1);
     d.requirements = ["strips", "probabilistic-effects", "rewards"]
         .iter()
+        .chain(disjunctive.then_some(&"disjunctive-preconditions"))
         .map(|r| Requirement::new(*r))
         .collect();
     d.predicates.push(Signature::new("notfailed", vec![]));
@@ -141,12 +146,17 @@ pub fn build(model: &Model, names: &Names, world: &str) -> (Domain, Problem) {
             .map(|&s| Effect::add(atom(&names.symbols[s]))),
     );
     let mut goal = vec![Formula::atom(atom("notfailed"))];
-    if let Some(g) = &model.goal {
-        goal.extend(
-            g.symbols
-                .iter()
-                .map(|&s| Formula::atom(atom(&names.symbols[s]))),
-        );
+    let conj = |syms: &[usize]| -> Vec<Formula> {
+        syms.iter()
+            .map(|&s| Formula::atom(atom(&names.symbols[s])))
+            .collect()
+    };
+    match model.goal.as_ref().map(|g| g.alternatives.as_slice()) {
+        Some([one]) => goal.extend(conj(one)),
+        Some(alts) if !alts.is_empty() => goal.push(Formula::or(
+            alts.iter().map(|a| Formula::and(conj(a))).collect(),
+        )),
+        _ => {}
     }
     p.goal = Some(Formula::and(goal));
     p.metric = Some(ast::MetricSpec {

@@ -36,8 +36,14 @@ impl Default for GoalParams {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Goal {
-    /// The goal's symbols, in increasing order.
+    /// The goal's symbols, in increasing order: the most likely combination.
     pub symbols: Vec<usize>,
+    /// Every combination that reaches the goal about as well (within
+    /// [`GoalParams::drop_tolerance`] of the best), each reduced like `symbols` and in
+    /// increasing order; `symbols` first. Two symbols of one factor can both satisfy the
+    /// world's goal (a treasure held in the bag's first or second place), and a goal of
+    /// only one of them halves the model's goal probability.
+    pub alternatives: Vec<Vec<usize>>,
     /// P(goal) of a state drawn from the symbols (the other factors drawn freely).
     pub probability: f64,
     /// How many goal states the experience held.
@@ -172,22 +178,71 @@ pub fn goal(
             }
         }
     }
-    let mut best: Option<(f64, Vec<usize>)> = None;
-    for c in &cands {
-        let fixed: Vec<Option<usize>> = c.iter().map(|&s| Some(s)).collect();
-        let p = goal_probability(symbols, nvars, &fixed, goal_of, params.samples, rng);
-        if best.as_ref().is_none_or(|(bp, _)| p > *bp) {
-            best = Some((p, c.clone()));
-        }
-    }
-    let (p, combo) = best?;
-    if p == 0.0 {
+    let scored: Vec<(f64, &Vec<usize>)> = cands
+        .iter()
+        .map(|c| {
+            let fixed: Vec<Option<usize>> = c.iter().map(|&s| Some(s)).collect();
+            let p = goal_probability(symbols, nvars, &fixed, goal_of, params.samples, rng);
+            (p, c)
+        })
+        .collect();
+    let best = scored
+        .iter()
+        .fold(None::<(f64, &Vec<usize>)>, |b, &(p, c)| match b {
+            Some((bp, _)) if p <= bp => b,
+            _ => Some((p, c)),
+        })?;
+    if best.0 == 0.0 {
         return None;
     }
-    // Leave out the factors the goal does not depend on.
+    // The best combination first, then the others about as good, each reduced to the
+    // factors the goal depends on; none that holds another.
+    let mut alternatives: Vec<(Vec<usize>, f64)> = Vec::new();
+    let near = std::iter::once(best.1).chain(
+        scored
+            .iter()
+            .filter(|&&(p, c)| c != best.1 && p >= best.0 - params.drop_tolerance)
+            .map(|&(_, c)| c),
+    );
+    for combo in near {
+        if alternatives
+            .iter()
+            .any(|(a, _)| a.iter().all(|s| combo.contains(s)))
+        {
+            continue;
+        }
+        let (syms, p) = reduce(symbols, nvars, combo, goal_of, params, rng);
+        if !alternatives
+            .iter()
+            .any(|(a, _)| a.iter().all(|s| syms.contains(s)))
+        {
+            alternatives.retain(|(a, _)| !syms.iter().all(|s| a.contains(s)));
+            alternatives.push((syms, p));
+        }
+    }
+    let (first, probability) = alternatives[0].clone();
+    Some(Goal {
+        symbols: first,
+        probability,
+        alternatives: alternatives.into_iter().map(|(a, _)| a).collect(),
+        goal_states: goal_states.len(),
+    })
+}
+
+/// `combo` (one symbol per factor) without the factors the goal does not depend on: a
+/// factor goes when drawing it freely costs at most [`GoalParams::drop_tolerance`]. Gives
+/// the symbols left, in increasing order, and their goal probability.
+fn reduce(
+    symbols: &Symbols,
+    nvars: usize,
+    combo: &[usize],
+    goal_of: &dyn Fn(&[f64]) -> Option<bool>,
+    params: &GoalParams,
+    rng: &mut Rng,
+) -> (Vec<usize>, f64) {
     let mut fixed: Vec<Option<usize>> = combo.iter().map(|&s| Some(s)).collect();
-    let mut current = p;
-    for f in 0..factors.len() {
+    let mut current = goal_probability(symbols, nvars, &fixed, goal_of, params.samples, rng);
+    for f in 0..combo.len() {
         let keep = fixed[f];
         fixed[f] = None;
         let q = goal_probability(symbols, nvars, &fixed, goal_of, params.samples, rng);
@@ -199,11 +254,7 @@ pub fn goal(
     }
     let mut syms: Vec<usize> = fixed.iter().flatten().copied().collect();
     syms.sort_unstable();
-    Some(Goal {
-        symbols: syms,
-        probability: current,
-        goal_states: goal_states.len(),
-    })
+    (syms, current)
 }
 
 #[cfg(test)]
@@ -319,6 +370,34 @@ mod tests {
         .unwrap();
         assert_eq!(g.symbols, vec![0, 5]);
         assert!(g.probability > 0.95);
+    }
+
+    /// Two symbols of the gold factor both mean "held" (0.9 and 0.95, the bag's two places):
+    /// the goal is either, not the one a few more goal states happened to show.
+    #[test]
+    fn every_symbol_combination_that_reaches_the_goal_is_an_alternative() {
+        let (mut exp, factors, mut symbols) = setup();
+        symbols.symbols.push(Symbol {
+            factor: 1,
+            density: point(1, 0.95),
+            origins: vec![Origin::Start],
+        });
+        symbols.by_factor[1].push(7);
+        exp.starts.push(vec![0.1, 0.9, 1.0]);
+        exp.starts.push(vec![0.1, 0.95, 0.0]);
+        let g = goal(
+            &exp,
+            &factors,
+            &symbols,
+            &world_goal,
+            &GoalParams::default(),
+            &mut rng::seeded(1),
+        )
+        .unwrap();
+        let mut alts = g.alternatives.clone();
+        alts.sort();
+        assert_eq!(alts, vec![vec![0, 4], vec![0, 7]]);
+        assert_eq!(g.alternatives[0], g.symbols);
     }
 
     #[test]

@@ -519,7 +519,8 @@ pub fn split_by_start(
     let dim = exp.variables.len();
     // The variable whose best threshold has the largest G, and its thresholds:
     // (G, the gap between the two neighbouring values, the threshold).
-    let mut best: Option<(f64, usize, Vec<(f64, f64, f64)>)> = None;
+    type Threshold = (f64, f64, f64);
+    let mut best: Option<(f64, usize, Vec<Threshold>)> = None;
     let mut order: Vec<usize> = (0..n).collect();
     let mut left = vec![0.0f64; k];
     for v in 0..dim {
