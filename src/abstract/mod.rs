@@ -226,13 +226,22 @@ pub fn abstract_experience(
                 }
             }
             // And, one group per effect, the option's noise transitions (too few alike to
-            // form a partition) whose effect is not this partition's.
+            // form a partition) whose effect is not this partition's, but for those that
+            // started where the partition's own runs did (on every variable at once): a
+            // lever's redraw that landed within the change tolerance of the old angle
+            // "changed nothing" from amid the pulls that flipped it. That is the option's
+            // chance there, not where it cannot run; as negatives (each group weighs as
+            // much as a partition) they cut holes in the precondition.
+            let own = partition::Starts::of(exp, &part.transitions(), &params.partition);
             for g in part.unexplained_noise(exp, &noise[o], &radius) {
-                others.push(
-                    g.iter()
-                        .map(|&t| exp.transitions[t].state.as_slice())
-                        .collect(),
-                );
+                let g: Vec<&[f64]> = g
+                    .iter()
+                    .map(|&t| exp.transitions[t].state.as_slice())
+                    .filter(|s| !own.contains(s))
+                    .collect();
+                if !g.is_empty() {
+                    others.push(g);
+                }
             }
             let mut neg: Vec<&[&[f64]]> = vec![&cannot];
             neg.extend(others.iter().map(|g| g.as_slice()));
@@ -356,6 +365,48 @@ mod tests {
         let (x, y, z) = (rng::unit(&mut a), rng::unit(&mut b), rng::unit(&mut c));
         assert_ne!(x, y);
         assert_eq!(x, z);
+    }
+
+    /// A pull sets a lever low from high (it cannot run from low); one run in a hundred its
+    /// angle is drawn again so near the old one that nothing counts as changed, too sparse
+    /// for a cluster: noise amid the pulls' own start states. It is the pull's chance, not a place where the
+    /// pull cannot run: the operator keeps applicability 1 (as negatives, the runs cut
+    /// holes in the precondition and the model said 0.8 to 0.9).
+    #[test]
+    fn stray_runs_amid_a_partitions_starts_are_not_its_negatives() {
+        let mut r = rng::seeded(8);
+        let mut exp = partition::tests::experience(&["x", "lever"], "pull", Vec::new());
+        for i in 0..1500 {
+            let x = [0.2, 0.21, 0.22][i % 3];
+            let a = rng::uniform(&mut r, 0.85, 1.0);
+            let next = if i % 100 == 7 {
+                a
+            } else {
+                rng::uniform(&mut r, 0.0, 0.15)
+            };
+            exp.transitions.push(partition::tests::transition(
+                vec![x, a],
+                vec![x, next],
+                -1.0,
+            ));
+            exp.initiation.push(crate::explore::InitiationSample {
+                episode: 0,
+                step: i as u32,
+                state: vec![x, rng::uniform(&mut r, 0.0, 0.15)],
+                can_start: 0,
+            });
+            if i % 30 == 0 {
+                exp.starts.push(vec![x, a]);
+            }
+        }
+        let goal = |s: &[f64]| Some(s[1] < 0.5);
+        let m = abstract_experience(&exp, &goal, &Params::default(), 3, &|_, _, _| {});
+        assert!(!m.partitioning.noise[0].is_empty(), "the strays are noise");
+        let pulls: Vec<&operator::Operator> = m.operators.iter().collect();
+        assert!(!pulls.is_empty());
+        for op in pulls {
+            assert!(op.applicability >= 0.95, "{}", op.applicability);
+        }
     }
 
     #[test]

@@ -193,7 +193,7 @@ pub fn operators_of(
             for &s in &combo {
                 draw(symbols, s, &mut state, rng, &mut buf);
             }
-            total += f64::from(u8::from(pre.probability(&state) >= 0.5));
+            total += f64::from(u8::from(pre.accepts(&state)));
         }
         let prob = if params.samples == 0 {
             0.0

@@ -828,6 +828,57 @@ fn within(
     false
 }
 
+/// The start states of a set of transitions, for asking whether another start coincides
+/// with one of them: within, on every variable at once, the set's own spacing on that
+/// variable (as in [`Margins`]: the larger of [`PartitionParams::overlap_radius`] of its
+/// range and the 90th percentile of the gaps between neighbouring values).
+pub struct Starts<'a> {
+    /// Sorted on `key`.
+    points: Vec<&'a [f64]>,
+    key: usize,
+    radius: Vec<f64>,
+}
+
+impl<'a> Starts<'a> {
+    pub fn of(exp: &'a Experience, transitions: &[usize], params: &PartitionParams) -> Self {
+        let mut points: Vec<&[f64]> = transitions
+            .iter()
+            .map(|&t| exp.transitions[t].state.as_slice())
+            .collect();
+        let range = ranges(exp);
+        let radius = Margins::of(&points, &range, params).radius;
+        // The key: the variable on which a window of one radius holds the fewest points.
+        let key = (0..radius.len())
+            .max_by(|&a, &b| {
+                (range[a] / radius[a].max(f64::MIN_POSITIVE))
+                    .total_cmp(&(range[b] / radius[b].max(f64::MIN_POSITIVE)))
+                    .then(b.cmp(&a))
+            })
+            .unwrap_or(0);
+        if !radius.is_empty() {
+            points.sort_by(|a, b| a[key].total_cmp(&b[key]));
+        }
+        Starts {
+            points,
+            key,
+            radius,
+        }
+    }
+
+    /// Whether `p` lies within the radius of one start on every variable.
+    pub fn contains(&self, p: &[f64]) -> bool {
+        if self.radius.is_empty() {
+            return !self.points.is_empty();
+        }
+        let (k, r) = (self.key, self.radius[self.key]);
+        let from = self.points.partition_point(|q| q[k] < p[k] - r);
+        self.points[from..]
+            .iter()
+            .take_while(|q| q[k] <= p[k] + r)
+            .any(|q| (0..self.radius.len()).all(|v| (q[v] - p[v]).abs() <= self.radius[v]))
+    }
+}
+
 /// Whether two start sets overlap (see the module docs).
 fn overlap(
     a: &[&[f64]],

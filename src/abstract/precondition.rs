@@ -139,25 +139,40 @@ pub enum Classifier {
 }
 
 impl Precondition {
+    /// P(can start | state): the SVM's decision through its Platt sigmoid.
     pub fn probability(&self, state: &[f64]) -> f64 {
         match &self.model {
             Classifier::Constant(p) => *p,
-            Classifier::Svm { svm, platt } => {
-                let d = self.variables.len();
-                let mut buf = [0.0f64; 32];
-                let mut heap = Vec::new();
-                let x: &mut [f64] = if d <= buf.len() {
-                    &mut buf[..d]
-                } else {
-                    heap.resize(d, 0.0);
-                    &mut heap
-                };
-                for (k, &v) in self.variables.iter().enumerate() {
-                    x[k] = state[v];
-                }
-                platt.probability(svm.decision(x))
-            }
+            Classifier::Svm { svm, platt } => platt.probability(self.decision(svm, state)),
         }
+    }
+
+    /// Whether the classifier accepts `state`: the sign of the SVM's decision, the rule
+    /// its cross-validation scored. Trained with balanced class weights, the decision
+    /// does not lean towards the larger class; the Platt sigmoid, fitted to the raw
+    /// counts, does: for a partition of 16 runs among 28,000 negatives it stays below 0.5
+    /// even where every decision is positive (the twin vaults' treasure pickups, seed 3).
+    pub fn accepts(&self, state: &[f64]) -> bool {
+        match &self.model {
+            Classifier::Constant(p) => *p >= 0.5,
+            Classifier::Svm { svm, .. } => self.decision(svm, state) >= 0.0,
+        }
+    }
+
+    fn decision(&self, svm: &Svm, state: &[f64]) -> f64 {
+        let d = self.variables.len();
+        let mut buf = [0.0f64; 32];
+        let mut heap = Vec::new();
+        let x: &mut [f64] = if d <= buf.len() {
+            &mut buf[..d]
+        } else {
+            heap.resize(d, 0.0);
+            &mut heap
+        };
+        for (k, &v) in self.variables.iter().enumerate() {
+            x[k] = state[v];
+        }
+        svm.decision(x)
     }
 }
 
@@ -245,15 +260,26 @@ struct Sample {
     eps: f64,
 }
 
-/// Per row of `rows`: n / (G × n_g), G the groups present among `rows`, n_g the rows of its group.
+/// Per row of `rows`: the positives (group 0) weigh half of the whole, the negatives the
+/// other half shared equally among their groups: n / (2 n_0) for a positive, n / (2 G n_g)
+/// for a negative of group g, G the negative groups present among `rows`, n_g the rows of
+/// its group. (Every group one share, positives included, left the positives 1/G of the
+/// weight: with 60 negative groups, a machine that rejected all 16 of a treasure pickup's
+/// runs lost 1/61 of its score.)
 fn group_weights(rows: &[usize], group: &[usize]) -> Vec<f64> {
     let mut count: std::collections::BTreeMap<usize, usize> = Default::default();
     for &r in rows {
         *count.entry(group[r]).or_default() += 1;
     }
-    let (n, g) = (rows.len() as f64, count.len() as f64);
+    let n = rows.len() as f64;
+    let negatives = count.keys().filter(|&&g| g != 0).count() as f64;
+    let classes = (count.contains_key(&0) as usize as f64) + (negatives > 0.0) as usize as f64;
     rows.iter()
-        .map(|&r| n / (g * count[&group[r]] as f64))
+        .map(|&r| {
+            let g = group[r];
+            let share = if g == 0 { 1.0 } else { 1.0 / negatives };
+            n * share / (classes * count[&g] as f64)
+        })
         .collect()
 }
 
@@ -522,7 +548,8 @@ impl Neighbours {
     }
 }
 
-/// The mean over groups of the accuracy of the sign of `dec` (group 0 positive, others negative).
+/// The accuracy of the sign of `dec` with the weights of [`group_weights`]: the mean of
+/// the positives' accuracy (group 0) and the mean over the negative groups of theirs.
 pub fn group_accuracy(dec: &[f64], group: &[usize]) -> f64 {
     let mut hit: std::collections::BTreeMap<usize, (usize, usize)> = Default::default();
     for (d, &g) in dec.iter().zip(group) {
@@ -530,10 +557,23 @@ pub fn group_accuracy(dec: &[f64], group: &[usize]) -> f64 {
         e.1 += 1;
         e.0 += ((*d > 0.0) == (g == 0)) as usize;
     }
-    if hit.is_empty() {
+    let acc = |&(h, n): &(usize, usize)| h as f64 / n as f64;
+    let negative: Vec<f64> = hit
+        .iter()
+        .filter(|(&g, _)| g != 0)
+        .map(|(_, x)| acc(x))
+        .collect();
+    let mut classes = Vec::new();
+    if let Some(x) = hit.get(&0) {
+        classes.push(acc(x));
+    }
+    if !negative.is_empty() {
+        classes.push(negative.iter().sum::<f64>() / negative.len() as f64);
+    }
+    if classes.is_empty() {
         return 1.0;
     }
-    hit.values().map(|&(h, n)| h as f64 / n as f64).sum::<f64>() / hit.len() as f64
+    classes.iter().sum::<f64>() / classes.len() as f64
 }
 
 /// Mean of the per-class accuracies of the sign of `dec`.
@@ -842,6 +882,37 @@ mod tests {
             .map(|(p, _)| p.as_slice())
             .collect();
         (pos, neg)
+    }
+
+    /// The positives weigh half of the sample and score half of the accuracy, however many
+    /// groups the negatives come in: 16 runs of a treasure pickup against 60 other
+    /// partitions of 50 runs. (With one share a group, a machine that rejected all 16 lost
+    /// 1/61 of its score, below the selection's drop threshold: the twin vaults' pickup on
+    /// seed 3 lost its row and then had no operator.)
+    #[test]
+    fn positives_weigh_half_however_many_negative_groups() {
+        let mut group = vec![0usize; 16];
+        for g in 1..=60 {
+            group.extend(std::iter::repeat_n(g, 50));
+        }
+        let rows: Vec<usize> = (0..group.len()).collect();
+        let w = group_weights(&rows, &group);
+        let total: f64 = w.iter().sum();
+        let positive: f64 = w[..16].iter().sum();
+        assert!(
+            (positive / total - 0.5).abs() < 1e-12,
+            "{}",
+            positive / total
+        );
+        // Rejecting every positive and every negative scores one half, not 60/61.
+        let dec: Vec<f64> = group.iter().map(|_| -1.0).collect();
+        assert!((group_accuracy(&dec, &group) - 0.5).abs() < 1e-12);
+        // Accepting the positives and one negative group of 60: 0.5 + 0.5 × 59/60.
+        let dec: Vec<f64> = group
+            .iter()
+            .map(|&g| if g <= 1 { 1.0 } else { -1.0 })
+            .collect();
+        assert!((group_accuracy(&dec, &group) - (0.5 + 0.5 * 59.0 / 60.0)).abs() < 1e-12);
     }
 
     #[test]
