@@ -88,6 +88,29 @@ fn discover_json_has_the_issue_fields() {
     assert!(v["primitive_steps"].as_u64().unwrap() <= 20 * 500);
 }
 
+/// Without `--batches 1`, a budget that never reaches the goal is explored again, up to four
+/// batches: 600 options on the Treasure Game never hold the gold at home.
+#[test]
+fn explore_goes_on_in_batches_while_the_goal_is_not_reached() {
+    let dir = tmp("explore-batches");
+    let o = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--episodes",
+        "3",
+        "--options-per-episode",
+        "200",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{out}{err}");
+    let e = tsc::explore::read_dir(&dir).unwrap();
+    assert!(e.transitions.iter().all(|t| !t.goal));
+    assert_eq!((e.transitions.len(), e.starts.len()), (2400, 12));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn explore_writes_experience_that_reads_back() {
     let dir = tmp("explore");
@@ -101,6 +124,8 @@ fn explore_writes_experience_that_reads_back() {
         "200",
         "--seed",
         "2",
+        "--batches",
+        "1",
         "-o",
         d,
     ]);
@@ -127,6 +152,8 @@ fn explore_writes_experience_that_reads_back() {
         "200",
         "--seed",
         "2",
+        "--batches",
+        "1",
         "-o",
         dir2.to_str().unwrap(),
     ]);

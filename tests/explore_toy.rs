@@ -400,3 +400,46 @@ fn no_edit_of_the_files_makes_the_reader_panic() {
     let _ = std::fs::remove_dir_all(dir);
     let _ = std::fs::remove_dir_all(clean);
 }
+
+/// While no run reaches the goal, exploration goes on in batches of the same budget (fresh
+/// streams), up to the limit: one episode of 30 options seldom reaches the corridor's goal,
+/// and the batches stop at the first that does. Episodes are numbered on across batches, the
+/// same seed gives the same experience, and a world whose goal no run reaches gets exactly
+/// the limit.
+#[test]
+fn exploration_goes_on_in_batches_until_a_run_reaches_the_goal() {
+    let env = Corridor::new(0.8);
+    let opts = discover::discover(&env, &DiscoverConfig::default(), &mut rng::seeded(0)).opts();
+    let config = ExploreConfig {
+        episodes: 1,
+        options_per_episode: 30,
+        ..ExploreConfig::default()
+    };
+    let mut batches_used = Vec::new();
+    for seed in 0..20 {
+        let exp = explore::explore_until_goal(&env, &opts, &config, 200, seed);
+        let goals: Vec<&Transition> = exp.transitions.iter().filter(|t| t.goal).collect();
+        assert!(!goals.is_empty(), "seed {seed}: 200 batches and no goal");
+        let batches = exp.starts.len();
+        // Only the last batch (its one episode) reached the goal.
+        assert!(goals.iter().all(|t| t.episode as usize == batches - 1));
+        for (i, t) in exp.transitions.iter().enumerate().skip(1) {
+            assert!(t.episode >= exp.transitions[i - 1].episode);
+        }
+        assert_eq!(
+            exp,
+            explore::explore_until_goal(&env, &opts, &config, 200, seed)
+        );
+        batches_used.push(batches);
+    }
+    assert!(
+        batches_used.iter().any(|&b| b > 1),
+        "one episode of 30 options reached the goal on every seed: {batches_used:?}"
+    );
+    // A limit of one batch is plain exploration.
+    let one = explore::explore_until_goal(&env, &opts, &config, 1, 3);
+    assert_eq!(
+        one,
+        explore::explore(&env, &opts, &config, &mut rng::seeded(3))
+    );
+}

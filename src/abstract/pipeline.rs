@@ -14,12 +14,31 @@ use crate::explore::{Experience, ExploreConfig, MAX_OPTIONS};
 use crate::sim::Env;
 use std::time::Instant;
 
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CompileConfig {
     pub discover: DiscoverConfig,
     pub explore: ExploreConfig,
+    /// Batches of `explore`'s budget at most, while no run reaches the goal
+    /// ([`crate::explore::explore_until_goal`]).
+    pub explore_batches: usize,
     pub params: Params,
     pub style: Style,
+}
+
+/// Exploration batches at most while the goal is not reached: four times the reference's
+/// budget.
+pub const EXPLORE_BATCHES: usize = 4;
+
+impl Default for CompileConfig {
+    fn default() -> Self {
+        CompileConfig {
+            discover: DiscoverConfig::default(),
+            explore: ExploreConfig::default(),
+            explore_batches: EXPLORE_BATCHES,
+            params: Params::default(),
+            style: Style::default(),
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -187,8 +206,13 @@ pub fn compile<E: Env + Sync>(
             }
             let t = Instant::now();
             progress("explore", 0, 1);
-            let mut exp =
-                crate::explore::explore(env, &opts, &config.explore, &mut crate::rng::seeded(seed));
+            let mut exp = crate::explore::explore_until_goal(
+                env,
+                &opts,
+                &config.explore,
+                config.explore_batches,
+                seed,
+            );
             exp.world = world.to_string();
             exp.seed = seed;
             timings.push(StageTime {

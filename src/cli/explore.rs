@@ -30,6 +30,10 @@ pub struct Args {
     /// A variable changed when it moved by more than this share of its observed range
     #[arg(long, default_value_t = 0.01)]
     pub change_tolerance: f64,
+    /// While no run has reached the world's goal, explore again with as many episodes (a
+    /// fresh stream), up to this many batches in all (as `tsc compile` does; 1: never)
+    #[arg(long, default_value_t = crate::abstraction::pipeline::EXPLORE_BATCHES, value_parser = clap::value_parser!(usize))]
+    pub batches: usize,
     /// Format of the diagnostics
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -95,7 +99,8 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
         step_cap: args.step_cap,
         change_tolerance: args.change_tolerance,
     };
-    let mut exp = crate::explore::explore(env, &opts, &config, &mut crate::rng::seeded(args.seed));
+    let mut exp =
+        crate::explore::explore_until_goal(env, &opts, &config, args.batches.max(1), args.seed);
     exp.world = args.world.display().to_string();
     exp.seed = args.seed;
     let mut extra = serde_json::Map::new();
@@ -104,6 +109,7 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
         args.options_per_episode.into(),
     );
     extra.insert("step_cap".into(), args.step_cap.into());
+    extra.insert("batches".into(), args.batches.max(1).into());
     extra.insert("change_tolerance".into(), args.change_tolerance.into());
     extra.insert(
         "reward".into(),

@@ -101,6 +101,56 @@ pub fn explore<E: Env>(
     exp
 }
 
+/// [`explore`] with `rng`, then, while no run has reached the world's goal, another batch of
+/// `config.episodes` episodes in a fresh stream of `seed` ([`batch_rng`]), up to `batches`
+/// batches in all; the masks are recomputed over the whole when a batch was added (the
+/// ranges grow). A deep world (the vault: five floors, two keys, two bolts) reaches its goal
+/// in some seeds' 40 episodes and not in others'; a world whose goal no budget reaches costs
+/// `batches` times the budget before the compile says so.
+pub fn explore_until_goal<E: Env>(
+    env: &E,
+    options: &[Opt],
+    config: &ExploreConfig,
+    batches: usize,
+    seed: u64,
+) -> Experience {
+    let mut exp = explore(env, options, config, &mut rng::seeded(seed));
+    let mut batch = 1;
+    while batch < batches && !exp.transitions.iter().any(|t| t.goal) {
+        let more = explore(env, options, config, &mut batch_rng(seed, batch));
+        let offset = u32::try_from(exp.starts.len()).unwrap_or(u32::MAX);
+        exp.starts.extend(more.starts);
+        exp.transitions
+            .extend(more.transitions.into_iter().map(|mut t| {
+                t.episode = t.episode.saturating_add(offset);
+                t
+            }));
+        exp.initiation
+            .extend(more.initiation.into_iter().map(|mut s| {
+                s.episode = s.episode.saturating_add(offset);
+                s
+            }));
+        batch += 1;
+    }
+    if batch > 1 {
+        change_masks(&mut exp, config.change_tolerance);
+    }
+    exp
+}
+
+/// The stream of exploration batch `batch` (≥ 1) of `seed`: independent of the first
+/// batch's `rng::seeded(seed)` and of the other batches'.
+fn batch_rng(seed: u64, batch: usize) -> Rng {
+    // SplitMix64's finaliser, twice: batch streams land far from the small seeds users pick.
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    rng::seeded(mix(seed ^ mix(0x6261_7463_6800 ^ batch as u64)))
+}
+
 /// Runs option `o` from `s`, whose observation `obs` holds, and gives the transition, numbered
 /// `(episode, step)`, its mask left for [`change_masks`]; `s` and `obs` are left at the state
 /// reached. The one place an option execution becomes a record.

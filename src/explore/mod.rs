@@ -25,7 +25,8 @@ mod io;
 mod novelty;
 
 pub use collect::{
-    can_start_set, change_masks, explore, options_of, pick, run_option, ExploreConfig, MAX_OPTIONS,
+    can_start_set, change_masks, explore, explore_until_goal, options_of, pick, run_option,
+    ExploreConfig, MAX_OPTIONS,
 };
 pub use io::{read_dir, write_dir, write_dir_described, ReadError};
 pub use novelty::{explore_novelty, NoveltyConfig};
