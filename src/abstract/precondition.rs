@@ -749,7 +749,11 @@ pub fn learn_grouped(
 /// exception by one more variable, its positives on one side and its negatives on the other,
 /// [`ClassifierParams::separate`] of the variable's range apart (the bolt locked in every
 /// negative, open in every positive), the variable joins: the one splitting the most points,
-/// repeatedly, while any does. The cross-validation misses it when the region's positives
+/// repeatedly, while any does. A region with two causes (a door shut by its bolt, and the
+/// treasure behind it already taken) is split by neither without exception; a variable
+/// also counts for a region when the coinciding pairs it sets apart are all one way round,
+/// with two positives and two negatives among them and the region's least points in all:
+/// it resolves one cause, and the next round finds the other. The cross-validation misses it when the region's positives
 /// are a handful among a thousand: misclassified with the variable or without, they cost
 /// the score nothing either way. A variable unrelated to the label splits a region of n
 /// points without exception with a chance of about 2^(1−n) (1/32 at 6 points): over many
@@ -811,11 +815,28 @@ fn consistent(
             let r = root(&mut parent, i);
             regions.entry(r).or_default().push(i);
         }
+        // The coinciding pairs of each region.
+        let mut pairs: std::collections::BTreeMap<usize, Vec<(usize, usize)>> = Default::default();
+        for &j in &neg {
+            let x = pts[j][key];
+            let from = sorted.partition_point(|&i| pts[i][key] < x - tol[key]);
+            for &i in sorted[from..].iter() {
+                if pts[i][key] > x + tol[key] {
+                    break;
+                }
+                if kept
+                    .iter()
+                    .all(|&v| (pts[i][v] - pts[j][v]).abs() <= tol[v])
+                {
+                    pairs.entry(root(&mut parent, i)).or_default().push((i, j));
+                }
+            }
+        }
         let mut best: Option<(usize, usize)> = None;
         for v in (0..dim).filter(|v| !kept.contains(v) && range[*v] > 0.0) {
             let gap = range[v] * params.separate;
             let mut split = 0;
-            for members in regions.values() {
+            for (r, members) in &regions {
                 let (p, n): (Vec<f64>, Vec<f64>) = (
                     members
                         .iter()
@@ -835,6 +856,41 @@ fn consistent(
                 let hi = |xs: &[f64]| xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 if hi(&p) + gap < lo(&n) || hi(&n) + gap < lo(&p) {
                     split += members.len();
+                    continue;
+                }
+                // A region with two causes (the vault's door shut by its bolt, and the
+                // treasure already taken) is split by neither without exception. The
+                // variable still resolves one cause: the pairs it sets apart, all one way
+                // round (every positive on one side of its negative), with two positives
+                // and two negatives among them and the region's least points in all.
+                let (mut up, mut down) = (Vec::new(), Vec::new());
+                for &(i, j) in pairs.get(r).map_or(&[][..], |x| x.as_slice()) {
+                    let d = pts[i][v] - pts[j][v];
+                    if d > gap {
+                        up.push((i, j));
+                    } else if d < -gap {
+                        down.push((i, j));
+                    }
+                }
+                let (one, other) = if up.len() >= down.len() {
+                    (&up, &down)
+                } else {
+                    (&down, &up)
+                };
+                if !other.is_empty() {
+                    continue;
+                }
+                let mut ps: Vec<usize> = one.iter().map(|&(i, _)| i).collect();
+                let mut ns: Vec<usize> = one.iter().map(|&(_, j)| j).collect();
+                ps.sort_unstable();
+                ps.dedup();
+                ns.sort_unstable();
+                ns.dedup();
+                if ps.len() >= 2
+                    && ns.len() >= 2
+                    && ps.len() + ns.len() >= params.min_conflict_points
+                {
+                    split += ps.len() + ns.len();
                 }
             }
             if split > 0 && best.is_none_or(|(b, _)| split > b) {
@@ -882,6 +938,46 @@ mod tests {
             .map(|(p, _)| p.as_slice())
             .collect();
         (pos, neg)
+    }
+
+    /// One place, two causes: the positives (door open, treasure there) coincide on the kept
+    /// position with negatives whose door is shut and with negatives whose treasure is
+    /// gone. Neither variable splits the region without exception; each sets its own pairs
+    /// apart all one way round, and both join (the vault's floor 9 on seed 5, where a plan
+    /// walked to the treasure with the bolt still locked).
+    #[test]
+    fn a_region_with_two_causes_gets_both_variables() {
+        let mut r = rng::seeded(2);
+        let mut jitter = |x: f64| x + rng::uniform(&mut r, -0.001, 0.001);
+        let point = |x: f64, door: f64, gold: f64, j: &mut dyn FnMut(f64) -> f64| {
+            vec![j(x), door, gold, j(0.5)]
+        };
+        let pos: Vec<Vec<f64>> = (0..20).map(|_| point(0.3, 0.0, 1.0, &mut jitter)).collect();
+        let shut: Vec<Vec<f64>> = (0..20).map(|_| point(0.3, 1.0, 1.0, &mut jitter)).collect();
+        let gone: Vec<Vec<f64>> = (0..20).map(|_| point(0.3, 0.0, 0.0, &mut jitter)).collect();
+        // Elsewhere on the floor, where the option does something else.
+        let far: Vec<Vec<f64>> = (0..40)
+            .map(|k| {
+                point(
+                    0.6 + 0.01 * (k % 30) as f64,
+                    (k % 2) as f64,
+                    1.0,
+                    &mut jitter,
+                )
+            })
+            .collect();
+        fn refs(g: &[Vec<f64>]) -> Vec<&[f64]> {
+            g.iter().map(|p| p.as_slice()).collect()
+        }
+        let (p, a, b, f) = (refs(&pos), refs(&shut), refs(&gone), refs(&far));
+        let groups: Vec<&[&[f64]]> = vec![&p, &a, &b, &f];
+        let kept = consistent(
+            &groups,
+            vec![0],
+            &ClassifierParams::default(),
+            &mut rng::seeded(1),
+        );
+        assert_eq!(kept, vec![0, 1, 2]);
     }
 
     /// The positives weigh half of the sample and score half of the accuracy, however many
