@@ -206,26 +206,73 @@ fn select_bandwidth(points: &[f64], d: usize, params: &DensityParams, rng: &mut 
     for (r, &o) in order.iter().enumerate() {
         fold[o] = r % params.folds;
     }
-    // Pairwise squared distances once.
-    let row = |i: usize| &points[idx[i] * d..(idx[i] + 1) * d];
-    let mut dist = vec![0.0; m * m];
-    for i in 0..m {
-        for j in 0..i {
-            let v = super::svm::sq_dist(row(i), row(j));
-            dist[i * m + j] = v;
-            dist[j * m + i] = v;
+    // Points with the same values (an effect's next states often repeat exactly) give the
+    // same distances: distances between classes once, and per class of test point, per
+    // fold, one log-sum over the fold's training points, one `exp` per class among them;
+    // the sum itself runs over the training points in their order, as a sum over the points
+    // would, so the result is the same to the bit.
+    let sel: Vec<f64> = idx
+        .iter()
+        .flat_map(|&i| points[i * d..(i + 1) * d].iter().copied())
+        .collect();
+    let (class, rep) = super::svm::classes(&sel, d, m);
+    let k = rep.len();
+    let row = |c: usize| &sel[rep[c] * d..(rep[c] + 1) * d];
+    let mut dist = vec![0.0; k * k];
+    for a in 0..k {
+        for b in 0..a {
+            // The distance from the later point to the earlier, as a pass over points takes it
+            // (the same value either way: (x − y)² = (y − x)²).
+            let v = super::svm::sq_dist(row(a), row(b));
+            dist[a * k + b] = v;
+            dist[b * k + a] = v;
         }
     }
+    // Per fold: its training points' classes in order, and the distinct ones among them.
+    let train_class: Vec<Vec<usize>> = (0..params.folds)
+        .map(|f| (0..m).filter(|&j| fold[j] != f).map(|j| class[j]).collect())
+        .collect();
+    let present: Vec<Vec<usize>> = train_class
+        .iter()
+        .map(|tc| {
+            let mut seen = vec![false; k];
+            let mut out = Vec::new();
+            for &c in tc {
+                if !seen[c] {
+                    seen[c] = true;
+                    out.push(c);
+                }
+            }
+            out
+        })
+        .collect();
+    let mut term = vec![0.0; k];
+    let mut lse: Vec<Option<f64>> = vec![None; k];
     let mut best = (f64::NEG_INFINITY, params.bandwidths[0]);
     for &h in &params.bandwidths {
         let inv = 1.0 / (2.0 * h * h);
         let mut total = 0.0;
         for f in 0..params.folds {
-            let train: Vec<usize> = (0..m).filter(|&j| fold[j] != f).collect();
-            let norm =
-                -(train.len() as f64).ln() - d as f64 * (h * (std::f64::consts::TAU).sqrt()).ln();
+            let ntrain = train_class[f].len();
+            let norm = -(ntrain as f64).ln() - d as f64 * (h * (std::f64::consts::TAU).sqrt()).ln();
+            lse.iter_mut().for_each(|x| *x = None);
             for i in (0..m).filter(|&i| fold[i] == f) {
-                total += norm + log_sum_exp(train.iter().map(|&j| -dist[i * m + j] * inv));
+                let ci = class[i];
+                let l = match lse[ci] {
+                    Some(l) => l,
+                    None => {
+                        let l = log_sum_exp_classes(
+                            &dist[ci * k..(ci + 1) * k],
+                            inv,
+                            &train_class[f],
+                            &present[f],
+                            &mut term,
+                        );
+                        lse[ci] = Some(l);
+                        l
+                    }
+                };
+                total += norm + l;
             }
         }
         if total > best.0 + 1e-9 {
@@ -233,6 +280,28 @@ fn select_bandwidth(points: &[f64], d: usize, params: &DensityParams, rng: &mut 
         }
     }
     best.1
+}
+
+/// `log_sum_exp` of −dist[c_j] × inv over the training points j (`classes`: their classes
+/// in order; `present`: the distinct ones), with one `exp` per class.
+fn log_sum_exp_classes(
+    dist: &[f64],
+    inv: f64,
+    classes: &[usize],
+    present: &[usize],
+    term: &mut [f64],
+) -> f64 {
+    let m = present
+        .iter()
+        .map(|&c| -dist[c] * inv)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if m == f64::NEG_INFINITY {
+        return m;
+    }
+    for &c in present {
+        term[c] = (-dist[c] * inv - m).exp();
+    }
+    m + classes.iter().map(|&c| term[c]).sum::<f64>().ln()
 }
 
 #[cfg(test)]

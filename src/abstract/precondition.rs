@@ -220,12 +220,26 @@ pub fn choose(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
     if k >= n {
         return (0..n).collect();
     }
-    let mut idx: Vec<usize> = (0..n).collect();
-    for i in 0..k {
-        let j = i + rng::below(rng, (n - i) as u64) as usize;
-        idx.swap(i, j);
-    }
-    let mut out = idx[..k].to_vec();
+    let mut out = if k * 4 < n {
+        // Few of many: the same swaps on a sparse copy of 0..n (the positions moved so far).
+        let mut moved: std::collections::HashMap<usize, usize> = Default::default();
+        for i in 0..k {
+            let j = i + rng::below(rng, (n - i) as u64) as usize;
+            let vi = moved.get(&i).copied().unwrap_or(i);
+            let vj = moved.get(&j).copied().unwrap_or(j);
+            moved.insert(i, vj);
+            moved.insert(j, vi);
+        }
+        (0..k).map(|i| moved[&i]).collect()
+    } else {
+        let mut idx: Vec<usize> = (0..n).collect();
+        for i in 0..k {
+            let j = i + rng::below(rng, (n - i) as u64) as usize;
+            idx.swap(i, j);
+        }
+        idx.truncate(k);
+        idx
+    };
     out.sort_unstable();
     out
 }
@@ -407,11 +421,21 @@ impl Sample {
 /// the row's few negatives near them a fraction of a percent of a balanced accuracy, but
 /// among every positive's neighbours once the column is dropped. Per-variable squared
 /// differences are computed once, so that the score without one variable is a subtraction.
+///
+/// A variable takes few distinct values in a sample (a floor, a lever's two positions): the
+/// squared differences from a positive are kept per distinct value, each point reading its
+/// value's entry, the same number as a pass over the points computes.
 struct Neighbours {
-    /// Per evaluated positive, per variable, per point: the scaled squared difference.
-    diff: Vec<Vec<Vec<f64>>>,
+    /// Per variable (position in `vars`), per point: the offset of the point's value in a
+    /// positive's table (`tab`).
+    at: Vec<Vec<usize>>,
+    /// Entries of one positive's table: the distinct values of every variable, in turn.
+    width: usize,
+    /// Per evaluated positive, `width` entries: per variable, per distinct value, the scaled
+    /// squared difference.
+    tab: Vec<f64>,
     /// Per evaluated positive, per point: the squared distance over all the variables.
-    full: Vec<Vec<f64>>,
+    full: Vec<f64>,
     /// The evaluated positives (indices into the sample).
     from: Vec<usize>,
     labels: Vec<bool>,
@@ -425,43 +449,50 @@ impl Neighbours {
             .filter(|&i| sample.labels[i])
             .take(max_points)
             .collect();
-        let diff: Vec<Vec<Vec<f64>>> = from
-            .iter()
-            .map(|&i| {
-                vars.iter()
-                    .map(|&v| {
-                        let w = sample.range[v];
-                        let a = sample.points[i][v];
-                        sample
-                            .points
-                            .iter()
-                            .map(|p| {
-                                if w > 0.0 {
-                                    let d = (p[v] - a) / w;
-                                    d * d
-                                } else {
-                                    0.0
-                                }
-                            })
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect();
-        let full = diff
-            .iter()
-            .map(|per| {
-                let mut d = vec![0.0; n];
-                for dv in per {
-                    for (x, y) in d.iter_mut().zip(dv) {
-                        *x += y;
-                    }
+        // Per variable: its distinct values (by bits) and each point's.
+        let mut at: Vec<Vec<usize>> = Vec::with_capacity(vars.len());
+        let mut values: Vec<f64> = Vec::new();
+        let mut offset: Vec<usize> = Vec::with_capacity(vars.len());
+        for &v in vars {
+            let col: Vec<f64> = sample.points.iter().map(|p| p[v]).collect();
+            let (class, rep) = super::svm::classes(&col, 1, n);
+            let base = values.len();
+            offset.push(base);
+            values.extend(rep.iter().map(|&r| col[r]));
+            at.push(class.iter().map(|&c| base + c).collect());
+        }
+        let width = values.len();
+        let mut tab = vec![0.0; from.len() * width];
+        for (a, &i) in from.iter().enumerate() {
+            let t = &mut tab[a * width..(a + 1) * width];
+            for (vp, &v) in vars.iter().enumerate() {
+                let w = sample.range[v];
+                let x = sample.points[i][v];
+                let end = offset.get(vp + 1).copied().unwrap_or(width);
+                for u in offset[vp]..end {
+                    t[u] = if w > 0.0 {
+                        let d = (values[u] - x) / w;
+                        d * d
+                    } else {
+                        0.0
+                    };
                 }
-                d
-            })
-            .collect();
+            }
+        }
+        let mut full = vec![0.0; from.len() * n];
+        for a in 0..from.len() {
+            let t = &tab[a * width..(a + 1) * width];
+            let d = &mut full[a * n..(a + 1) * n];
+            for col in &at {
+                for (x, &u) in d.iter_mut().zip(col) {
+                    *x += t[u];
+                }
+            }
+        }
         Neighbours {
-            diff,
+            at,
+            width,
+            tab,
             full,
             from,
             labels: sample.labels.clone(),
@@ -471,51 +502,76 @@ impl Neighbours {
 
     /// The score over the variables except the one at position `skip` of `vars` (none: all).
     fn separated(&self, skip: Option<usize>) -> f64 {
-        self.score(|a, dist| {
-            dist.copy_from_slice(&self.full[a]);
-            if let Some(v) = skip {
-                for (d, x) in dist.iter_mut().zip(&self.diff[a][v]) {
-                    *d = (*d - x).max(0.0);
-                }
+        let n = self.labels.len();
+        match skip {
+            None => self.score(|a, j| self.full[a * n + j]),
+            Some(v) => {
+                let col = &self.at[v];
+                self.score(|a, j| {
+                    (self.full[a * n + j] - self.tab[a * self.width + col[j]]).max(0.0)
+                })
             }
-        })
+        }
     }
 
     /// The score over the variables at the positions of `vars` where `used` is true.
     fn separated_on(&self, used: &[bool]) -> f64 {
-        self.score(|a, dist| {
-            dist.iter_mut().for_each(|d| *d = 0.0);
-            for (dv, _) in self.diff[a].iter().zip(used).filter(|(_, &u)| u) {
-                for (d, x) in dist.iter_mut().zip(dv) {
-                    *d += x;
-                }
+        let cols: Vec<&Vec<usize>> = self
+            .at
+            .iter()
+            .zip(used)
+            .filter(|(_, &u)| u)
+            .map(|(c, _)| c)
+            .collect();
+        self.score(|a, j| {
+            let t = &self.tab[a * self.width..(a + 1) * self.width];
+            let mut d = 0.0;
+            for col in &cols {
+                d += t[col[j]];
             }
+            d
         })
     }
 
-    /// The score, `fill(a, dist)` writing the distances from the a-th evaluated positive.
-    fn score(&self, fill: impl Fn(usize, &mut [f64])) -> f64 {
+    /// The score, `dist(a, j)` the distance from the a-th evaluated positive to point j.
+    fn score(&self, dist: impl Fn(usize, usize) -> f64) -> f64 {
         if self.from.is_empty() {
             return 1.0;
         }
         let n = self.labels.len();
         let mut total = 0.0;
-        let mut dist = vec![0.0; n];
-        let mut sorted = Vec::with_capacity(n);
+        // The k smallest distances so far, in increasing order.
+        let mut nearest: Vec<f64> = Vec::with_capacity(self.k + 1);
         for (a, &i) in self.from.iter().enumerate() {
-            fill(a, &mut dist);
-            sorted.clear();
-            sorted.extend((0..n).filter(|&j| j != i).map(|j| dist[j]));
-            if sorted.is_empty() {
+            if n < 2 || self.k == 0 {
                 continue;
             }
-            let k = self.k.min(sorted.len()) - 1;
-            let (_, kth, _) = sorted.select_nth_unstable_by(k, |x, y| x.total_cmp(y));
+            let k = self.k.min(n - 1);
+            // One pass: the k-th smallest distance to another point, and the smallest to a
+            // negative; the neighbours (all points within the k-th distance) are clean when
+            // that negative lies beyond them.
+            nearest.clear();
+            let mut negative = f64::INFINITY;
+            for (j, &l) in self.labels.iter().enumerate() {
+                if j == i {
+                    continue;
+                }
+                let d = dist(a, j);
+                if !l && d < negative {
+                    negative = d;
+                }
+                if nearest.len() < k {
+                    let at = nearest.partition_point(|&x| x <= d);
+                    nearest.insert(at, d);
+                } else if d < nearest[k - 1] {
+                    let at = nearest.partition_point(|&x| x <= d);
+                    nearest.insert(at, d);
+                    nearest.pop();
+                }
+            }
             // Sums that differ by rounding only (a subtracted variable) still tie.
-            let reach = *kth + 1e-9;
-            let clean = (0..n)
-                .filter(|&j| j != i)
-                .all(|j| dist[j] > reach || self.labels[j]);
+            let reach = nearest[k - 1] + 1e-9;
+            let clean = negative > reach;
             total += clean as u8 as f64;
         }
         total / self.from.len() as f64
@@ -614,6 +670,17 @@ pub fn learn_grouped(
         }
     }
     let (full, c, m) = best;
+    // The scores at (c, m) of the variable sets tried so far: the selection asks for some
+    // set twice (all candidates, the kept set when nothing was dropped, one variable back).
+    let mut scores: Vec<(Vec<usize>, f64)> = vec![(candidates.clone(), full)];
+    let mut score_of = |vars: &[usize]| -> f64 {
+        if let Some((_, s)) = scores.iter().find(|(v, _)| v == vars) {
+            return *s;
+        }
+        let s = sel.cv(vars, c, m).0;
+        scores.push((vars.to_vec(), s));
+        s
+    };
     // Backward: keep what costs when dropped, in the neighbours' check (first: it needs no
     // fit) or in the cross-validation.
     let mut kept: Vec<usize> = Vec::new();
@@ -638,7 +705,7 @@ pub fn learn_grouped(
                 continue;
             }
             let without: Vec<usize> = candidates.iter().copied().filter(|&u| u != v).collect();
-            let (s, _) = sel.cv(&without, c, m);
+            let s = score_of(&without);
             if full - s > params.drop_threshold {
                 kept.push(v);
             }
@@ -648,7 +715,7 @@ pub fn learn_grouped(
     if kept.is_empty() {
         let mut one = (f64::NEG_INFINITY, candidates[0]);
         for &v in &candidates {
-            let (s, _) = sel.cv(&[v], c, m);
+            let s = score_of(&[v]);
             if s > one.0 + 1e-12 {
                 one = (s, v);
             }
@@ -656,7 +723,7 @@ pub fn learn_grouped(
         kept.push(one.1);
         score = one.0;
     } else {
-        score = sel.cv(&kept, c, m).0;
+        score = score_of(&kept);
     }
     // Forward: bring back what helps: clearly in the cross-validation, or a little there and
     // in the neighbours' check too (a gain of one sample point's worth of score, with the
@@ -668,7 +735,7 @@ pub fn learn_grouped(
         let mut with = kept.clone();
         with.push(v);
         with.sort_unstable();
-        let (s, _) = sel.cv(&with, c, m);
+        let s = score_of(&with);
         let gain = s - score;
         let helps = gain > params.drop_threshold
             || (gain > params.add_threshold && {

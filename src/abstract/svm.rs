@@ -114,23 +114,81 @@ impl KernelRows for Dense<'_> {
 /// point with a non-zero coefficient has had its row computed, so the decision values of
 /// held-out points cost no new kernel values either. A value is the same whether computed
 /// here or by [`kernel_matrix`].
+///
+/// Points with the same values (states on a grid, a variable subset that leaves few distinct
+/// points) share one row, and a row computes one `exp` per distinct point: equal inputs give
+/// the same bits, and the row of point i, 1 at i, is the same as the row of its copy i′
+/// (exp(−γ · 0) = 1 at both).
 pub struct LazyKernel<'a> {
     points: &'a [f64],
     dim: usize,
     n: usize,
     gamma: f64,
+    /// Per point: its class (points with bitwise equal values share one).
+    class: Vec<usize>,
+    /// Per class: one of its points.
+    rep: Vec<usize>,
+    /// Per class: its row, once computed.
     rows: Vec<Option<Box<[f64]>>>,
+    /// Per class: its row over the classes, once computed (K is symmetric to the bit:
+    /// ‖a − b‖² sums the same squares as ‖b − a‖², so a new row reads what the rows before
+    /// it computed).
+    compact: Vec<Option<Box<[f64]>>>,
+}
+
+/// Per row of `points` (n rows of `dim`): the index of its class, rows with bitwise equal
+/// values sharing one, classes numbered in order of first appearance; and per class its
+/// first row.
+pub fn classes(points: &[f64], dim: usize, n: usize) -> (Vec<usize>, Vec<usize>) {
+    let row = |i: usize| &points[i * dim..(i + 1) * dim];
+    let mut order: Vec<usize> = (0..n).collect();
+    let key = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .map(|x| x.to_bits())
+            .cmp(b.iter().map(|x| x.to_bits()))
+    };
+    order.sort_by(|&a, &b| key(row(a), row(b)).then(a.cmp(&b)));
+    // Runs of equal rows; each run's first (smallest) index is its representative.
+    let mut first = vec![0usize; n];
+    let mut s = 0;
+    while s < order.len() {
+        let mut e = s + 1;
+        while e < order.len() && key(row(order[s]), row(order[e])).is_eq() {
+            e += 1;
+        }
+        for &i in &order[s..e] {
+            first[i] = order[s];
+        }
+        s = e;
+    }
+    let mut class = vec![0usize; n];
+    let mut rep = Vec::new();
+    let mut id = vec![usize::MAX; n];
+    for i in 0..n {
+        let f = first[i];
+        if id[f] == usize::MAX {
+            id[f] = rep.len();
+            rep.push(f);
+        }
+        class[i] = id[f];
+    }
+    (class, rep)
 }
 
 impl<'a> LazyKernel<'a> {
     pub fn new(points: &'a [f64], dim: usize, gamma: f64) -> Self {
         let n = points.len().checked_div(dim).unwrap_or(0);
+        let (class, rep) = classes(points, dim, n);
+        let k = rep.len();
         LazyKernel {
             points,
             dim,
             n,
             gamma,
-            rows: (0..n).map(|_| None).collect(),
+            class,
+            rep,
+            rows: (0..k).map(|_| None).collect(),
+            compact: (0..k).map(|_| None).collect(),
         }
     }
 
@@ -144,29 +202,35 @@ impl<'a> LazyKernel<'a> {
 
     /// Row `i` if it has been computed.
     pub fn cached(&self, i: usize) -> Option<&[f64]> {
-        self.rows[i].as_deref()
+        self.rows[self.class[i]].as_deref()
     }
 }
 
 impl KernelRows for LazyKernel<'_> {
     fn prepare(&mut self, i: usize) {
-        if self.rows[i].is_some() {
+        let ci = self.class[i];
+        if self.rows[ci].is_some() {
             return;
         }
         let d = self.dim;
         let a = &self.points[i * d..(i + 1) * d];
-        let mut r = vec![0.0; self.n].into_boxed_slice();
-        for (c, v) in r.iter_mut().enumerate() {
-            *v = if c == i {
-                1.0
-            } else {
-                (-self.gamma * sq_dist(a, &self.points[c * d..(c + 1) * d])).exp()
-            };
-        }
-        self.rows[i] = Some(r);
+        let compact: Box<[f64]> = (0..self.rep.len())
+            .map(|c| {
+                if c == ci {
+                    1.0
+                } else if let Some(known) = &self.compact[c] {
+                    known[ci]
+                } else {
+                    let r = self.rep[c];
+                    (-self.gamma * sq_dist(a, &self.points[r * d..(r + 1) * d])).exp()
+                }
+            })
+            .collect();
+        self.rows[ci] = Some(self.class.iter().map(|&c| compact[c]).collect());
+        self.compact[ci] = Some(compact);
     }
     fn row(&self, i: usize) -> &[f64] {
-        self.rows[i].as_deref().expect("row prepared")
+        self.rows[self.class[i]].as_deref().expect("row prepared")
     }
     fn diag(&self, _: usize) -> f64 {
         1.0
@@ -221,11 +285,24 @@ pub fn solve_rows<K: KernelRows>(
     let max_iter = (100 * n).max(10_000);
     let is_up = |a: f64, c: f64, yt: f64| (yt > 0.0 && a < c) || (yt < 0.0 && a > 0.0);
     let is_low = |a: f64, c: f64, yt: f64| (yt > 0.0 && a > 0.0) || (yt < 0.0 && a < c);
+    // Membership of I_up and I_low: only α_i and α_j change in a step, so only theirs move.
+    let mut up: Vec<bool> = (0..n).map(|t| is_up(alpha[t], cap[t], y[t])).collect();
+    let mut low: Vec<bool> = (0..n).map(|t| is_low(alpha[t], cap[t], y[t])).collect();
+    // The kernel rows the solver uses, over `rows` in their order (gathered from `k` the
+    // first time), so that its passes read contiguous values.
+    let mut local: Vec<Option<Box<[f64]>>> = (0..n).map(|_| None).collect();
+    let fetch = |t: usize, k: &mut K, local: &mut Vec<Option<Box<[f64]>>>| {
+        if local[t].is_none() {
+            k.prepare(rows[t]);
+            let r = k.row(rows[t]);
+            local[t] = Some(rows.iter().map(|&c| r[c]).collect());
+        }
+    };
     // Select i: maximal violating in I_up (after the first, in the gradient's update pass).
     let mut gmax = f64::NEG_INFINITY;
     let mut i = usize::MAX;
     for t in 0..n {
-        if is_up(alpha[t], cap[t], y[t]) {
+        if up[t] {
             let v = -y[t] * grad[t];
             if v > gmax {
                 gmax = v;
@@ -237,22 +314,23 @@ pub fn solve_rows<K: KernelRows>(
         if i == usize::MAX {
             break;
         }
-        k.prepare(rows[i]);
+        fetch(i, k, &mut local);
         // Select j by second-order gain in I_low.
         let mut gmin = f64::INFINITY;
         let mut j = usize::MAX;
         let mut best = f64::INFINITY;
         {
-            let ki = k.row(rows[i]);
+            let ki = local[i].as_deref().expect("row fetched");
+            let di = diag[i];
             for t in 0..n {
-                if is_low(alpha[t], cap[t], y[t]) {
+                if low[t] {
                     let v = -y[t] * grad[t];
                     if v < gmin {
                         gmin = v;
                     }
                     let b = gmax - v;
                     if b > 0.0 {
-                        let mut a = diag[i] + diag[t] - 2.0 * ki[rows[t]];
+                        let mut a = di + diag[t] - 2.0 * ki[t];
                         if a <= 0.0 {
                             a = TAU;
                         }
@@ -268,11 +346,14 @@ pub fn solve_rows<K: KernelRows>(
         if gmax - gmin < p.eps || j == usize::MAX {
             break;
         }
-        k.prepare(rows[j]);
-        let (ki, kj) = (k.row(rows[i]), k.row(rows[j]));
+        fetch(j, k, &mut local);
+        let (ki, kj) = (
+            local[i].as_deref().expect("row fetched"),
+            local[j].as_deref().expect("row fetched"),
+        );
         let (ci, cj) = (cap[i], cap[j]);
         let (old_i, old_j) = (alpha[i], alpha[j]);
-        let qij = y[i] * y[j] * ki[rows[j]];
+        let qij = y[i] * y[j] * ki[j];
         if y[i] != y[j] {
             let mut quad = diag[i] + diag[j] + 2.0 * qij;
             if quad <= 0.0 {
@@ -333,13 +414,18 @@ pub fn solve_rows<K: KernelRows>(
         if di == 0.0 && dj == 0.0 {
             break;
         }
+        for t in [i, j] {
+            up[t] = is_up(alpha[t], cap[t], y[t]);
+            low[t] = is_low(alpha[t], cap[t], y[t]);
+        }
         let (ai, aj) = (y[i] * di, y[j] * dj);
+        for ((g, &yt), (&a, &b)) in grad.iter_mut().zip(&y).zip(ki.iter().zip(kj)) {
+            *g += yt * (a * ai + b * aj);
+        }
         gmax = f64::NEG_INFINITY;
         i = usize::MAX;
         for t in 0..n {
-            let rt = rows[t];
-            grad[t] += y[t] * (ki[rt] * ai + kj[rt] * aj);
-            if is_up(alpha[t], cap[t], y[t]) {
+            if up[t] {
                 let v = -y[t] * grad[t];
                 if v > gmax {
                     gmax = v;
