@@ -357,10 +357,26 @@ impl Sample {
     /// Group-balanced accuracy of k-fold CV and the out-of-fold decision values, at C = `c`
     /// and γ = [`Sample::gamma`]`(vars, m)`.
     fn cv(&self, vars: &[usize], c: f64, m: f64) -> (f64, Vec<f64>) {
-        let n = self.labels.len();
         let flat = self.flat(vars);
         let gamma = self.gamma(vars, m);
         let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
+        self.cv_on(&mut k, c, gamma)
+    }
+
+    /// [`Sample::cv`], then the machine on the whole sample at the same γ,
+    /// the fit reading the kernel rows the cross-validation computed.
+    fn cv_and_fit(&self, vars: &[usize], c: f64, m: f64) -> (f64, Vec<f64>, Svm) {
+        let flat = self.flat(vars);
+        let gamma = self.gamma(vars, m);
+        let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
+        let (score, dec) = self.cv_on(&mut k, c, gamma);
+        let svm = self.fit_on(&mut k, &flat, vars.len(), c, gamma);
+        (score, dec, svm)
+    }
+
+    /// [`Sample::cv`] on the kernel `k` (of the sample over the variables, at `gamma`).
+    fn cv_on(&self, k: &mut svm::LazyKernel, c: f64, gamma: f64) -> (f64, Vec<f64>) {
+        let n = self.labels.len();
         let mut dec = vec![0.0; n];
         for f in 0..self.folds {
             let train: Vec<usize> = (0..n).filter(|&i| self.fold[i] != f).collect();
@@ -378,8 +394,7 @@ impl Sample {
                 continue;
             }
             let w = group_weights(&train, &self.group);
-            let (coef, rho) =
-                svm::solve_rows(&mut k, &train, &labels, &w, &self.svm_params(c, gamma));
+            let (coef, rho) = svm::solve_rows(k, &train, &labels, &w, &self.svm_params(c, gamma));
             for &i in &test {
                 dec[i] = -rho;
             }
@@ -397,16 +412,14 @@ impl Sample {
         (group_accuracy(&dec, &self.group), dec)
     }
 
-    /// The machine on the whole sample.
-    fn fit(&self, vars: &[usize], c: f64, gamma: f64) -> Svm {
+    /// The machine on the whole sample, on the kernel `k` of `flat` (the sample over `dim`
+    /// variables) at `gamma`.
+    fn fit_on(&self, k: &mut svm::LazyKernel, flat: &[f64], dim: usize, c: f64, gamma: f64) -> Svm {
         let n = self.labels.len();
-        let flat = self.flat(vars);
-        let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
         let rows: Vec<usize> = (0..n).collect();
         let w = group_weights(&rows, &self.group);
-        let (coef, rho) =
-            svm::solve_rows(&mut k, &rows, &self.labels, &w, &self.svm_params(c, gamma));
-        Svm::from_solution(&flat, vars.len(), &rows, &coef, rho, gamma)
+        let (coef, rho) = svm::solve_rows(k, &rows, &self.labels, &w, &self.svm_params(c, gamma));
+        Svm::from_solution(flat, dim, &rows, &coef, rho, gamma)
     }
 }
 
@@ -754,10 +767,9 @@ pub fn learn_grouped(
     // Final fit: out-of-fold decisions for the sigmoid, then the machine on the whole sample.
     let (pts, grp) = subsample(&groups, params.max_samples, rng);
     let fin = Sample::new(pts, grp, params.folds, SvmParams::new(1.0, 1.0).eps, rng);
-    let (cv_score, dec) = fin.cv(&kept, c, m);
+    let (cv_score, dec, svm) = fin.cv_and_fit(&kept, c, m);
     let platt = Platt::fit(&dec, &fin.labels);
     let gamma = fin.gamma(&kept, m);
-    let svm = fin.fit(&kept, c, gamma);
     Precondition {
         variables: kept,
         model: Classifier::Svm { svm, platt },

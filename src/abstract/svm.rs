@@ -140,20 +140,16 @@ pub struct LazyKernel<'a> {
 /// values sharing one, classes numbered in order of first appearance; and per class its
 /// first row.
 pub fn classes(points: &[f64], dim: usize, n: usize) -> (Vec<usize>, Vec<usize>) {
-    let row = |i: usize| &points[i * dim..(i + 1) * dim];
+    let bits: Vec<u64> = points[..n * dim].iter().map(|x| x.to_bits()).collect();
+    let key = |i: usize| &bits[i * dim..(i + 1) * dim];
     let mut order: Vec<usize> = (0..n).collect();
-    let key = |a: &[f64], b: &[f64]| {
-        a.iter()
-            .map(|x| x.to_bits())
-            .cmp(b.iter().map(|x| x.to_bits()))
-    };
-    order.sort_by(|&a, &b| key(row(a), row(b)).then(a.cmp(&b)));
+    order.sort_unstable_by(|&a, &b| key(a).cmp(key(b)).then(a.cmp(&b)));
     // Runs of equal rows; each run's first (smallest) index is its representative.
     let mut first = vec![0usize; n];
     let mut s = 0;
     while s < order.len() {
         let mut e = s + 1;
-        while e < order.len() && key(row(order[s]), row(order[e])).is_eq() {
+        while e < order.len() && key(order[s]) == key(order[e]) {
             e += 1;
         }
         for &i in &order[s..e] {
@@ -322,6 +318,8 @@ pub fn solve_rows<K: KernelRows>(
         {
             let ki = local[i].as_deref().expect("row fetched");
             let di = diag[i];
+            // Slices of length n, so that the pass needs no bound checks.
+            let (ki, low, y, grad, diag) = (&ki[..n], &low[..n], &y[..n], &grad[..n], &diag[..n]);
             for t in 0..n {
                 if low[t] {
                     let v = -y[t] * grad[t];
@@ -334,7 +332,15 @@ pub fn solve_rows<K: KernelRows>(
                         if a <= 0.0 {
                             a = TAU;
                         }
-                        let obj = -(b * b) / a;
+                        // −b²/a beats `best` only if b²/a > −best: skip the division when
+                        // b² is below −best × a by more than the products' rounding (the
+                        // quotient then rounds to at most −best, which does not win).
+                        let s = b * b;
+                        let bound = (-best * a) * (1.0 - 1e-12);
+                        if s < bound && bound > 1e-300 {
+                            continue;
+                        }
+                        let obj = -s / a;
                         if obj < best {
                             best = obj;
                             j = t;
@@ -424,6 +430,7 @@ pub fn solve_rows<K: KernelRows>(
         }
         gmax = f64::NEG_INFINITY;
         i = usize::MAX;
+        let (up, y, grad) = (&up[..n], &y[..n], &grad[..n]);
         for t in 0..n {
             if up[t] {
                 let v = -y[t] * grad[t];
