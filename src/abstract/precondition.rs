@@ -515,13 +515,17 @@ impl Neighbours {
 
     /// The score over the variables except the one at position `skip` of `vars` (none: all).
     fn separated(&self, skip: Option<usize>) -> f64 {
-        let n = self.labels.len();
+        let (n, w) = (self.labels.len(), self.width);
         match skip {
-            None => self.score(|a, j| self.full[a * n + j]),
+            None => self.score(|a| self.full[a * n..(a + 1) * n].iter().copied()),
             Some(v) => {
-                let col = &self.at[v];
-                self.score(|a, j| {
-                    (self.full[a * n + j] - self.tab[a * self.width + col[j]]).max(0.0)
+                let col = &self.at[v][..n];
+                self.score(|a| {
+                    let t = &self.tab[a * w..(a + 1) * w];
+                    self.full[a * n..(a + 1) * n]
+                        .iter()
+                        .zip(col)
+                        .map(move |(&f, &c)| (f - t[c]).max(0.0))
                 })
             }
         }
@@ -529,30 +533,41 @@ impl Neighbours {
 
     /// The score over the variables at the positions of `vars` where `used` is true.
     fn separated_on(&self, used: &[bool]) -> f64 {
-        let cols: Vec<&Vec<usize>> = self
+        let (n, w) = (self.labels.len(), self.width);
+        let cols: Vec<&[usize]> = self
             .at
             .iter()
             .zip(used)
             .filter(|(_, &u)| u)
-            .map(|(c, _)| c)
+            .map(|(c, _)| &c[..n])
             .collect();
-        self.score(|a, j| {
-            let t = &self.tab[a * self.width..(a + 1) * self.width];
-            let mut d = 0.0;
-            for col in &cols {
-                d += t[col[j]];
-            }
-            d
+        let cols = &cols;
+        self.score(|a| {
+            let t = &self.tab[a * w..(a + 1) * w];
+            (0..n).map(move |j| {
+                let mut d = 0.0;
+                for col in cols {
+                    d += t[col[j]];
+                }
+                d
+            })
         })
     }
 
-    /// The score, `dist(a, j)` the distance from the a-th evaluated positive to point j.
-    fn score(&self, dist: impl Fn(usize, usize) -> f64) -> f64 {
+    /// The score, `dist(a)` the distances from the a-th evaluated positive to every point.
+    fn score<I: Iterator<Item = f64>>(&self, dist: impl Fn(usize) -> I) -> f64 {
         if self.from.is_empty() {
             return 1.0;
         }
         let n = self.labels.len();
         let mut total = 0.0;
+        // Added to a distance: a positive is no negative neighbour.
+        let shift: Vec<f64> = self
+            .labels
+            .iter()
+            .map(|&l| if l { f64::INFINITY } else { 0.0 })
+            .collect();
+        let mut buf = vec![0.0; n];
         // The k smallest distances so far, in increasing order.
         let mut nearest: Vec<f64> = Vec::with_capacity(self.k + 1);
         for (a, &i) in self.from.iter().enumerate() {
@@ -560,29 +575,45 @@ impl Neighbours {
                 continue;
             }
             let k = self.k.min(n - 1);
-            // One pass: the k-th smallest distance to another point, and the smallest to a
-            // negative; the neighbours (all points within the k-th distance) are clean when
-            // that negative lies beyond them.
-            nearest.clear();
-            let mut negative = f64::INFINITY;
-            for (j, &l) in self.labels.iter().enumerate() {
-                if j == i {
-                    continue;
-                }
-                let d = dist(a, j);
-                if !l && d < negative {
-                    negative = d;
-                }
-                if nearest.len() < k {
-                    let at = nearest.partition_point(|&x| x <= d);
-                    nearest.insert(at, d);
-                } else if d < nearest[k - 1] {
-                    let at = nearest.partition_point(|&x| x <= d);
-                    nearest.insert(at, d);
-                    nearest.pop();
+            for (b, d) in buf.iter_mut().zip(dist(a)) {
+                *b = d;
+            }
+            // The point itself is no neighbour: the farthest (k < n, so it is never the k-th).
+            buf[i] = f64::INFINITY;
+            // The nearest negative, in four independent minima (one chain would wait on
+            // every comparison); the order of a minimum does not change it.
+            let mut low = [f64::INFINITY; 4];
+            let mut quads = buf.chunks_exact(4).zip(shift.chunks_exact(4));
+            for (d, s) in &mut quads {
+                for q in 0..4 {
+                    let x = d[q] + s[q];
+                    low[q] = if x < low[q] { x } else { low[q] };
                 }
             }
-            // Sums that differ by rounding only (a subtracted variable) still tie.
+            let tail = n - n % 4;
+            for (d, s) in buf[tail..].iter().zip(&shift[tail..]) {
+                let x = d + s;
+                low[0] = if x < low[0] { x } else { low[0] };
+            }
+            let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
+            // The k-th smallest distance to another point.
+            nearest.clear();
+            let mut kth = f64::INFINITY;
+            for &d in &buf {
+                if d < kth {
+                    let at = nearest.partition_point(|&x| x <= d);
+                    nearest.insert(at, d);
+                    if nearest.len() > k {
+                        nearest.pop();
+                    }
+                    if nearest.len() == k {
+                        kth = nearest[k - 1];
+                    }
+                }
+            }
+            // The neighbours (every point within the k-th distance) are clean when the
+            // nearest negative lies beyond them. Sums that differ by rounding only (a
+            // subtracted variable) still tie.
             let reach = nearest[k - 1] + 1e-9;
             let clean = negative > reach;
             total += clean as u8 as f64;

@@ -432,12 +432,10 @@ pub fn solve_rows<K: KernelRows>(
         i = usize::MAX;
         let (up, y, grad) = (&up[..n], &y[..n], &grad[..n]);
         for t in 0..n {
-            if up[t] {
-                let v = -y[t] * grad[t];
-                if v > gmax {
-                    gmax = v;
-                    i = t;
-                }
+            let v = -y[t] * grad[t];
+            if up[t] & (v > gmax) {
+                gmax = v;
+                i = t;
             }
         }
     }
