@@ -281,9 +281,18 @@ pub fn solve_rows<K: KernelRows>(
     let max_iter = (100 * n).max(10_000);
     let is_up = |a: f64, c: f64, yt: f64| (yt > 0.0 && a < c) || (yt < 0.0 && a > 0.0);
     let is_low = |a: f64, c: f64, yt: f64| (yt > 0.0 && a > 0.0) || (yt < 0.0 && a < c);
-    // Membership of I_up and I_low: only α_i and α_j change in a step, so only theirs move.
-    let mut up: Vec<bool> = (0..n).map(|t| is_up(alpha[t], cap[t], y[t])).collect();
-    let mut low: Vec<bool> = (0..n).map(|t| is_low(alpha[t], cap[t], y[t])).collect();
+    // I_up and I_low as increasing lists of members (a pass over a list meets them in the
+    // order a pass over all points would, so ties break the same way): only α_i and α_j
+    // change in a step, so only they can move in or out. Most points are in one of the two.
+    let mut up: Vec<usize> = (0..n).filter(|&t| is_up(alpha[t], cap[t], y[t])).collect();
+    let mut low: Vec<usize> = (0..n).filter(|&t| is_low(alpha[t], cap[t], y[t])).collect();
+    let set = |list: &mut Vec<usize>, t: usize, member: bool| match list.binary_search(&t) {
+        Ok(at) if !member => {
+            list.remove(at);
+        }
+        Err(at) if member => list.insert(at, t),
+        _ => {}
+    };
     // The kernel rows the solver uses, over `rows` in their order (gathered from `k` the
     // first time), so that its passes read contiguous values.
     let mut local: Vec<Option<Box<[f64]>>> = (0..n).map(|_| None).collect();
@@ -297,13 +306,11 @@ pub fn solve_rows<K: KernelRows>(
     // Select i: maximal violating in I_up (after the first, in the gradient's update pass).
     let mut gmax = f64::NEG_INFINITY;
     let mut i = usize::MAX;
-    for t in 0..n {
-        if up[t] {
-            let v = -y[t] * grad[t];
-            if v > gmax {
-                gmax = v;
-                i = t;
-            }
+    for &t in &up {
+        let v = -y[t] * grad[t];
+        if v > gmax {
+            gmax = v;
+            i = t;
         }
     }
     for _ in 0..max_iter {
@@ -319,9 +326,10 @@ pub fn solve_rows<K: KernelRows>(
             let ki = local[i].as_deref().expect("row fetched");
             let di = diag[i];
             // Slices of length n, so that the pass needs no bound checks.
-            let (ki, low, y, grad, diag) = (&ki[..n], &low[..n], &y[..n], &grad[..n], &diag[..n]);
-            for t in 0..n {
-                if low[t] {
+            let (ki, y, grad, diag) = (&ki[..n], &y[..n], &grad[..n], &diag[..n]);
+            for &t in &low {
+                {
+                    let t = t.min(n - 1);
                     let v = -y[t] * grad[t];
                     if v < gmin {
                         gmin = v;
@@ -421,8 +429,8 @@ pub fn solve_rows<K: KernelRows>(
             break;
         }
         for t in [i, j] {
-            up[t] = is_up(alpha[t], cap[t], y[t]);
-            low[t] = is_low(alpha[t], cap[t], y[t]);
+            set(&mut up, t, is_up(alpha[t], cap[t], y[t]));
+            set(&mut low, t, is_low(alpha[t], cap[t], y[t]));
         }
         let (ai, aj) = (y[i] * di, y[j] * dj);
         for ((g, &yt), (&a, &b)) in grad.iter_mut().zip(&y).zip(ki.iter().zip(kj)) {
@@ -430,10 +438,11 @@ pub fn solve_rows<K: KernelRows>(
         }
         gmax = f64::NEG_INFINITY;
         i = usize::MAX;
-        let (up, y, grad) = (&up[..n], &y[..n], &grad[..n]);
-        for t in 0..n {
+        let (y, grad) = (&y[..n], &grad[..n]);
+        for &t in &up {
+            let t = t.min(n - 1);
             let v = -y[t] * grad[t];
-            if up[t] & (v > gmax) {
+            if v > gmax {
                 gmax = v;
                 i = t;
             }
