@@ -235,12 +235,26 @@ pub fn choose(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
     if k >= n {
         return (0..n).collect();
     }
-    let mut idx: Vec<usize> = (0..n).collect();
-    for i in 0..k {
-        let j = i + rng::below(rng, (n - i) as u64) as usize;
-        idx.swap(i, j);
-    }
-    let mut out = idx[..k].to_vec();
+    let mut out = if k * 4 < n {
+        // Few of many: the same swaps on a sparse copy of 0..n (the positions moved so far).
+        let mut moved: std::collections::HashMap<usize, usize> = Default::default();
+        for i in 0..k {
+            let j = i + rng::below(rng, (n - i) as u64) as usize;
+            let vi = moved.get(&i).copied().unwrap_or(i);
+            let vj = moved.get(&j).copied().unwrap_or(j);
+            moved.insert(i, vj);
+            moved.insert(j, vi);
+        }
+        (0..k).map(|i| moved[&i]).collect()
+    } else {
+        let mut idx: Vec<usize> = (0..n).collect();
+        for i in 0..k {
+            let j = i + rng::below(rng, (n - i) as u64) as usize;
+            idx.swap(i, j);
+        }
+        idx.truncate(k);
+        idx
+    };
     out.sort_unstable();
     out
 }
@@ -369,10 +383,26 @@ impl Sample {
     /// Group-balanced accuracy of k-fold CV and the out-of-fold decision values, at C = `c`
     /// and γ = [`Sample::gamma`]`(vars, m)`.
     fn cv(&self, vars: &[usize], c: f64, m: f64) -> (f64, Vec<f64>) {
-        let n = self.labels.len();
         let flat = self.flat(vars);
         let gamma = self.gamma(vars, m);
         let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
+        self.cv_on(&mut k, c, gamma)
+    }
+
+    /// [`Sample::cv`], then the machine on the whole sample at the same γ,
+    /// the fit reading the kernel rows the cross-validation computed.
+    fn cv_and_fit(&self, vars: &[usize], c: f64, m: f64) -> (f64, Vec<f64>, Svm) {
+        let flat = self.flat(vars);
+        let gamma = self.gamma(vars, m);
+        let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
+        let (score, dec) = self.cv_on(&mut k, c, gamma);
+        let svm = self.fit_on(&mut k, &flat, vars.len(), c, gamma);
+        (score, dec, svm)
+    }
+
+    /// [`Sample::cv`] on the kernel `k` (of the sample over the variables, at `gamma`).
+    fn cv_on(&self, k: &mut svm::LazyKernel, c: f64, gamma: f64) -> (f64, Vec<f64>) {
+        let n = self.labels.len();
         let mut dec = vec![0.0; n];
         for f in 0..self.folds {
             let train: Vec<usize> = (0..n).filter(|&i| self.fold[i] != f).collect();
@@ -390,8 +420,7 @@ impl Sample {
                 continue;
             }
             let w = group_weights(&train, &self.group);
-            let (coef, rho) =
-                svm::solve_rows(&mut k, &train, &labels, &w, &self.svm_params(c, gamma));
+            let (coef, rho) = svm::solve_rows(k, &train, &labels, &w, &self.svm_params(c, gamma));
             for &i in &test {
                 dec[i] = -rho;
             }
@@ -409,16 +438,14 @@ impl Sample {
         (group_accuracy(&dec, &self.group), dec)
     }
 
-    /// The machine on the whole sample.
-    fn fit(&self, vars: &[usize], c: f64, gamma: f64) -> Svm {
+    /// The machine on the whole sample, on the kernel `k` of `flat` (the sample over `dim`
+    /// variables) at `gamma`.
+    fn fit_on(&self, k: &mut svm::LazyKernel, flat: &[f64], dim: usize, c: f64, gamma: f64) -> Svm {
         let n = self.labels.len();
-        let flat = self.flat(vars);
-        let mut k = svm::LazyKernel::new(&flat, vars.len(), gamma);
         let rows: Vec<usize> = (0..n).collect();
         let w = group_weights(&rows, &self.group);
-        let (coef, rho) =
-            svm::solve_rows(&mut k, &rows, &self.labels, &w, &self.svm_params(c, gamma));
-        Svm::from_solution(&flat, vars.len(), &rows, &coef, rho, gamma)
+        let (coef, rho) = svm::solve_rows(k, &rows, &self.labels, &w, &self.svm_params(c, gamma));
+        Svm::from_solution(flat, dim, &rows, &coef, rho, gamma)
     }
 }
 
@@ -433,11 +460,21 @@ impl Sample {
 /// the row's few negatives near them a fraction of a percent of a balanced accuracy, but
 /// among every positive's neighbours once the column is dropped. Per-variable squared
 /// differences are computed once, so that the score without one variable is a subtraction.
+///
+/// A variable takes few distinct values in a sample (a floor, a lever's two positions): the
+/// squared differences from a positive are kept per distinct value, each point reading its
+/// value's entry, the same number as a pass over the points computes.
 struct Neighbours {
-    /// Per evaluated positive, per variable, per point: the scaled squared difference.
-    diff: Vec<Vec<Vec<f64>>>,
+    /// Per variable (position in `vars`), per point: the offset of the point's value in a
+    /// positive's table (`tab`).
+    at: Vec<Vec<usize>>,
+    /// Entries of one positive's table: the distinct values of every variable, in turn.
+    width: usize,
+    /// Per evaluated positive, `width` entries: per variable, per distinct value, the scaled
+    /// squared difference.
+    tab: Vec<f64>,
     /// Per evaluated positive, per point: the squared distance over all the variables.
-    full: Vec<Vec<f64>>,
+    full: Vec<f64>,
     /// The evaluated positives (indices into the sample).
     from: Vec<usize>,
     labels: Vec<bool>,
@@ -451,43 +488,50 @@ impl Neighbours {
             .filter(|&i| sample.labels[i])
             .take(max_points)
             .collect();
-        let diff: Vec<Vec<Vec<f64>>> = from
-            .iter()
-            .map(|&i| {
-                vars.iter()
-                    .map(|&v| {
-                        let w = sample.range[v];
-                        let a = sample.points[i][v];
-                        sample
-                            .points
-                            .iter()
-                            .map(|p| {
-                                if w > 0.0 {
-                                    let d = (p[v] - a) / w;
-                                    d * d
-                                } else {
-                                    0.0
-                                }
-                            })
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect();
-        let full = diff
-            .iter()
-            .map(|per| {
-                let mut d = vec![0.0; n];
-                for dv in per {
-                    for (x, y) in d.iter_mut().zip(dv) {
-                        *x += y;
-                    }
+        // Per variable: its distinct values (by bits) and each point's.
+        let mut at: Vec<Vec<usize>> = Vec::with_capacity(vars.len());
+        let mut values: Vec<f64> = Vec::new();
+        let mut offset: Vec<usize> = Vec::with_capacity(vars.len());
+        for &v in vars {
+            let col: Vec<f64> = sample.points.iter().map(|p| p[v]).collect();
+            let (class, rep) = super::svm::classes(&col, 1, n);
+            let base = values.len();
+            offset.push(base);
+            values.extend(rep.iter().map(|&r| col[r]));
+            at.push(class.iter().map(|&c| base + c).collect());
+        }
+        let width = values.len();
+        let mut tab = vec![0.0; from.len() * width];
+        for (a, &i) in from.iter().enumerate() {
+            let t = &mut tab[a * width..(a + 1) * width];
+            for (vp, &v) in vars.iter().enumerate() {
+                let w = sample.range[v];
+                let x = sample.points[i][v];
+                let end = offset.get(vp + 1).copied().unwrap_or(width);
+                for u in offset[vp]..end {
+                    t[u] = if w > 0.0 {
+                        let d = (values[u] - x) / w;
+                        d * d
+                    } else {
+                        0.0
+                    };
                 }
-                d
-            })
-            .collect();
+            }
+        }
+        let mut full = vec![0.0; from.len() * n];
+        for a in 0..from.len() {
+            let t = &tab[a * width..(a + 1) * width];
+            let d = &mut full[a * n..(a + 1) * n];
+            for col in &at {
+                for (x, &u) in d.iter_mut().zip(col) {
+                    *x += t[u];
+                }
+            }
+        }
         Neighbours {
-            diff,
+            at,
+            width,
+            tab,
             full,
             from,
             labels: sample.labels.clone(),
@@ -497,51 +541,107 @@ impl Neighbours {
 
     /// The score over the variables except the one at position `skip` of `vars` (none: all).
     fn separated(&self, skip: Option<usize>) -> f64 {
-        self.score(|a, dist| {
-            dist.copy_from_slice(&self.full[a]);
-            if let Some(v) = skip {
-                for (d, x) in dist.iter_mut().zip(&self.diff[a][v]) {
-                    *d = (*d - x).max(0.0);
-                }
+        let (n, w) = (self.labels.len(), self.width);
+        match skip {
+            None => self.score(|a| self.full[a * n..(a + 1) * n].iter().copied()),
+            Some(v) => {
+                let col = &self.at[v][..n];
+                self.score(|a| {
+                    let t = &self.tab[a * w..(a + 1) * w];
+                    self.full[a * n..(a + 1) * n]
+                        .iter()
+                        .zip(col)
+                        .map(move |(&f, &c)| (f - t[c]).max(0.0))
+                })
             }
-        })
+        }
     }
 
     /// The score over the variables at the positions of `vars` where `used` is true.
     fn separated_on(&self, used: &[bool]) -> f64 {
-        self.score(|a, dist| {
-            dist.iter_mut().for_each(|d| *d = 0.0);
-            for (dv, _) in self.diff[a].iter().zip(used).filter(|(_, &u)| u) {
-                for (d, x) in dist.iter_mut().zip(dv) {
-                    *d += x;
+        let (n, w) = (self.labels.len(), self.width);
+        let cols: Vec<&[usize]> = self
+            .at
+            .iter()
+            .zip(used)
+            .filter(|(_, &u)| u)
+            .map(|(c, _)| &c[..n])
+            .collect();
+        let cols = &cols;
+        self.score(|a| {
+            let t = &self.tab[a * w..(a + 1) * w];
+            (0..n).map(move |j| {
+                let mut d = 0.0;
+                for col in cols {
+                    d += t[col[j]];
                 }
-            }
+                d
+            })
         })
     }
 
-    /// The score, `fill(a, dist)` writing the distances from the a-th evaluated positive.
-    fn score(&self, fill: impl Fn(usize, &mut [f64])) -> f64 {
+    /// The score, `dist(a)` the distances from the a-th evaluated positive to every point.
+    fn score<I: Iterator<Item = f64>>(&self, dist: impl Fn(usize) -> I) -> f64 {
         if self.from.is_empty() {
             return 1.0;
         }
         let n = self.labels.len();
         let mut total = 0.0;
-        let mut dist = vec![0.0; n];
-        let mut sorted = Vec::with_capacity(n);
+        // Added to a distance: a positive is no negative neighbour.
+        let shift: Vec<f64> = self
+            .labels
+            .iter()
+            .map(|&l| if l { f64::INFINITY } else { 0.0 })
+            .collect();
+        let mut buf = vec![0.0; n];
+        // The k smallest distances so far, in increasing order.
+        let mut nearest: Vec<f64> = Vec::with_capacity(self.k + 1);
         for (a, &i) in self.from.iter().enumerate() {
-            fill(a, &mut dist);
-            sorted.clear();
-            sorted.extend((0..n).filter(|&j| j != i).map(|j| dist[j]));
-            if sorted.is_empty() {
+            if n < 2 || self.k == 0 {
                 continue;
             }
-            let k = self.k.min(sorted.len()) - 1;
-            let (_, kth, _) = sorted.select_nth_unstable_by(k, |x, y| x.total_cmp(y));
-            // Sums that differ by rounding only (a subtracted variable) still tie.
-            let reach = *kth + 1e-9;
-            let clean = (0..n)
-                .filter(|&j| j != i)
-                .all(|j| dist[j] > reach || self.labels[j]);
+            let k = self.k.min(n - 1);
+            for (b, d) in buf.iter_mut().zip(dist(a)) {
+                *b = d;
+            }
+            // The point itself is no neighbour: the farthest (k < n, so it is never the k-th).
+            buf[i] = f64::INFINITY;
+            // The nearest negative, in four independent minima (one chain would wait on
+            // every comparison); the order of a minimum does not change it.
+            let mut low = [f64::INFINITY; 4];
+            let mut quads = buf.chunks_exact(4).zip(shift.chunks_exact(4));
+            for (d, s) in &mut quads {
+                for q in 0..4 {
+                    let x = d[q] + s[q];
+                    low[q] = if x < low[q] { x } else { low[q] };
+                }
+            }
+            let tail = n - n % 4;
+            for (d, s) in buf[tail..].iter().zip(&shift[tail..]) {
+                let x = d + s;
+                low[0] = if x < low[0] { x } else { low[0] };
+            }
+            let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
+            // The k-th smallest distance to another point.
+            nearest.clear();
+            let mut kth = f64::INFINITY;
+            for &d in &buf {
+                if d < kth {
+                    let at = nearest.partition_point(|&x| x <= d);
+                    nearest.insert(at, d);
+                    if nearest.len() > k {
+                        nearest.pop();
+                    }
+                    if nearest.len() == k {
+                        kth = nearest[k - 1];
+                    }
+                }
+            }
+            // The neighbours (every point within the k-th distance) are clean when the
+            // nearest negative lies beyond them. Sums that differ by rounding only (a
+            // subtracted variable) still tie.
+            let reach = nearest[k - 1] + 1e-9;
+            let clean = negative > reach;
             total += clean as u8 as f64;
         }
         total / self.from.len() as f64
@@ -654,6 +754,17 @@ pub fn learn_grouped(
         }
     }
     let (full, c, m) = best;
+    // The scores at (c, m) of the variable sets tried so far: the selection asks for some
+    // set twice (all candidates, the kept set when nothing was dropped, one variable back).
+    let mut scores: Vec<(Vec<usize>, f64)> = vec![(candidates.clone(), full)];
+    let mut score_of = |vars: &[usize]| -> f64 {
+        if let Some((_, s)) = scores.iter().find(|(v, _)| v == vars) {
+            return *s;
+        }
+        let s = sel.cv(vars, c, m).0;
+        scores.push((vars.to_vec(), s));
+        s
+    };
     // Backward: keep what costs when dropped, in the neighbours' check (first: it needs no
     // fit) or in the cross-validation.
     let mut kept: Vec<usize> = Vec::new();
@@ -678,7 +789,7 @@ pub fn learn_grouped(
                 continue;
             }
             let without: Vec<usize> = candidates.iter().copied().filter(|&u| u != v).collect();
-            let (s, _) = sel.cv(&without, c, m);
+            let s = score_of(&without);
             if full - s > params.drop_threshold {
                 kept.push(v);
             }
@@ -688,7 +799,7 @@ pub fn learn_grouped(
     if kept.is_empty() {
         let mut one = (f64::NEG_INFINITY, candidates[0]);
         for &v in &candidates {
-            let (s, _) = sel.cv(&[v], c, m);
+            let s = score_of(&[v]);
             if s > one.0 + 1e-12 {
                 one = (s, v);
             }
@@ -696,7 +807,7 @@ pub fn learn_grouped(
         kept.push(one.1);
         score = one.0;
     } else {
-        score = sel.cv(&kept, c, m).0;
+        score = score_of(&kept);
     }
     // Forward: bring back what helps: clearly in the cross-validation, or a little there and
     // in the neighbours' check too (a gain of one sample point's worth of score, with the
@@ -708,7 +819,7 @@ pub fn learn_grouped(
         let mut with = kept.clone();
         with.push(v);
         with.sort_unstable();
-        let (s, _) = sel.cv(&with, c, m);
+        let s = score_of(&with);
         let gain = s - score;
         let helps = gain > params.drop_threshold
             || (gain > params.add_threshold && {
@@ -727,10 +838,9 @@ pub fn learn_grouped(
     // Final fit: out-of-fold decisions for the sigmoid, then the machine on the whole sample.
     let (pts, grp) = subsample(&groups, params.max_samples, rng);
     let fin = Sample::new(pts, grp, params.folds, SvmParams::new(1.0, 1.0).eps, rng);
-    let (cv_score, dec) = fin.cv(&kept, c, m);
+    let (cv_score, dec, svm) = fin.cv_and_fit(&kept, c, m);
     let platt = Platt::fit(&dec, &fin.labels);
     let gamma = fin.gamma(&kept, m);
-    let svm = fin.fit(&kept, c, gamma);
     Precondition {
         variables: kept,
         model: Classifier::Svm { svm, platt },
