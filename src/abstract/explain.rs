@@ -21,20 +21,25 @@ pub fn explain(m: &Model, p: &Params) -> String {
     let pp = &p.partition;
     let _ = writeln!(
         s,
-        "partitions: DBSCAN over each option's effects (next state on the changed variables), per mask group a radius of {} × the median distance of its points to their {}th nearest, at least {} and at most {} of the narrowest changed variable's range; {} points a cluster; noise repeated exactly {} times or more is a cluster; effects whose start sets overlap (share {}, and on every variable alone) are one probabilistic partition",
+        "partitions: DBSCAN over each option's effects (next state on the changed variables), per mask group a radius of {} × the median distance of its points to their {}th nearest, at least {} and at most {} of the narrowest changed variable's range; {} points a cluster; noise repeated exactly {} times or more is a cluster; effects whose start sets overlap (share {}, and on every variable alone), or where the larger started {} times inside the smaller's region (of {} runs or more), are one probabilistic partition; it is split at the start threshold where its outcomes differ most, while the G statistic passes the chi-square test at {}, the sides' outcome distributions lie {} apart in total variation and each side holds {} runs",
         pp.eps_knn_factor,
         pp.min_samples,
         pp.eps,
         pp.unlike_noise,
         pp.min_samples,
         pp.min_repeats,
-        pp.overlap_fraction
+        pp.overlap_fraction,
+        pp.min_samples,
+        pp.split_min_side,
+        pp.split_alpha,
+        pp.split_distance,
+        pp.split_min_side
     );
     let cp = &p.classifier;
     let grid: Vec<String> = cp.grid.iter().map(|(c, g)| format!("({c}, {g})")).collect();
     let _ = writeln!(
         s,
-        "preconditions: an SVM per partition, (C, m) by {}-fold balanced-accuracy cross-validation over {}, with γ = m / s² (s² the mean squared distance between two sample points over the variables in use); a variable is kept when dropping it costs more than {} of the score or puts a negative among the {} nearest neighbours of more than {} of the positives; it comes back when it gains more than {} and separates more positives, or more than {}; a variable that splits a region where positives and negatives coincide (at least {} points, {} of its range apart) joins",
+        "preconditions: an SVM per partition, the positives weighing half and each group of negatives (where the option cannot start, each other partition, each other effect among the noise but for runs amid the partition's own starts) an equal share of the other half, (C, m) by {}-fold balanced-accuracy cross-validation over {}, with γ = m / s² (s² the mean squared distance between two sample points over the variables in use); a variable is kept when dropping it costs more than {} of the score or puts a negative among the {} nearest neighbours of more than {} of the positives; it comes back when it gains more than {} and separates more positives, or more than {}; a variable that splits a region where positives and negatives coincide (at least {} points, {} of its range apart), or sets its coinciding pairs apart all one way round, joins; a state is accepted where the SVM's decision is positive",
         cp.folds,
         grid.join(" "),
         cp.drop_threshold,
@@ -64,6 +69,21 @@ pub fn explain(m: &Model, p: &Params) -> String {
         "operators: a combination of symbols some start state lies in; applicability = share of {} of the symbols' own states the precondition accepts; kept above {}, a failure outcome below {}",
         p.operator.samples, p.operator.threshold, p.operator.certain
     );
+    let _ = writeln!(
+        s,
+        "goal: the symbol combinations of the goal states met, each tested on {} of its symbols' own states; every combination within {} of the best, without the factors whose free draw costs less than that, one alternative of a disjunction",
+        p.goal.samples, p.goal.drop_tolerance
+    );
+    if let Some(g) = &m.goal {
+        let _ = writeln!(
+            s,
+            "    {} alternative{}, goal probability {:.3} on the states of the first, {} goal states in the experience",
+            g.alternatives.len(),
+            if g.alternatives.len() == 1 { "" } else { "s" },
+            g.probability,
+            g.goal_states
+        );
+    }
     let _ = writeln!(s, "per partition (learned from this world's data):");
     for (i, (part, pre)) in m
         .partitioning
