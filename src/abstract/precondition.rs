@@ -903,6 +903,7 @@ fn consistent(
         sorted.sort_by(|&a, &b| pts[a][key].total_cmp(&pts[b][key]));
         let mut parent: Vec<usize> = (0..pts.len()).collect();
         let mut in_conflict = vec![false; pts.len()];
+        let mut coinciding: Vec<(usize, usize)> = Vec::new();
         for &j in &neg {
             let x = pts[j][key];
             let from = sorted.partition_point(|&i| pts[i][key] < x - tol[key]);
@@ -917,6 +918,7 @@ fn consistent(
                     in_conflict[i] = true;
                     in_conflict[j] = true;
                     join(&mut parent, i, j);
+                    coinciding.push((i, j));
                 }
             }
         }
@@ -927,20 +929,8 @@ fn consistent(
         }
         // The coinciding pairs of each region.
         let mut pairs: std::collections::BTreeMap<usize, Vec<(usize, usize)>> = Default::default();
-        for &j in &neg {
-            let x = pts[j][key];
-            let from = sorted.partition_point(|&i| pts[i][key] < x - tol[key]);
-            for &i in sorted[from..].iter() {
-                if pts[i][key] > x + tol[key] {
-                    break;
-                }
-                if kept
-                    .iter()
-                    .all(|&v| (pts[i][v] - pts[j][v]).abs() <= tol[v])
-                {
-                    pairs.entry(root(&mut parent, i)).or_default().push((i, j));
-                }
-            }
+        for (i, j) in coinciding {
+            pairs.entry(root(&mut parent, i)).or_default().push((i, j));
         }
         let mut best: Option<(usize, usize)> = None;
         for v in (0..dim).filter(|v| !kept.contains(v) && range[*v] > 0.0) {
