@@ -50,7 +50,7 @@ impl Ilao {
                         space.backup(x);
                         expanded += 1;
                         stack.pop();
-                        if expanded % 16 == 0 && budget.expired() {
+                        if expanded.is_multiple_of(16) && budget.expired() {
                             return false;
                         }
                         continue;
@@ -83,7 +83,7 @@ impl Ilao {
                             switched |= changed;
                             stack.pop();
                             backups += 1;
-                            if backups % 256 == 0 && budget.expired() {
+                            if backups.is_multiple_of(256) && budget.expired() {
                                 return false;
                             }
                         }

@@ -94,7 +94,7 @@ impl Replanner {
             }
             closed[i as usize] = true;
             pops += 1;
-            if pops % 8 == 0 && budget.expired() || states.len() > self.max_nodes {
+            if pops.is_multiple_of(8) && budget.expired() || states.len() > self.max_nodes {
                 return None;
             }
             let s = states[i as usize].clone();
