@@ -20,7 +20,7 @@ fn the_stated_minimum_rust_version_covers_every_locked_crate() {
     assert!(!ours.is_empty(), "Cargo.toml states no rust-version");
     let out = Command::new(env!("CARGO"))
         .current_dir(root)
-        .args(["metadata", "--format-version", "1", "--locked", "--offline"])
+        .args(["metadata", "--format-version", "1", "--locked"])
         .output()
         .expect("cargo runs");
     assert!(
