@@ -54,16 +54,7 @@ pub fn explore<E: Env>(
     rng: &mut Rng,
 ) -> Experience {
     let options = &options[..options.len().min(MAX_OPTIONS)];
-    let prims = env.primitives();
-    let mut exp = Experience {
-        world: String::new(),
-        seed: 0,
-        variables: env.variables().to_vec(),
-        options: options.iter().map(|o| o.label(prims)).collect(),
-        transitions: Vec::with_capacity(config.episodes * config.options_per_episode),
-        initiation: Vec::with_capacity(config.episodes * config.options_per_episode),
-        starts: Vec::with_capacity(config.episodes),
-    };
+    let mut exp = empty(env, options, config);
     let mut obs = Vec::new();
     for episode in 0..config.episodes {
         let episode_u32 = u32::try_from(episode).unwrap_or(u32::MAX);
@@ -72,33 +63,74 @@ pub fn explore<E: Env>(
         exp.starts.push(obs.clone());
         let mut can = can_start_set(env, options, &s);
         for step in 0..config.options_per_episode {
-            let step_u32 = u32::try_from(step).unwrap_or(u32::MAX);
-            exp.initiation.push(InitiationSample {
-                episode: episode_u32,
-                step: step_u32,
-                state: obs.clone(),
-                can_start: can,
-            });
-            if can == 0 {
-                break;
-            }
-            let o = pick(can, rng);
-            let t = run_option(
+            if !step_uniform(
                 env,
                 options,
-                o,
-                &mut s,
-                &mut obs,
-                (episode_u32, step_u32),
-                config.step_cap,
+                config,
+                &mut exp,
+                (&mut s, &mut obs, &mut can),
+                (episode_u32, step),
                 rng,
-            );
-            can = t.next_can_start;
-            exp.transitions.push(t);
+            ) {
+                break;
+            }
         }
     }
     change_masks(&mut exp, config.change_tolerance);
     exp
+}
+
+/// An experience of `options` in `env` with nothing in it yet, sized for `config`.
+pub(crate) fn empty<E: Env>(env: &E, options: &[Opt], config: &ExploreConfig) -> Experience {
+    let prims = env.primitives();
+    Experience {
+        world: String::new(),
+        seed: 0,
+        variables: env.variables().to_vec(),
+        options: options.iter().map(|o| o.label(prims)).collect(),
+        transitions: Vec::with_capacity(config.episodes * config.options_per_episode),
+        initiation: Vec::with_capacity(config.episodes * config.options_per_episode),
+        starts: Vec::with_capacity(config.episodes),
+    }
+}
+
+/// One step of an episode from `s` (observed as `obs`, `can` the options that can start):
+/// records the initiation sample, and unless no option can start, picks one uniformly, runs
+/// it and records the transition; `s`, `obs` and `can` are left at the state reached.
+/// Whether an option ran.
+pub(crate) fn step_uniform<E: Env>(
+    env: &E,
+    options: &[Opt],
+    config: &ExploreConfig,
+    exp: &mut Experience,
+    (s, obs, can): (&mut E::State, &mut Vec<f64>, &mut u64),
+    (episode, step): (u32, usize),
+    rng: &mut Rng,
+) -> bool {
+    let step = u32::try_from(step).unwrap_or(u32::MAX);
+    exp.initiation.push(InitiationSample {
+        episode,
+        step,
+        state: obs.clone(),
+        can_start: *can,
+    });
+    if *can == 0 {
+        return false;
+    }
+    let o = pick(*can, rng);
+    let t = run_option(
+        env,
+        options,
+        o,
+        s,
+        obs,
+        (episode, step),
+        config.step_cap,
+        rng,
+    );
+    *can = t.next_can_start;
+    exp.transitions.push(t);
+    true
 }
 
 /// [`explore`] with `rng`, then, while no run has reached the world's goal, another batch of

@@ -21,7 +21,7 @@
 //!   next rows start from the restored state.
 //! - Same seed, same experience.
 //!
-//! Not the default of `tsc explore` or `tsc compile` (they run [`super::explore`]); a library
+//! Not the default of `tsc explore` or `tsc compile` (they run [`super::explore_until_goal`]); a library
 //! strategy, measured in `tests/explore_stock.rs`. On the stock map as written (jumps only
 //! from the ground, gold collected by `interact`) it reaches the key on 5 of 5 seeds at 40 ×
 //! 1000 options (uniform choice: 3 of 5) and the open bolt on 3 of 5 (2 of 5), but the gold on
@@ -30,10 +30,8 @@
 //! experiment in the test), it picks up the gold on 4 of 5 seeds at 40 × 1000 (uniform
 //! choice: 0 of 5).
 
-use super::{
-    collect::can_start_set, collect::pick, collect::run_option, Experience, ExploreConfig,
-    InitiationSample,
-};
+use super::collect::{can_start_set, empty, step_uniform};
+use super::{Experience, ExploreConfig};
 use crate::discover::Opt;
 use crate::rng::{self, Rng};
 use crate::sim::Env;
@@ -160,17 +158,8 @@ pub fn explore_novelty<E: Env>(
     rng: &mut Rng,
 ) -> Experience {
     let options = &options[..options.len().min(super::MAX_OPTIONS)];
-    let prims = env.primitives();
     let n = env.variables().len();
-    let mut exp = Experience {
-        world: String::new(),
-        seed: 0,
-        variables: env.variables().to_vec(),
-        options: options.iter().map(|o| o.label(prims)).collect(),
-        transitions: Vec::with_capacity(config.episodes * config.options_per_episode),
-        initiation: Vec::with_capacity(config.episodes * config.options_per_episode),
-        starts: Vec::with_capacity(config.episodes),
-    };
+    let mut exp = empty(env, options, config);
     let mut grid: Option<Grid> = None;
     let mut archive: Archive<E::State> = Archive {
         index: HashMap::new(),
@@ -198,33 +187,22 @@ pub fn explore_novelty<E: Env>(
                     can = can_start_set(env, options, &s);
                 }
             }
-            let step_u32 = u32::try_from(step).unwrap_or(u32::MAX);
-            exp.initiation.push(InitiationSample {
-                episode: episode_u32,
-                step: step_u32,
-                state: obs.clone(),
-                can_start: can,
-            });
-            if can == 0 {
-                break;
-            }
-            let o = pick(can, rng);
-            let t = run_option(
+            let state = (&mut s, &mut obs, &mut can);
+            if !step_uniform(
                 env,
                 options,
-                o,
-                &mut s,
-                &mut obs,
-                (episode_u32, step_u32),
-                config.step_cap,
+                config,
+                &mut exp,
+                state,
+                (episode_u32, step),
                 rng,
-            );
-            can = t.next_can_start;
+            ) {
+                break;
+            }
             match &grid {
                 Some(g) => archive.enter(g.cell(&obs), &s, rng),
                 None => first.push((obs.clone(), s.clone())),
             }
-            exp.transitions.push(t);
         }
         if grid.is_none() {
             let states: Vec<Vec<f64>> = first.iter().map(|(o, _)| o.clone()).collect();
