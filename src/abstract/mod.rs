@@ -185,6 +185,8 @@ pub fn abstract_experience(
             n.iter().step_by(step).copied().collect()
         })
         .collect();
+    // The experience's ranges (1 where a variable takes one value), for the noise rule.
+    let span = partition::ranges(exp);
     let radius: Vec<f64> = variable_ranges(exp)
         .iter()
         .map(|r| r * params.partition.unlike_noise)
@@ -232,15 +234,18 @@ pub fn abstract_experience(
             // "changed nothing" from amid the pulls that flipped it. That is the option's
             // chance there, not where it cannot run; as negatives (each group weighs as
             // much as a partition) they cut holes in the precondition.
-            let own = partition::Starts::of(exp, &part.transitions(), &params.partition);
-            for g in part.unexplained_noise(exp, &noise[o], &radius) {
-                let g: Vec<&[f64]> = g
-                    .iter()
-                    .map(|&t| exp.transitions[t].state.as_slice())
-                    .filter(|s| !own.contains(s))
-                    .collect();
-                if !g.is_empty() {
-                    others.push(g);
+            let groups = part.unexplained_noise(exp, &noise[o], &radius);
+            if !groups.is_empty() {
+                let own = partition::Starts::of(exp, &part.transitions(), &span, &params.partition);
+                for g in groups {
+                    let g: Vec<&[f64]> = g
+                        .iter()
+                        .map(|&t| exp.transitions[t].state.as_slice())
+                        .filter(|s| !own.contains(s))
+                        .collect();
+                    if !g.is_empty() {
+                        others.push(g);
+                    }
                 }
             }
             let mut neg: Vec<&[&[f64]]> = vec![&cannot];

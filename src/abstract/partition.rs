@@ -248,7 +248,7 @@ pub fn dbscan(rows: &[&[f64]], dim: usize, eps: f64, min_samples: usize) -> Vec<
 
 /// Per state variable: the width of the values it takes in the experience (1 where it takes
 /// one value): the scale of the overlap test and of the largest DBSCAN radius.
-fn ranges(exp: &Experience) -> Vec<f64> {
+pub(crate) fn ranges(exp: &Experience) -> Vec<f64> {
     super::variable_ranges(exp)
         .into_iter()
         .map(|w| if w > 0.0 { w } else { 1.0 })
@@ -840,13 +840,18 @@ pub struct Starts<'a> {
 }
 
 impl<'a> Starts<'a> {
-    pub fn of(exp: &'a Experience, transitions: &[usize], params: &PartitionParams) -> Self {
+    /// `range`: the experience's [`ranges`].
+    pub fn of(
+        exp: &'a Experience,
+        transitions: &[usize],
+        range: &[f64],
+        params: &PartitionParams,
+    ) -> Self {
         let mut points: Vec<&[f64]> = transitions
             .iter()
             .map(|&t| exp.transitions[t].state.as_slice())
             .collect();
-        let range = ranges(exp);
-        let radius = Margins::of(&points, &range, params).radius;
+        let radius = Margins::of(&points, range, params).radius;
         // The key: the variable on which a window of one radius holds the fewest points.
         let key = (0..radius.len())
             .max_by(|&a, &b| {
