@@ -623,3 +623,60 @@ fn the_time_limit_stops_a_search_that_cannot_finish() {
         assert!(r.estimated_from >= 1);
     }
 }
+
+#[test]
+fn a_search_stopped_by_counted_work_gives_the_same_result_every_time() {
+    // The million-state task of the test above, stopped by a budget of work (about a tenth of
+    // a second of this project's machine) long before its 30 s time cap: every run reaches the
+    // same states and values, whatever the machine's speed or load. A time budget does not.
+    let n = 20;
+    let names: Vec<String> = (0..n).map(|i| format!("b{i}")).collect();
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let actions = (0..n as u32)
+        .map(|i| {
+            act(
+                &format!("flip b{i}"),
+                Cond::True,
+                Effect::Prob(vec![(0.5, Effect::Add(i)), (0.5, Effect::Del(i))]),
+            )
+        })
+        .collect();
+    let goal = and((0..n as u32).map(Cond::Atom).collect());
+    let t = task(&refs, actions, &[], goal);
+    for algorithm in [Algorithm::Lrtdp, Algorithm::Ilao] {
+        let c = PlannerConfig {
+            algorithm,
+            heuristic: HeuristicKind::Zero,
+            time_limit: Some(std::time::Duration::from_secs(30)),
+            work_rate: Some(7e6),
+            estimate_rounds: 20,
+            fallback: false,
+            ..PlannerConfig::default()
+        };
+        let runs: Vec<_> = (0..2)
+            .map(|_| {
+                plan::work::take_capped();
+                let w0 = plan::work::done();
+                let r = plan::solve(&t, &c);
+                let spent = plan::work::done() - w0;
+                assert!(
+                    !plan::work::take_capped(),
+                    "{algorithm:?}: the time cap bit"
+                );
+                (r, spent)
+            })
+            .collect();
+        let (a, b) = (&runs[0].0, &runs[1].0);
+        assert!(!a.converged, "{algorithm:?}");
+        assert!(
+            runs[0].1 >= 200_000_000,
+            "{algorithm:?}: {} units",
+            runs[0].1
+        );
+        assert_eq!(runs[0].1, runs[1].1, "{algorithm:?}: the work");
+        assert_eq!(a.states, b.states, "{algorithm:?}");
+        assert_eq!(a.value.to_bits(), b.value.to_bits(), "{algorithm:?}");
+        assert_eq!(a.goal_probability, b.goal_probability, "{algorithm:?}");
+        assert_eq!(a.plan, b.plan, "{algorithm:?}");
+    }
+}

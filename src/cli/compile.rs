@@ -114,8 +114,10 @@ pub struct Loaded {
     pub sim: Simulator,
     pub compiled: Compiled,
     pub rounds: Vec<crate::refine::Round>,
-    /// Seconds of planning the refinement rounds spent.
+    /// Seconds of planning the refinement rounds spent (counted in planner work).
     pub planning_s: f64,
+    /// A round's planning stopped on the time cap before its work was done.
+    pub time_capped: bool,
 }
 
 pub fn load_and_compile(
@@ -154,21 +156,22 @@ pub fn load_and_compile(
     let name = world_path.display().to_string();
     let result = match &refining {
         None => pipeline::compile(&sim, &name, &names, &config, seed, experience, &progress)
-            .map(|c| (c, Vec::new(), 0.0))
+            .map(|c| (c, Vec::new(), 0.0, false))
             .map_err(crate::refine::RefineError::Compile),
         Some(r) => crate::refine::refine(
             &sim, &name, &names, &config, seed, experience, r.refine, r.run, &progress,
         )
-        .map(|r| (r.compiled, r.rounds, r.planning_s)),
+        .map(|r| (r.compiled, r.rounds, r.planning_s, r.time_capped)),
     };
     match result {
-        Ok((c, rounds, planning_s)) => {
+        Ok((c, rounds, planning_s, time_capped)) => {
             drop(names);
             Ok(Loaded {
                 sim,
                 compiled: c,
                 rounds,
                 planning_s,
+                time_capped,
             })
         }
         Err(crate::refine::RefineError::Ground(map, diags)) => {

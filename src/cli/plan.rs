@@ -25,9 +25,14 @@ pub struct Args {
     /// The heuristic guiding the search
     #[arg(long, value_enum, default_value_t = HeuristicKind::Ff)]
     pub heuristic: HeuristicKind,
-    /// Seconds (of CPU time where the system tells it) for planning and the rounds together
+    /// Seconds for planning and the rounds together: CPU time where the system tells it; for a
+    /// world (and with --deterministic) counted in planner work, capped at that much CPU time
     #[arg(long, default_value_t = 60.0, value_parser = parse_seconds)]
     pub time_limit: f64,
+    /// Count the time limit in planner work rather than time (the same plan and rounds on any
+    /// machine that does the work within the limit); always on for a world
+    #[arg(long)]
+    pub deterministic: bool,
     /// Rounds to run the policy for on the model, as the IPPC does
     #[arg(long, default_value_t = 30)]
     pub rounds: usize,
@@ -99,6 +104,7 @@ impl Options {
                 },
                 // The rounds below estimate the goal probability when it cannot be exact.
                 estimate_rounds: 0,
+                work_rate: a.deterministic.then_some(crate::plan::WORK_PER_SECOND),
                 ..PlannerConfig::default()
             },
             time_limit,
@@ -127,13 +133,21 @@ pub struct Outcome {
     /// Wall-clock time, and the CPU time the limit counts (when the system tells it).
     pub time: Duration,
     pub cpu: Option<Duration>,
+    /// Units of planner work ([`crate::plan::work`]) of the search and the rounds.
+    pub work: u64,
+    /// With a counted budget: the time cap stopped it before its work was done.
+    pub time_capped: bool,
+    /// The budget was counted in work ([`PlannerConfig::work_rate`]).
+    pub deterministic: bool,
 }
 
 /// Plans for `task`, then runs the rounds (replanning on the way within the time limit).
 pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
     let t0 = Instant::now();
     let c0 = crate::plan::cpu_time();
-    let total = Budget::new(Some(opts.time_limit));
+    crate::plan::work::take_capped();
+    let w0 = crate::plan::work::done();
+    let total = Budget::with_rate(Some(opts.time_limit), opts.config.work_rate);
     let mut planner = Planner::new(task, &opts.config);
     let result = planner.solve_starts(&task.init);
     let dot = want_dot
@@ -179,6 +193,9 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         turn_aware,
         time: t0.elapsed(),
         cpu: c0.and_then(|c| Some(crate::plan::cpu_time()?.saturating_sub(c))),
+        work: crate::plan::work::done().wrapping_sub(w0),
+        time_capped: crate::plan::work::take_capped(),
+        deterministic: opts.config.work_rate.is_some(),
     }
 }
 
@@ -279,6 +296,9 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
                 "policy_states": r.policy.len(),
                 "time_s": round3(o.time.as_secs_f64()),
                 "cpu_s": o.cpu.map(|c| round3(c.as_secs_f64())),
+                "work_units": o.work,
+                "deterministic": o.deterministic,
+                "time_capped": o.time_capped,
             });
             format!("{v}\n")
         }
@@ -344,8 +364,17 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
                 ));
             }
             s.push_str(&format!(
-                "time:             {:.2} s\n",
-                o.time.as_secs_f64()
+                "time:             {:.2} s{}, {} units of planner work{}\n",
+                o.time.as_secs_f64(),
+                o.cpu
+                    .map(|c| format!(" ({:.2} s CPU)", c.as_secs_f64()))
+                    .unwrap_or_default(),
+                o.work,
+                if o.time_capped {
+                    " (stopped by the time cap before the work was done: depends on this machine)"
+                } else {
+                    ""
+                }
             ));
             s.push_str(&format!(
                 "plan (the most likely run, {} steps):\n",

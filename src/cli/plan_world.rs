@@ -17,7 +17,8 @@ pub struct WorldArgs<'a> {
     pub rollouts: usize,
     pub seed: u64,
     pub format: Format,
-    /// Seconds for the first search.
+    /// Seconds of planning in all (the refinement rounds', the first search, the replans),
+    /// counted in planner work and capped at that much CPU time.
     pub time_limit: f64,
     /// Options one rollout may run at most.
     pub max_options: usize,
@@ -141,6 +142,7 @@ pub fn run(a: &WorldArgs) -> u8 {
         );
         return 1;
     }
+    let capped = loaded.time_capped || run.time_capped;
     let rate = run.success_rate();
     let mean_options = run.mean_options();
     let r3 = |x: f64| (x * 1000.0).round() / 1000.0;
@@ -158,6 +160,8 @@ pub fn run(a: &WorldArgs) -> u8 {
                 "compile_s": r3(compile_s),
                 "plan_s": r3(plan_s),
                 "rollouts_s": r3(run_s),
+                "planning_work_units": run.work,
+                "time_capped": capped,
                 "refine": super::compile::rounds_json(&loaded.rounds),
             });
             println!("{v}");
@@ -179,7 +183,13 @@ pub fn run(a: &WorldArgs) -> u8 {
                 a.rollouts,
                 100.0 * rate
             );
-            println!("time: compile {compile_s:.2} s, plan {plan_s:.2} s, rollouts {run_s:.2} s");
+            println!(
+                "time: compile {compile_s:.2} s, plan {plan_s:.2} s, rollouts {run_s:.2} s; the final run's planning {} units of work",
+                run.work
+            );
+            if capped {
+                println!("note: the time limit stopped a search before its work was done, so this run depends on the machine's speed; a larger --time-limit makes it the same everywhere");
+            }
         }
     }
     if run.solved && successes > 0 {

@@ -41,8 +41,9 @@ pub struct Args {
     /// Rounds of refinement before the final run (as `tsc plan WORLD --refine N`); 0: none
     #[arg(long, default_value_t = 2, value_name = "N")]
     pub refine: usize,
-    /// Seconds of planning (CPU time where the system tells it) per job: the first search
-    /// and the rollouts' replans
+    /// Seconds of planning per job (the first search and the rollouts' replans), counted in
+    /// planner work so that a row is the same on any machine, and capped at that much CPU
+    /// time (a row marked `time-capped` hit the cap first)
     #[arg(long, default_value_t = 60.0, value_parser = parse_seconds, value_name = "S")]
     pub time_limit: f64,
     /// Options one rollout may run at most
@@ -134,6 +135,9 @@ pub struct Ran {
     pub compile_s: f64,
     pub plan_s: f64,
     pub run_s: f64,
+    /// A search stopped on its time cap before its work was done: the row depends on the
+    /// machine's speed and load ([`crate::refine::WorldRun::time_capped`]).
+    pub time_capped: bool,
 }
 
 impl Ran {
@@ -191,10 +195,10 @@ fn run_job(j: &Job) -> Outcome {
     };
     let quiet = |_: &str, _: usize, _: usize| {};
     // With 0 rounds, `refine` compiles and grounds once.
-    let (compiled, task, rounds, planning_s) = match crate::refine::refine(
+    let (compiled, task, rounds, planning_s, capped) = match crate::refine::refine(
         j.sim, j.name, &names, &config, j.seed, None, j.refine, &run_cfg, &quiet,
     ) {
-        Ok(r) => (r.compiled, r.task, r.rounds, r.planning_s),
+        Ok(r) => (r.compiled, r.task, r.rounds, r.planning_s, r.time_capped),
         Err(RefineError::Compile(e)) => return Outcome::Failed(compile_message(&e)),
         Err(RefineError::Ground(..)) => {
             return Outcome::Failed(
@@ -229,6 +233,7 @@ fn run_job(j: &Job) -> Outcome {
         compile_s,
         plan_s: run.plan_s,
         run_s: run.run_s,
+        time_capped: capped || run.time_capped,
     })
 }
 
@@ -253,6 +258,8 @@ pub struct Summary {
     pub mean_success: Option<f64>,
     pub mean_gap: Option<f64>,
     pub reliable: usize,
+    /// Rows whose planning stopped on the time cap ([`Ran::time_capped`]).
+    pub time_capped: usize,
 }
 
 pub fn summarise<'a>(outcomes: impl IntoIterator<Item = &'a Outcome>) -> Summary {
@@ -264,6 +271,7 @@ pub fn summarise<'a>(outcomes: impl IntoIterator<Item = &'a Outcome>) -> Summary
         mean_success: None,
         mean_gap: None,
         reliable: 0,
+        time_capped: 0,
     };
     let (mut sum, mut gaps) = (0.0, 0.0);
     for o in outcomes {
@@ -279,6 +287,7 @@ pub fn summarise<'a>(outcomes: impl IntoIterator<Item = &'a Outcome>) -> Summary
                 if x >= RELIABLE {
                     s.reliable += 1;
                 }
+                s.time_capped += usize::from(r.time_capped);
             }
         }
     }
@@ -302,13 +311,19 @@ fn summary_json(s: &Summary) -> Value {
         "mean_success": s.mean_success,
         "mean_gap": s.mean_gap,
         "seeds_at_least_0_95": s.reliable,
+        "time_capped": s.time_capped,
     })
 }
 
 fn summary_line(label: &str, s: &Summary) -> String {
     let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    let capped = if s.time_capped > 0 {
+        format!(", {} time-capped", s.time_capped)
+    } else {
+        String::new()
+    };
     format!(
-        "{label}: {} seeds, min success {}, mean success {}, mean gap {}, {} of {} seeds >= {RELIABLE}, {} failures",
+        "{label}: {} seeds, min success {}, mean success {}, mean gap {}, {} of {} seeds >= {RELIABLE}, {} failures{capped}",
         s.seeds,
         f(s.min_success),
         f(s.mean_success),
@@ -469,6 +484,7 @@ pub fn run(args: Args) -> u8 {
                             "compile_s": r3(r.compile_s),
                             "plan_s": r3(r.plan_s),
                             "rollouts_s": r3(r.run_s),
+                            "time_capped": r.time_capped,
                         }),
                     }
                 })
@@ -518,7 +534,7 @@ pub fn run(args: Args) -> u8 {
                         }
                     }
                     Outcome::Ran(r) => println!(
-                        "{world:<width$} {seed:>6} {:>15} {:>7.3} {:>6.3} {:>9} {:>5}  {:<16} {:>9.2} {:>7.2}",
+                        "{world:<width$} {seed:>6} {:>15} {:>7.3} {:>6.3} {:>9} {:>5}  {:<16} {:>9.2} {:>7.2}{}",
                         format!("{}/{} {:.3}", r.successes, r.rollouts, r.success()),
                         r.goal_probability,
                         r.gap(),
@@ -526,7 +542,8 @@ pub fn run(args: Args) -> u8 {
                         r.plan_length,
                         rounds_cell(&r.rounds),
                         r.compile_s,
-                        r.plan_s
+                        r.plan_s,
+                        if r.time_capped { "  time-capped" } else { "" }
                     ),
                 }
             }

@@ -301,6 +301,7 @@ impl Relaxed {
         if self.kind != HeuristicKind::Ff {
             return;
         }
+        super::work::add_weighed(super::work::weight::SCAN, self.cost.len() as u64);
         for op in 0..self.cost.len() {
             if self.marked[op] && self.action[op] != NONE {
                 let (a, b) = (self.pre_start[op] as usize, self.pre_start[op + 1] as usize);
@@ -358,17 +359,25 @@ impl Relaxed {
             let op = self.free_ops[k];
             self.fire(op);
         }
+        super::work::add_weighed(
+            super::work::weight::SCAN,
+            (self.cost.len() + self.num_atoms) as u64,
+        );
+        let mut settled = 0u64;
         while let Some(Reverse((bits, x))) = self.heap.pop() {
             let x = x as usize;
             let c = f64::from_bits(bits);
+            settled += 1;
             if self.done[x] || c > self.atom_cost[x] {
                 continue;
             }
             self.done[x] = true;
             if x == self.goal_atom {
+                super::work::add_weighed(super::work::weight::SETTLE, settled);
                 return c;
             }
             let (a, b) = (self.uses_start[x] as usize, self.uses_start[x + 1] as usize);
+            settled += (b - a) as u64;
             for k in a..b {
                 let op = self.uses[k] as usize;
                 self.counter[op] -= 1;
@@ -382,6 +391,7 @@ impl Relaxed {
                 }
             }
         }
+        super::work::add_weighed(super::work::weight::SETTLE, settled);
         f64::INFINITY
     }
 
@@ -392,7 +402,10 @@ impl Relaxed {
         let mut stack = vec![self.goal_atom as u32];
         let mut seen = vec![false; self.num_atoms];
         seen[self.goal_atom] = true;
+        super::work::add_weighed(super::work::weight::SCAN, self.num_atoms as u64);
+        let mut popped = 0u64;
         while let Some(x) = stack.pop() {
+            popped += 1;
             if (x as usize) < self.goal_atom && s.get(x) {
                 continue;
             }
@@ -414,6 +427,7 @@ impl Relaxed {
                 }
             }
         }
+        super::work::add_weighed(super::work::weight::SETTLE, popped);
         total
     }
 }

@@ -112,7 +112,9 @@ fn explore(
         model.applicable_actions(&s, &mut acts);
         for &a in &acts {
             local.clear();
-            for o in model.outcomes(a as usize, &s).iter() {
+            let outs = model.outcomes(a as usize, &s);
+            super::work::add_weighed(super::work::weight::OUTCOME, outs.len() as u64);
+            for o in outs.iter() {
                 let t = id(&o.apply(&s), &mut sp, &mut queue);
                 match local.iter_mut().find(|x| x.0 == t) {
                     Some(x) => x.1 += o.prob,
@@ -160,6 +162,7 @@ pub fn solve(
         if budget.expired() {
             return None;
         }
+        super::work::add_weighed(super::work::weight::SWEEP, sp.succ.len() as u64);
         let row = &mut act[(k - 1) * n..k * n];
         for i in 0..n {
             if sp.goal[i] {

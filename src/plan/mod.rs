@@ -88,6 +88,10 @@ pub struct PlannerConfig {
     /// probability, `C` being the expected steps of the best policy that reaches it, so the
     /// second search brings the loss down by a factor of `probability_first / dead_end_penalty`.
     pub probability_first: Option<f64>,
+    /// Count the budgets' [`work`] at this many units a second of `time_limit`, the time limit
+    /// then only a cap (None: budgets of time alone). Counted budgets give the same plans on
+    /// any machine and load.
+    pub work_rate: Option<f64>,
 }
 
 impl Default for PlannerConfig {
@@ -105,6 +109,7 @@ impl Default for PlannerConfig {
             estimate_turns: 1000,
             fallback: true,
             probability_first: Some(1e6),
+            work_rate: None,
         }
     }
 }
@@ -143,39 +148,172 @@ impl Mark {
     }
 }
 
-/// A time limit: the search stops once it is spent. CPU time of the thread where the system
-/// tells it (see [`cpu_time`]), else wall-clock time.
+/// The planner's work, counted on each thread in units that follow its CPU time: a candidate
+/// action tested, an outcome generated, a successor weighed in a backup, an atom or operator
+/// the heuristic settles. Budgets that count it ([`Budget::counted`]) stop after the same work
+/// on every machine and every load, so the plans they give depend on the seed alone.
+pub mod work {
+    use std::cell::Cell;
+
+    thread_local! {
+        static DONE: Cell<u64> = const { Cell::new(0) };
+        static CAPPED: Cell<bool> = const { Cell::new(false) };
+    }
+
+    /// Counts `n` units of work on this thread.
+    #[inline]
+    pub fn add(n: u64) {
+        DONE.with(|d| d.set(d.get().wrapping_add(n)));
+    }
+
+    /// The weight of each kind of step, in units (a unit is about half a nanosecond of the
+    /// reference machine): fitted to the CPU time of 35 searches of the IPPC-2006 corpus and
+    /// learned domains (LRTDP, iLAO*, replanning; 0.05–3 s each), where the units so
+    /// weighed predict the CPU time within 0.75–1.3 of it for all but two.
+    pub mod weight {
+        /// An element of a linear scan (the heuristic's per-search reset, FF's helpful actions).
+        pub const SCAN: u64 = 15;
+        /// A heap pop or an operator update of the heuristic's Dijkstra; a relaxed plan step.
+        pub const SETTLE: u64 = 3;
+        /// A candidate action whose precondition is tested.
+        pub const TEST: u64 = 1;
+        /// An outcome generated (a successor state built and looked up).
+        pub const OUTCOME: u64 = 800;
+        /// A successor weighed in a Bellman backup.
+        pub const WEIGH: u64 = 85;
+        /// A successor weighed in one turn of the finite-horizon value iteration.
+        pub const SWEEP: u64 = 10;
+    }
+
+    /// Counts `n` steps of weight `w`.
+    #[inline]
+    pub fn add_weighed(w: u64, n: u64) {
+        add(w.saturating_mul(n));
+    }
+
+    /// The units this thread has counted so far.
+    pub fn done() -> u64 {
+        DONE.with(Cell::get)
+    }
+
+    /// Whether a counted budget on this thread has stopped on its time cap (the machine did
+    /// not do the budget's work within the time limit) since [`take_capped`] was last called.
+    pub fn take_capped() -> bool {
+        CAPPED.with(|c| c.replace(false))
+    }
+
+    pub(super) fn set_capped() {
+        CAPPED.with(|c| c.set(true));
+    }
+}
+
+/// Units of [`work`] that a counted budget grants per second of its time limit: half of what
+/// this project's reference machine (a 2-core Intel Xeon) does in a CPU second (see
+/// [`work::weight`]; `tsc plan DOMAIN PROBLEM` prints the units and the CPU time of a run),
+/// so that there the work runs out well before the time cap.
+pub const WORK_PER_SECOND: f64 = 1e9;
+
+/// A limit on a search: it stops once spent. Its time counts CPU time of the thread where the
+/// system tells it (see [`cpu_time`]), else wall-clock time. A counted budget
+/// ([`Budget::counted`]) also stops after its units of [`work`], its time limit then only a
+/// cap: it gives the same result on any machine that does the work within the cap.
 #[derive(Debug, Clone, Copy)]
 pub struct Budget {
     end: Option<Mark>,
+    /// The [`work::done`] reading at which a counted budget is spent, and its units a second.
+    work_end: Option<(u64, f64)>,
 }
 
 impl Budget {
+    /// A budget of time alone.
     pub fn new(limit: Option<Duration>) -> Self {
         Budget {
             end: limit.map(|d| match Mark::now(true) {
                 Mark::Cpu(c) => Mark::Cpu(c + d),
                 Mark::Wall(w) => Mark::Wall(w + d),
             }),
+            work_end: None,
+        }
+    }
+
+    /// A budget of `limit × rate` units of [`work`] (None: unlimited), capped at `limit` of
+    /// time.
+    pub fn counted(limit: Option<Duration>, rate: f64) -> Self {
+        let mut b = Budget::new(limit);
+        b.work_end = limit.map(|d| (work::done().saturating_add(units(d, rate)), rate));
+        b
+    }
+
+    /// A budget of `limit` (None: unlimited), counted when `rate` is given.
+    pub fn with_rate(limit: Option<Duration>, rate: Option<f64>) -> Self {
+        match rate {
+            Some(r) => Budget::counted(limit, r),
+            None => Budget::new(limit),
         }
     }
 
     pub fn unlimited() -> Self {
-        Budget { end: None }
+        Budget {
+            end: None,
+            work_end: None,
+        }
     }
 
     pub fn expired(&self) -> bool {
-        self.end.is_some_and(|m| m.left_until().is_zero())
+        if let Some((end, _)) = self.work_end {
+            if work::done() >= end {
+                return true;
+            }
+        }
+        let timed_out = self.end.is_some_and(|m| m.left_until().is_zero());
+        if timed_out && self.work_end.is_some() {
+            work::set_capped();
+        }
+        timed_out
     }
 
-    /// What is left (None: unlimited).
+    /// What is left (None: unlimited): of the work, in seconds at the budget's rate, for a
+    /// counted budget (at most what is left of its time cap).
     pub fn remaining(&self) -> Option<Duration> {
-        self.end.map(Mark::left_until)
+        let time = self.end.map(Mark::left_until);
+        match self.work_end {
+            Some((end, rate)) => {
+                let w = Duration::from_secs_f64(end.saturating_sub(work::done()) as f64 / rate);
+                Some(time.map_or(w, |t| t.min(w)))
+            }
+            None => time,
+        }
     }
 
-    /// A budget of at most `d` within this one.
+    /// A budget of at most `d` within this one. A counted budget's slice counts `d` of work
+    /// (at most what is left) under the same time cap: the cap is a safety net for the whole,
+    /// while the work decides how the whole is shared.
     pub fn slice(&self, d: Duration) -> Budget {
-        Budget::new(Some(self.remaining().map_or(d, |r| r.min(d))))
+        match self.work_end {
+            Some((end, rate)) => Budget {
+                end: self.end,
+                work_end: Some((end.min(work::done().saturating_add(units(d, rate))), rate)),
+            },
+            None => Budget::new(Some(self.remaining().map_or(d, |r| r.min(d)))),
+        }
+    }
+
+    /// The units a second of a counted budget (None: a budget of time alone).
+    pub fn rate(&self) -> Option<f64> {
+        self.work_end.map(|(_, r)| r)
+    }
+}
+
+fn units(d: Duration, rate: f64) -> u64 {
+    (d.as_secs_f64() * rate).min(u64::MAX as f64 / 2.0) as u64
+}
+
+/// Seconds of a budget at `rate` that the work since the reading `since` of [`work::done`]
+/// took (None: the wall-clock seconds since `t0`).
+pub fn spent_seconds(rate: Option<f64>, since: u64, t0: Instant) -> f64 {
+    match rate {
+        Some(r) => work::done().wrapping_sub(since) as f64 / r,
+        None => t0.elapsed().as_secs_f64(),
     }
 }
 
@@ -374,7 +512,7 @@ impl<'t> Planner<'t> {
             return (0.0, 0);
         }
         let limit = self.config.time_limit.unwrap_or(Duration::from_secs(60));
-        let total = Budget::new(Some(limit));
+        let total = Budget::with_rate(Some(limit), self.config.work_rate);
         let slice = limit.mul_f64(0.05);
         let task = Task {
             init: starts.to_vec(),
@@ -474,13 +612,14 @@ impl<'t> Planner<'t> {
     /// Searches from `starts` and sums up the result.
     pub fn solve_starts(&mut self, starts: &[(f64, State)]) -> PlanResult {
         let t0 = Instant::now();
-        let budget = Budget::new(self.config.time_limit);
+        let w0 = work::done();
+        let budget = Budget::with_rate(self.config.time_limit, self.config.work_rate);
         let converged = self.search(starts, &budget);
         if converged {
             // With a time limit, at most twice as long as the first search (and half a
             // second): proving a large region hopeless takes about D' / D times as many
             // backups as with D.
-            let first = t0.elapsed();
+            let first = Duration::from_secs_f64(spent_seconds(budget.rate(), w0, t0));
             let second = match self.config.time_limit {
                 Some(_) => budget.slice((first * 2).max(Duration::from_millis(500))),
                 None => budget,
@@ -534,4 +673,45 @@ pub fn solve(task: &Task, config: &PlannerConfig) -> PlanResult {
 /// Plans from one state (the closed-loop executor replans from where it landed).
 pub fn solve_from(task: &Task, state: &State, config: &PlannerConfig) -> PlanResult {
     Planner::new(task, config).solve_starts(&[(1.0, state.clone())])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_counted_budget_is_spent_by_work_not_by_time() {
+        let b = Budget::counted(Some(Duration::from_secs(100)), 1.0);
+        assert!(!b.expired());
+        work::add(99);
+        assert!(!b.expired(), "99 of 100 units");
+        work::add(1);
+        assert!(b.expired(), "100 of 100 units");
+        assert!(!work::take_capped(), "the work ran out, not the time");
+        // A slice counts its own work under the whole's time cap.
+        let whole = Budget::counted(Some(Duration::from_secs(100)), 1.0);
+        let part = whole.slice(Duration::from_secs(10));
+        work::add_weighed(2, 5);
+        assert!(part.expired() && !whole.expired());
+        assert_eq!(whole.remaining(), Some(Duration::from_secs(90)));
+        // A slice never outlasts the whole.
+        work::add(85);
+        assert_eq!(
+            whole.slice(Duration::from_secs(10)).remaining(),
+            Some(Duration::from_secs(5))
+        );
+    }
+
+    #[test]
+    fn a_counted_budget_stops_on_its_time_cap_and_says_so() {
+        // A nanosecond of CPU time, and more work than that nanosecond could do.
+        let b = Budget::counted(Some(Duration::from_nanos(1)), 1e15);
+        work::take_capped();
+        while !b.expired() {}
+        assert!(work::take_capped());
+        assert!(!work::take_capped(), "taken once");
+        // A budget of time alone is not a cap.
+        assert!(Budget::new(Some(Duration::ZERO)).expired());
+        assert!(!work::take_capped());
+    }
 }

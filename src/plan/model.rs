@@ -158,8 +158,10 @@ impl<'t> Model<'t> {
     /// The actions applicable in `s`, in increasing index order.
     pub fn applicable_actions(&self, s: &State, out: &mut Vec<u32>) {
         out.clear();
+        let mut tested = self.unindexed.len() as u64;
         for x in s.atoms() {
             if let Some(list) = self.by_atom.get(x as usize) {
+                tested += list.len() as u64;
                 out.extend(
                     list.iter()
                         .copied()
@@ -174,6 +176,7 @@ impl<'t> Model<'t> {
                 .filter(|&a| self.pre[a as usize].holds(s)),
         );
         out.sort_unstable();
+        super::work::add_weighed(super::work::weight::TEST, tested + out.len() as u64);
     }
 
     /// The outcome distribution of action `a` in `s`.

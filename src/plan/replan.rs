@@ -118,6 +118,7 @@ impl Replanner {
             for &a in &acts {
                 let preferred = helpful.binary_search(&a).is_ok();
                 let outs = model.outcomes(a as usize, &s);
+                super::work::add_weighed(super::work::weight::OUTCOME, outs.len() as u64);
                 for o in outs.iter() {
                     if o.prob <= 0.0 {
                         continue;

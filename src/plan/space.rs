@@ -114,6 +114,7 @@ impl Space {
         let mut edges = Vec::with_capacity(acts.len());
         for &a in &acts {
             let outs = model.outcomes(a as usize, &state);
+            super::work::add_weighed(super::work::weight::OUTCOME, outs.len() as u64);
             let mut succ: Vec<(u32, f64)> = Vec::with_capacity(outs.len());
             let mut cost = 0.0;
             for o in outs.iter() {
@@ -171,13 +172,16 @@ impl Space {
     pub fn greedy(&self, id: u32) -> (u32, f64) {
         let mut best = NO_ACTION;
         let mut bq = f64::INFINITY;
+        let mut weighed = 0;
         for (i, e) in self.nodes[id as usize].edges.iter().enumerate() {
+            weighed += e.succ.len();
             let q = self.q(id, e);
             if q < bq - 1e-12 {
                 bq = q;
                 best = i as u32;
             }
         }
+        super::work::add_weighed(super::work::weight::WEIGH, weighed as u64);
         (best, bq)
     }
 

@@ -14,7 +14,7 @@ use crate::abstraction::pipeline::{self, CompileConfig, CompileError, Compiled};
 use crate::abstraction::Progress;
 use crate::discover::Opt;
 use crate::explore::{can_start_set, Experience, InitiationSample, Transition};
-use crate::plan::{Budget, Planner, PlannerConfig};
+use crate::plan::{spent_seconds, work, Budget, Planner, PlannerConfig, WORK_PER_SECOND};
 use crate::ppddl::task::{Cond, State, Task};
 use crate::rng::Rng;
 use crate::sim::Env;
@@ -66,8 +66,16 @@ pub struct WorldRun<S> {
     /// Times an observation was read afresh.
     pub rereads: usize,
     pub plan_s: f64,
-    /// Seconds the rollouts spent replanning (within what the first search left of the limit).
+    /// Seconds of the time limit the rollouts' replans spent (within what the first search left
+    /// of it), counted in work ([`crate::plan::work`]) at [`WORK_PER_SECOND`].
     pub replan_s: f64,
+    /// Seconds of the time limit the first search and the replans spent, counted in work.
+    pub budget_s: f64,
+    /// Units of planner work, first search and replans.
+    pub work: u64,
+    /// Some budget stopped on its time cap before its work was done: the run depends on the
+    /// machine's speed (on this project's machine the work runs out first).
+    pub time_capped: bool,
     pub run_s: f64,
     /// Every surprise of every rollout, in order.
     pub surprises: Vec<Surprise<S>>,
@@ -129,17 +137,22 @@ pub fn run_in_world<E: Env>(
     finished: &mut dyn FnMut(usize, &closed_loop::Rollout),
 ) -> WorldRun<E::State> {
     let t1 = Instant::now();
+    work::take_capped();
+    let w1 = work::done();
     let config = PlannerConfig {
         seed: cfg.seed,
         time_limit: Some(Duration::from_secs_f64(cfg.time_limit.max(0.0))),
+        work_rate: Some(WORK_PER_SECOND),
         ..PlannerConfig::default()
     };
+    // The whole run's budget: the first search's own is the same, and what it leaves pays
+    // for the rollouts' replans (counted in work, so that the rollouts do the same on any
+    // machine; its time cap holds the run to the time limit).
+    let total = Budget::with_rate(config.time_limit, config.work_rate);
     let mut planner = Planner::new(task, &config);
     let result = planner.solve_starts(&task.init);
     let plan_s = t1.elapsed().as_secs_f64();
-    // What is left of the time limit pays for the rollouts' replans.
-    let replan_pool = (cfg.time_limit - plan_s).max(0.0);
-    let mut replan_left = replan_pool;
+    let w_replans = work::done();
     let plan: Vec<String> = result
         .plan
         .iter()
@@ -164,6 +177,9 @@ pub fn run_in_world<E: Env>(
         rereads: 0,
         plan_s,
         replan_s: 0.0,
+        budget_s: 0.0,
+        work: 0,
+        time_capped: false,
         run_s: 0.0,
         surprises: Vec::new(),
     };
@@ -187,9 +203,7 @@ pub fn run_in_world<E: Env>(
                 all.extend(surprises[seen..].iter().cloned());
                 seen = surprises.len();
                 let a = loop {
-                    let secs = REPLAN_SECONDS.min(replan_left);
-                    let t = Instant::now();
-                    let budget = Budget::new(Some(Duration::from_secs_f64(secs)));
+                    let budget = total.slice(Duration::from_secs_f64(REPLAN_SECONDS));
                     let k = all.len().min(MAX_SURPRISES);
                     let a = if k == 0 {
                         planner.act(s, &budget)
@@ -201,7 +215,6 @@ pub fn run_in_world<E: Env>(
                         let p = &mut replanner.as_mut().expect("just set").1;
                         p.act(s, &budget)
                     };
-                    replan_left = (replan_left - t.elapsed().as_secs_f64()).max(0.0);
                     match a {
                         Some(b) if !startable(b) && all.len() < MAX_SURPRISES => {
                             all.push((s.clone(), b));
@@ -263,7 +276,10 @@ pub fn run_in_world<E: Env>(
         run.rereads += out.reread;
     }
     run.run_s = t2.elapsed().as_secs_f64();
-    run.replan_s = replan_pool - replan_left;
+    run.replan_s = spent_seconds(config.work_rate, w_replans, t2);
+    run.budget_s = spent_seconds(config.work_rate, w1, t1);
+    run.work = work::done().wrapping_sub(w1);
+    run.time_capped = work::take_capped();
     run
 }
 
@@ -393,8 +409,11 @@ pub struct Refined {
     pub compiled: Compiled,
     pub task: Task,
     pub rounds: Vec<Round>,
-    /// Seconds of planning the rounds spent (at most half of the run's time limit).
+    /// Seconds of the time limit the rounds' planning spent (at most half of it), counted in
+    /// work ([`WorldRun::budget_s`]).
     pub planning_s: f64,
+    /// Some round's planning stopped on its time cap ([`WorldRun::time_capped`]).
+    pub time_capped: bool,
 }
 
 /// Why the refinement loop stopped without a model.
@@ -436,6 +455,7 @@ pub fn refine<E: Env + Sync>(
     let mut added = 0usize;
     let mut round = 0usize;
     let mut planning_s = 0.0;
+    let mut time_capped = false;
     while rcfg.rounds > 0 && round <= rcfg.rounds {
         // Each round is judged on rollouts of its own, apart from the final measurement's.
         // The rounds' runs share half of the time limit; the final run has the rest.
@@ -453,7 +473,8 @@ pub fn refine<E: Env + Sync>(
             &mut |_, _| {},
             &mut |_, _| {},
         );
-        planning_s += r.plan_s + r.replan_s;
+        planning_s += r.budget_s;
+        time_capped |= r.time_capped;
         let success = r.success_rate();
         let gap = (r.goal_probability - success).abs();
         rounds.push(Round {
@@ -513,5 +534,6 @@ pub fn refine<E: Env + Sync>(
         task,
         rounds,
         planning_s,
+        time_capped,
     })
 }
