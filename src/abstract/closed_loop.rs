@@ -89,7 +89,11 @@ pub fn abstract_observation(c: &Compiled, obs: &[f64]) -> Vec<usize> {
     let m = &c.model;
     let mut out = Vec::new();
     for (f, fac) in m.factors.iter().enumerate() {
-        let x: Vec<f64> = fac.variables.iter().map(|&v| obs[v]).collect();
+        let x: Vec<f64> = fac
+            .variables
+            .iter()
+            .map(|&v| c.scale.to_model(v, obs[v]))
+            .collect();
         let best = m.symbols.by_factor[f]
             .iter()
             .copied()
@@ -148,7 +152,11 @@ pub fn next_symbols(
                 break;
             };
             let d = &syms[s].density;
-            let x: Vec<f64> = m.factors[f].variables.iter().map(|&v| obs[v]).collect();
+            let x: Vec<f64> = m.factors[f]
+                .variables
+                .iter()
+                .map(|&v| c.scale.to_model(v, obs[v]))
+                .collect();
             inside &= d.covers(&x, support);
             score += d.log_density(&x);
         }

@@ -16,6 +16,20 @@ fn names(m: &Model, vars: &[usize]) -> String {
 }
 
 /// The explanation, one item a line.
+/// What [`super::scale`] chose: the divisor of each variable, the model's units.
+pub fn scale_line(m: &Model, scale: &super::scale::Scale) -> String {
+    let each: Vec<String> = m
+        .variables
+        .iter()
+        .zip(&scale.divisor)
+        .map(|(v, d)| format!("{v} / {d}"))
+        .collect();
+    format!(
+        "units: each variable divided by the power of two nearest its range over the experience, and every distance below in those units: {}",
+        each.join(", ")
+    )
+}
+
 pub fn explain(m: &Model, p: &Params) -> String {
     let mut s = String::new();
     let pp = &p.partition;

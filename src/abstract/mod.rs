@@ -20,6 +20,7 @@ pub mod operator;
 pub mod partition;
 pub mod pipeline;
 pub mod precondition;
+pub mod scale;
 pub mod svm;
 pub mod symbol;
 

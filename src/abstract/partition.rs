@@ -11,9 +11,11 @@
 //! transitions.
 //!
 //! DBSCAN's radius is chosen per mask group from its data ([`effect_eps`]): three times the
-//! median k-distance of the group's points (k = 5), kept between 0.01 (the world scales its
-//! observations to [0, 1]) and [`PartitionParams::unlike_noise`] (0.1) of the narrowest
-//! masked variable's observed range. (Measuring the least radius in units of each variable's
+//! median k-distance of the group's points (k = 5), kept between 0.01 (in the model's units,
+//! where each variable's range is about 1: [`super::scale`]), or 1.5 steps of the data's grid
+//! when its values lie on one ([`resolution`]: whole pixels, whatever they are divided by),
+//! and [`PartitionParams::unlike_noise`] (0.1) of the narrowest masked variable's observed
+//! range. (Measuring the least radius in units of each variable's
 //! range instead shrinks it on a variable of small range: the two-floor fixture's landing
 //! rows split into four symbols.) The reference's
 //! fixed 0.05 joins the foot of a ladder with the floor beside it; a fixed 0.01 cuts a noisy
@@ -272,6 +274,11 @@ pub fn effect_eps(rows: &[&[f64]], dim: usize, cap: f64, params: &PartitionParam
     if dim == 0 || rows.len() < 2 * params.min_samples || params.eps_knn_factor <= 0.0 {
         return params.eps;
     }
+    // Values one step of the data's own grid apart are never cut apart.
+    let least = params
+        .eps
+        .max(QUANTA * resolution(rows, dim))
+        .min(cap.max(params.eps));
     let mut count: std::collections::BTreeMap<Vec<u64>, usize> = Default::default();
     for r in rows {
         *count
@@ -326,9 +333,44 @@ pub fn effect_eps(rows: &[&[f64]], dim: usize, cap: f64, params: &PartitionParam
         })
         .map_or(0.0, |x| x.0);
     if median.is_finite() {
-        (params.eps_knn_factor * median).min(cap).max(params.eps)
+        (params.eps_knn_factor * median).min(cap).max(least)
     } else {
-        params.eps
+        least
+    }
+}
+
+/// The least radius of [`effect_eps`] in steps of the data's [`resolution`].
+const QUANTA: f64 = 1.5;
+
+/// The grid the values of `rows` lie on, if any: over the `dim` variables, the smallest step
+/// of those whose distinct values include three in a row one step apart (the step being the
+/// smallest gap between two of them); a variable with gaps near 0 (real values, not on a
+/// grid) gives a step near 0, and one without such a run (two deterministic ends, a flag)
+/// says nothing. 0 when no variable has a grid. A world that observes whole pixels (in
+/// whatever units) has a step of one pixel, and points a pixel apart are one effect: at a
+/// least radius below it, a landing spot spread over a few pixels is cut into one cluster per
+/// pixel.
+pub fn resolution(rows: &[&[f64]], dim: usize) -> f64 {
+    let mut finest = f64::INFINITY;
+    let mut v: Vec<f64> = Vec::with_capacity(rows.len());
+    for d in 0..dim {
+        v.clear();
+        v.extend(rows.iter().map(|r| r[d]).filter(|x| x.is_finite()));
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        let step = v
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let same = |g: f64| (g - step).abs() <= 1e-6 * step.max(f64::MIN_POSITIVE);
+        if v.windows(3).any(|w| same(w[1] - w[0]) && same(w[2] - w[1])) {
+            finest = finest.min(step);
+        }
+    }
+    if finest.is_finite() {
+        finest
+    } else {
+        0.0
     }
 }
 
@@ -1343,6 +1385,39 @@ pub(crate) mod tests {
         assert_eq!(effect_eps(&refs, 1, 0.1, &params), params.eps);
         let labels = dbscan(&refs, 1, effect_eps(&refs, 1, 0.1, &params), 5);
         assert_ne!(labels[0], labels[1]);
+    }
+
+    /// A landing spot spread over five whole pixels, observed at 72 pixels to the unit (so a
+    /// pixel is 0.014, more than the least radius 0.01): one effect, not one per pixel; the
+    /// same spot at 720 pixels to the unit, and two exact ends one such step apart, are left
+    /// to the least radius.
+    #[test]
+    fn values_one_step_of_the_data_grid_apart_are_one_effect() {
+        let params = PartitionParams::default();
+        let rows: Vec<Vec<f64>> = (0..200).map(|i| vec![(i % 5) as f64 / 72.0]).collect();
+        let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+        assert!((resolution(&refs, 1) - 1.0 / 72.0).abs() < 1e-12);
+        let eps = effect_eps(&refs, 1, 0.1, &params);
+        assert!(eps >= 1.0 / 72.0, "{eps}");
+        let labels = dbscan(&refs, 1, eps, 5);
+        assert!(
+            labels.iter().all(|l| *l == labels[0] && l.is_some()),
+            "{labels:?}"
+        );
+        let cut = dbscan(&refs, 1, params.eps, 5);
+        assert!(
+            cut.iter().any(|l| *l != cut[0]),
+            "the least radius alone cuts it"
+        );
+        // Finer than the least radius: the least radius.
+        let fine: Vec<Vec<f64>> = (0..200).map(|i| vec![(i % 5) as f64 / 720.0]).collect();
+        let refs: Vec<&[f64]> = fine.iter().map(|r| r.as_slice()).collect();
+        assert_eq!(effect_eps(&refs, 1, 0.1, &params), params.eps);
+        // Two exact ends 1/72 apart are no grid: they stay two effects.
+        let two: Vec<Vec<f64>> = (0..200).map(|i| vec![(i % 2) as f64 / 72.0]).collect();
+        let refs: Vec<&[f64]> = two.iter().map(|r| r.as_slice()).collect();
+        assert_eq!(resolution(&refs, 1), 0.0);
+        assert_eq!(effect_eps(&refs, 1, 0.1, &params), params.eps);
     }
 
     /// Two effects of one option from different floors (y = 0.3 and y = 0.5), their start

@@ -8,6 +8,7 @@
 
 use super::emit::{self, Emitted};
 use super::naming::{self, Describe, Names, Style};
+use super::scale::Scale;
 use super::{Model, Params, Progress, StageTime};
 use crate::discover::{DiscoverConfig, Opt};
 use crate::explore::{Experience, ExploreConfig, MAX_OPTIONS};
@@ -44,8 +45,12 @@ impl Default for CompileConfig {
 #[derive(Debug, Clone)]
 pub struct Compiled {
     pub options: Vec<Opt>,
+    /// The experience learned from, in the world's units.
     pub experience: Experience,
+    /// The model, in the units of [`Compiled::scale`].
     pub model: Model,
+    /// How the world's observed values map to the model's ([`super::scale`]).
+    pub scale: Scale,
     pub names: Names,
     pub emitted: Emitted,
     /// Every stage, discovery and exploration included (0 when the experience was given).
@@ -223,7 +228,12 @@ pub fn compile<E: Env + Sync>(
         }
     };
     let goal_of = |obs: &[f64]| env.goal_of_observation(obs);
-    let model = super::abstract_experience(&experience, &goal_of, &config.params, seed, progress);
+    // The abstraction learns in its own units; the goal test reads the world's.
+    let scale = Scale::of(&experience);
+    let scaled = scale.experience_to_model(&experience);
+    let goal_of_model = |x: &[f64]| goal_of(&scale.vector_to_world(x));
+    let model = super::abstract_experience(&scaled, &goal_of_model, &config.params, seed, progress);
+    drop(scaled);
     timings.extend(model.timings.iter().cloned());
     if model.goal.is_none() {
         return Err(CompileError::NoGoal(GoalEvidence::of(
@@ -232,7 +242,11 @@ pub fn compile<E: Env + Sync>(
         )));
     }
     let t = Instant::now();
-    let names = naming::names(&model, config.style, describe);
+    let describe = super::scale::Described {
+        inner: describe,
+        scale: &scale,
+    };
+    let names = naming::names(&model, config.style, &describe);
     let header = format!(
         "Compiled by tsc {} from `{}` (seed {seed}): {} options, {} transitions, {} partitions, {} factors, {} symbols, {} operators.",
         env!("CARGO_PKG_VERSION"),
@@ -253,6 +267,7 @@ pub fn compile<E: Env + Sync>(
         options,
         experience,
         model,
+        scale,
         names,
         emitted,
         timings,

@@ -229,6 +229,7 @@ pub fn report_json(c: &Compiled, world: &str, seed: u64) -> Value {
         },
         "stages": c.timings.iter().map(|t| json!({"stage": t.stage, "seconds": t.seconds})).collect::<Vec<_>>(),
         "total_s": total,
+        "scale": m.variables.iter().zip(&c.scale.divisor).map(|(v, d)| json!({"variable": v, "divisor": d})).collect::<Vec<_>>(),
         "init": m.init.iter().map(|&s| c.names.symbols[s].clone()).collect::<Vec<_>>(),
         "goal": m.goal.as_ref().map(|g| json!({
             "symbols": g.symbols.iter().map(|&s| c.names.symbols[s].clone()).collect::<Vec<_>>(),
@@ -276,7 +277,16 @@ fn symbols_json(c: &Compiled) -> Value {
             .iter()
             .enumerate()
             .map(|(i, s)| {
-                let summary = s.density.summary();
+                // In the world's units; the bandwidth in the model's (`scale`).
+                let vars = &m.factors[s.factor].variables;
+                let w = |k: usize, x: f64| c.scale.to_world(vars[k], x);
+                let summary: Vec<(f64, f64, f64)> = s
+                    .density
+                    .summary()
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| (w(k, x.0), w(k, x.1), w(k, x.2)))
+                    .collect();
                 json!({
                     "name": c.names.symbols[i],
                     "factor": m.factors[s.factor].variables.iter().map(|&v| m.variables[v].clone()).collect::<Vec<_>>(),
@@ -389,6 +399,10 @@ pub fn run(args: Args) -> u8 {
     print_rounds(&loaded.rounds);
     let c = loaded.compiled;
     if args.explain {
+        eprintln!(
+            "{}",
+            crate::abstraction::explain::scale_line(&c.model, &c.scale)
+        );
         eprint!(
             "{}",
             crate::abstraction::explain::explain(&c.model, &CompileConfig::default().params)

@@ -497,7 +497,7 @@ pub fn refine<E: Env + Sync>(
         // did what the model did not foresee (fewer than one a rollout).
         let predicted = success >= 1.0 - rcfg.tolerance
             && gap <= rcfg.tolerance
-            && r.surprises.len() < rcfg.rollouts.max(1);
+            && r.surprises.len() as f64 <= rcfg.tolerance * rcfg.rollouts as f64;
         if predicted || r.surprises.is_empty() || round == rcfg.rounds {
             break;
         }
