@@ -312,3 +312,44 @@ fn explain_shows_what_was_chosen_per_partition() {
     assert_eq!(lines, partitions, "{err}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// The courier observed in pixels and degrees learns what the courier observed in shares of
+/// the map learns (the abstraction works in its own units, `abstract::scale`): before, the
+/// pixel world had 65 symbols and 5305 operators to the courier's 18 and 207, and its model
+/// said 0.66 where the world reached the goal every time.
+#[test]
+fn a_world_observed_in_pixels_learns_what_it_learns_in_shares_of_the_map() {
+    let d = temp("units");
+    let counts = |world: &str, seed: &str| -> serde_json::Value {
+        let out = d.join(format!("{seed}.ppddl"));
+        let r = tsc(&[
+            "compile",
+            world,
+            "--seed",
+            seed,
+            "-o",
+            out.to_str().unwrap(),
+            "--emit",
+            "report",
+        ]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let text = std::fs::read_to_string(d.join(format!("{seed}.ppddl.report.json"))).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()["counts"].clone()
+    };
+    for seed in ["0", "1"] {
+        let a = counts("examples/courier.tw", seed);
+        let b = counts("tests/fixtures/worlds/courier-pixels.tw", seed);
+        for k in ["partitions", "factors", "symbols"] {
+            assert_eq!(a[k], b[k], "seed {seed}, {k}: {a} {b}");
+        }
+        let (x, y) = (
+            a["operators"].as_f64().unwrap(),
+            b["operators"].as_f64().unwrap(),
+        );
+        assert!(
+            (x - y).abs() <= 0.1 * x,
+            "seed {seed}: {x} and {y} operators"
+        );
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
