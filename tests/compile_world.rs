@@ -353,3 +353,30 @@ fn a_world_observed_in_pixels_learns_what_it_learns_in_shares_of_the_map() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// An observed value that is infinite at run time (`h.angle / 0`) is a located error, not a
+/// panic and not a silent domain.
+#[test]
+fn a_state_variable_that_is_not_finite_is_a_located_error() {
+    let d = temp("inf");
+    let src = std::fs::read_to_string("examples/lever.tw")
+        .unwrap()
+        .replace("lever = h.angle", "lever = h.angle / 0");
+    assert!(src.contains("/ 0"));
+    let w = d.join("inf.tw");
+    std::fs::write(&w, &src).unwrap();
+    let r = tsc(&[
+        "compile",
+        w.to_str().unwrap(),
+        "-o",
+        d.join("x.ppddl").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(err.contains("E0204") && err.contains("`lever`"), "{err}");
+    let line = src.lines().position(|l| l.contains("/ 0")).unwrap() + 1;
+    assert!(err.contains(&format!("inf.tw:{line}:")), "{err}");
+    assert!(!err.contains("panicked"));
+    assert!(!d.join("x.ppddl").exists());
+    std::fs::remove_dir_all(&d).ok();
+}

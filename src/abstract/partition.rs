@@ -49,7 +49,7 @@ use ndarray::Array2;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct PartitionParams {
-    /// The least DBSCAN radius, in the world's units (see [`effect_eps`]; the largest is
+    /// The least DBSCAN radius, in the model's units ([`super::scale`]) (see [`effect_eps`]; the largest is
     /// [`PartitionParams::unlike_noise`] of the narrowest masked variable's range).
     pub eps: f64,
     /// DBSCAN's radius for one mask's next states is at least this many times the median,

@@ -113,12 +113,19 @@ pub enum CompileError {
     NoGoal(GoalEvidence),
     /// The emitted PPDDL does not check: a bug of the pass.
     Emit(Vec<crate::diag::Diagnostic>),
+    /// An observed variable took a value that is not a finite number: (variable index, its
+    /// name, the first such value, how many observed vectors had one).
+    NonFinite(usize, String, f64, usize),
 }
 
 impl std::fmt::Display for CompileError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             CompileError::NoOptions => write!(f, "discovery found no options"),
+            CompileError::NonFinite(_, name, v, n) => write!(
+                f,
+                "the state variable `{name}` was observed as {v} ({n} observed states): the abstraction needs finite numbers"
+            ),
             CompileError::TooManyOptions(n) => write!(
                 f,
                 "{n} options found, an experience holds at most {MAX_OPTIONS}"
@@ -166,6 +173,35 @@ impl std::fmt::Display for CompileError {
             ),
         }
     }
+}
+
+/// The first variable of `exp` observed as NaN or infinite, as an error.
+fn non_finite(exp: &Experience) -> Option<CompileError> {
+    let mut first: Option<(usize, f64)> = None;
+    let mut count = 0usize;
+    let mut see = |v: &[f64]| {
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            count += 1;
+            first.get_or_insert((i, v[i]));
+        }
+    };
+    for t in &exp.transitions {
+        see(&t.state);
+        see(&t.next_state);
+    }
+    for s in &exp.starts {
+        see(s);
+    }
+    for s in &exp.initiation {
+        see(&s.state);
+    }
+    let (i, v) = first?;
+    let name = exp
+        .variables
+        .get(i)
+        .cloned()
+        .unwrap_or_else(|| format!("#{i}"));
+    Some(CompileError::NonFinite(i, name, v, count))
 }
 
 /// Compiles `env`; `experience` given: skip discovery and exploration and learn from it.
@@ -227,6 +263,9 @@ pub fn compile<E: Env + Sync>(
             (opts, exp)
         }
     };
+    if let Some(e) = non_finite(&experience) {
+        return Err(e);
+    }
     let goal_of = |obs: &[f64]| env.goal_of_observation(obs);
     // The abstraction learns in its own units; the goal test reads the world's.
     let scale = Scale::of(&experience);

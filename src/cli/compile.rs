@@ -179,13 +179,38 @@ pub fn load_and_compile(
             super::report(&map, &diags, format);
             Err(1)
         }
-        Err(crate::refine::RefineError::Compile(e)) => Err(compile_error(&map, e, format)),
+        Err(crate::refine::RefineError::Compile(e)) => {
+            Err(compile_error(&map, sim.world(), e, format))
+        }
     }
 }
 
 /// Reports a failed compile; the exit code.
-fn compile_error(map: &crate::diag::SourceMap, e: CompileError, format: Format) -> u8 {
+fn compile_error(
+    map: &crate::diag::SourceMap,
+    world: &crate::world::World,
+    e: CompileError,
+    format: Format,
+) -> u8 {
     match e {
+        CompileError::NonFinite(i, ref name, v, n) => {
+            let mut d = crate::diag::Diagnostic::error(
+                "E0204",
+                format!("the state variable `{name}` is not a finite number at run time"),
+            );
+            if let Some((f, span)) = world.observe_at.get(i) {
+                d = d.at(
+                    *f,
+                    span.clone(),
+                    format!("this was {v} in {n} observed states"),
+                );
+            }
+            d = d.with_help(
+                "keep every observed value finite (a division by a value that can be 0, a logarithm of 0)",
+            );
+            super::report(map, &[d], format);
+            1
+        }
         CompileError::Emit(diags) => {
             eprintln!("error: {}", CompileError::Emit(vec![]));
             super::report(map, &diags, format);

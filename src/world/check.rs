@@ -970,6 +970,7 @@ impl<'a> Ck<'a> {
             }
         };
         let mut obs = vec![];
+        let mut obs_at = vec![];
         match observe {
             Some((f, o)) => {
                 let mut seen: HashMap<&str, Span> = HashMap::new();
@@ -984,6 +985,7 @@ impl<'a> Ck<'a> {
                     self.no_chance(f, e, v, "a state variable");
                     if v.ty == Ty::Bool || v.ty == Ty::Num || v.ty == Ty::Error {
                         obs.push((n.name.clone(), v.id));
+                        obs_at.push((f, e.span.clone()));
                     } else {
                         self.err(
                             Diagnostic::error(
@@ -1069,6 +1071,7 @@ impl<'a> Ck<'a> {
             start,
             goal,
             observe: obs,
+            observe_at: obs_at,
             gravity,
             every: every_s,
             on_change,

@@ -169,6 +169,8 @@ pub struct World {
     pub start: Vec<S>,
     pub goal: ExprId,
     pub observe: Vec<(String, ExprId)>,
+    /// Where each state variable of `observe` is defined (for run-time diagnostics).
+    pub observe_at: Vec<(crate::diag::FileId, std::ops::Range<usize>)>,
     /// Fall amount and condition.
     pub gravity: Option<(ExprId, ExprId)>,
     pub every: Vec<S>,
