@@ -590,14 +590,12 @@ fn replanning_takes_the_gamble_that_lrtdp_avoids() {
     );
 }
 
-#[test]
-fn the_time_limit_stops_a_search_that_cannot_finish() {
-    // 20 bits, each set or cleared at random by its action: a million states, and the goal
-    // (all set) needs them all. A blind LRTDP cannot label the start solved in 0.2 s.
-    let n = 20;
+/// `n` bits, each set or cleared at random by its action: 2^n states, and the goal (all set)
+/// needs them all.
+fn flip_bits(n: u32) -> Task {
     let names: Vec<String> = (0..n).map(|i| format!("b{i}")).collect();
     let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-    let actions = (0..n as u32)
+    let actions = (0..n)
         .map(|i| {
             act(
                 &format!("flip b{i}"),
@@ -606,8 +604,15 @@ fn the_time_limit_stops_a_search_that_cannot_finish() {
             )
         })
         .collect();
-    let goal = and((0..n as u32).map(Cond::Atom).collect());
-    let t = task(&refs, actions, &[], goal);
+    let goal = and((0..n).map(Cond::Atom).collect());
+    task(&refs, actions, &[], goal)
+}
+
+#[test]
+fn the_time_limit_stops_a_search_that_cannot_finish() {
+    // 20 bits, each set or cleared at random by its action: a million states, and the goal
+    // (all set) needs them all. A blind LRTDP cannot label the start solved in 0.2 s.
+    let t = flip_bits(20);
     for algorithm in [Algorithm::Lrtdp, Algorithm::Ilao] {
         let c = PlannerConfig {
             algorithm,
@@ -629,20 +634,7 @@ fn a_search_stopped_by_counted_work_gives_the_same_result_every_time() {
     // The million-state task of the test above, stopped by a budget of work (about a tenth of
     // a second of this project's machine) long before its 30 s time cap: every run reaches the
     // same states and values, whatever the machine's speed or load. A time budget does not.
-    let n = 20;
-    let names: Vec<String> = (0..n).map(|i| format!("b{i}")).collect();
-    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-    let actions = (0..n as u32)
-        .map(|i| {
-            act(
-                &format!("flip b{i}"),
-                Cond::True,
-                Effect::Prob(vec![(0.5, Effect::Add(i)), (0.5, Effect::Del(i))]),
-            )
-        })
-        .collect();
-    let goal = and((0..n as u32).map(Cond::Atom).collect());
-    let t = task(&refs, actions, &[], goal);
+    let t = flip_bits(20);
     for algorithm in [Algorithm::Lrtdp, Algorithm::Ilao] {
         let c = PlannerConfig {
             algorithm,

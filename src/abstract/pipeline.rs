@@ -179,22 +179,12 @@ impl std::fmt::Display for CompileError {
 fn non_finite(exp: &Experience) -> Option<CompileError> {
     let mut first: Option<(usize, f64)> = None;
     let mut count = 0usize;
-    let mut see = |v: &[f64]| {
+    exp.each_observed(|v| {
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
             count += 1;
             first.get_or_insert((i, v[i]));
         }
-    };
-    for t in &exp.transitions {
-        see(&t.state);
-        see(&t.next_state);
-    }
-    for s in &exp.starts {
-        see(s);
-    }
-    for s in &exp.initiation {
-        see(&s.state);
-    }
+    });
     let (i, v) = first?;
     let name = exp
         .variables

@@ -34,24 +34,14 @@ impl Scale {
         let n = exp.variables.len();
         let mut lo = vec![f64::INFINITY; n];
         let mut hi = vec![f64::NEG_INFINITY; n];
-        let mut see = |v: &[f64]| {
+        exp.each_observed(|v| {
             for (i, &x) in v.iter().enumerate().take(n) {
                 if x.is_finite() {
                     lo[i] = lo[i].min(x);
                     hi[i] = hi[i].max(x);
                 }
             }
-        };
-        for t in &exp.transitions {
-            see(&t.state);
-            see(&t.next_state);
-        }
-        for s in &exp.starts {
-            see(s);
-        }
-        for s in &exp.initiation {
-            see(&s.state);
-        }
+        });
         let divisor = lo
             .iter()
             .zip(&hi)

@@ -76,3 +76,19 @@ pub struct Experience {
     /// The first observed state of each episode (the start distribution's samples).
     pub starts: Vec<Vec<f64>>,
 }
+
+impl Experience {
+    /// Every observed vector: before and after each run, the starts, the initiation samples.
+    pub fn each_observed(&self, mut f: impl FnMut(&[f64])) {
+        for t in &self.transitions {
+            f(&t.state);
+            f(&t.next_state);
+        }
+        for s in &self.starts {
+            f(s);
+        }
+        for s in &self.initiation {
+            f(&s.state);
+        }
+    }
+}
