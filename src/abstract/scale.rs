@@ -3,14 +3,21 @@
 //! A world observes what it likes: a position in pixels, an angle in degrees, a cell index, a
 //! share of the map's width. The abstraction's distance rules (DBSCAN's radius bounds, the
 //! kernel bandwidths tried, the symbol merge distance, the noise a goal test samples with) are
-//! stated for a variable whose range over the experience is about 1. So before it learns,
-//! [`Scale::of`] divides each variable by the power of two nearest to its range over the
-//! experience (states before and after every run, the starts, the initiation samples), and
-//! the model lives in those units; what reads the world (the closed loop, the goal test, the
-//! names of the symbols, the reports) maps a value with [`Scale::to_model`] and
-//! [`Scale::to_world`]. A power of two changes no digit of a value's mantissa, so the mapping
-//! is exact both ways, and a world whose ranges lie within a factor √2 of 1 (the Treasure
-//! Game's shares of the map) learns exactly what it learned unscaled.
+//! stated for a variable whose range over the experience is at most about 1. So before it
+//! learns, [`Scale::of`] divides each variable whose range over the experience (states before
+//! and after every run, the starts, the initiation samples) exceeds √2 by the power of two
+//! nearest to that range, and the model lives in those units; what reads the world (the closed
+//! loop, the goal test, the names of the symbols, the reports) maps a value with
+//! [`Scale::to_model`] and [`Scale::to_world`]. A power of two changes no digit of a value's
+//! mantissa, so the mapping is exact both ways, and a world observed in shares of the map (the
+//! Treasure Game) learns exactly what it learned unscaled.
+//!
+//! A variable of small range is not magnified: the rules were made for shares of the map, where
+//! an object's position moves by a cell (1/14 of the range of the agent's), and magnifying it
+//! to a range of 1 cut the vault's pickups apart (`examples/vault.tw` seed 1: 0 of 20 probe
+//! rollouts and 17 of 50 in the end, against 50 of 50 unscaled). A world observed in units
+//! much smaller than its extent (kilometres for a room) is therefore learned at the rules'
+//! resolution, not its own.
 
 use crate::explore::Experience;
 
@@ -28,8 +35,8 @@ impl Scale {
         }
     }
 
-    /// The divisors for `exp`: per variable the power of two nearest (in ratio) to its range
-    /// over every observed vector of `exp`; 1 for a variable that never moves.
+    /// The divisors for `exp`: per variable whose range over every observed vector of `exp`
+    /// exceeds √2, the power of two nearest (in ratio) to that range; 1 for the others.
     pub fn of(exp: &Experience) -> Scale {
         let n = exp.variables.len();
         let mut lo = vec![f64::INFINITY; n];
@@ -47,7 +54,7 @@ impl Scale {
             .zip(&hi)
             .map(|(&l, &h)| {
                 let span = h - l;
-                if span.is_finite() && span > 0.0 {
+                if span.is_finite() && span > std::f64::consts::SQRT_2 {
                     // The nearest power of two in ratio: round log2, ties to the larger.
                     let k = span.log2().round().clamp(-1000.0, 1000.0) as i32;
                     2f64.powi(k)
@@ -175,7 +182,7 @@ mod tests {
     }
 
     #[test]
-    fn each_variable_is_divided_by_the_power_of_two_nearest_its_range() {
+    fn a_variable_of_wide_range_is_divided_by_the_power_of_two_nearest_it() {
         // Pixels over 0–560, degrees over 0–90, a share over 0.1–0.9, a constant, a flag.
         let e = exp(&[
             (
@@ -197,8 +204,12 @@ mod tests {
         let m = s.experience_to_model(&e);
         assert_eq!(m.transitions[0].next_state[0], 560.0 / 512.0);
         assert_eq!(m.starts[0][1], 0.0);
-        // Shares of the map are left as they are: the Treasure Game learns what it learned.
-        let t = exp(&[(vec![0.08, 0.0], vec![0.92, 0.8])]);
+        // Shares of the map are left as they are, however small their range: the Treasure
+        // Game learns what it learned.
+        let t = exp(&[(vec![0.08, 0.0, 0.857], vec![0.92, 0.8, 0.929])]);
         assert!(Scale::of(&t).is_identity());
+        // Just above √2: divided by 2.
+        let u = exp(&[(vec![0.0], vec![1.5])]);
+        assert_eq!(Scale::of(&u).divisor, vec![2.0]);
     }
 }
