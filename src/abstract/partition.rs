@@ -419,11 +419,25 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
             .map(|s| Margins::of(s, &range, params))
             .collect();
         let mut parent: Vec<usize> = (0..clusters.len()).collect();
+        // Per cluster, computed the first time a pair needs it: its spacing as the larger
+        // set of `overlap`, and its region as the smaller set of `within` (each quadratic in
+        // the set, and the same for every pair).
+        let mut spacing: Vec<Option<f64>> = vec![None; clusters.len()];
+        let mut regions: Vec<Option<Region>> = (0..clusters.len()).map(|_| None).collect();
         for a in 0..clusters.len() {
             for b in a + 1..clusters.len() {
                 if root(&mut parent, a) != root(&mut parent, b)
-                    && (overlap(&starts[a], &starts[b], &margins[a], &margins[b], params)
-                        || within(exp, &clusters, a, b, &starts, &margins, params))
+                    && (overlap(&starts, a, b, &margins, &mut spacing, params)
+                        || within(
+                            exp,
+                            &clusters,
+                            a,
+                            b,
+                            &starts,
+                            &margins,
+                            &mut regions,
+                            params,
+                        ))
                 {
                     join(&mut parent, a, b);
                 }
@@ -757,6 +771,48 @@ impl Margins {
     }
 }
 
+/// The smaller set's start region in [`within`]: its spacing `r` (the 90th percentile of its
+/// nearest-neighbour distances, at least [`PartitionParams::overlap_radius`]) and its box
+/// widened by `r`.
+struct Region {
+    r: f64,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl Region {
+    fn of(small: &[&[f64]], params: &PartitionParams) -> Region {
+        let dim = small[0].len();
+        let mut own: Vec<f64> = (0..small.len())
+            .filter_map(|i| {
+                small
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .map(|(_, q)| super::svm::sq_dist(small[i], q))
+                    .min_by(f64::total_cmp)
+            })
+            .map(f64::sqrt)
+            .collect();
+        own.sort_by(f64::total_cmp);
+        let q90 = own
+            .get((own.len() * 9 / 10).min(own.len().saturating_sub(1)))
+            .copied()
+            .unwrap_or(0.0);
+        let r = params.overlap_radius.max(q90);
+        // The smaller set's box, widened by the radius: a cheap filter before the distances.
+        let mut lo = vec![f64::INFINITY; dim];
+        let mut hi = vec![f64::NEG_INFINITY; dim];
+        for p in small {
+            for v in 0..dim {
+                lo[v] = lo[v].min(p[v] - r);
+                hi[v] = hi[v].max(p[v] + r);
+            }
+        }
+        Region { r, lo, hi }
+    }
+}
+
 /// Whether the larger of clusters `a` and `b` started, [`PartitionParams::min_samples`] times
 /// or more, inside the smaller one's start region: within the smaller set's own spacing (the
 /// 90th percentile of its nearest-neighbour distances, at least
@@ -766,6 +822,7 @@ impl Margins {
 /// failed, whose angle redraws are a handful among the hundreds from elsewhere. Only a
 /// smaller set of [`PartitionParams::split_min_side`] or more is tested, so that
 /// [`split_by_start`] can carve it out again where the two merely touch.
+#[allow(clippy::too_many_arguments)]
 fn within(
     exp: &Experience,
     clusters: &[Cluster],
@@ -773,6 +830,7 @@ fn within(
     b: usize,
     starts: &[Vec<&[f64]>],
     margins: &[Margins],
+    regions: &mut [Option<Region>],
     params: &PartitionParams,
 ) -> bool {
     let (s, l) = if clusters[a].transitions.len() <= clusters[b].transitions.len() {
@@ -785,32 +843,8 @@ fn within(
         return false;
     }
     let dim = small[0].len();
-    let mut own: Vec<f64> = (0..small.len())
-        .filter_map(|i| {
-            small
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, q)| super::svm::sq_dist(small[i], q))
-                .min_by(f64::total_cmp)
-        })
-        .map(f64::sqrt)
-        .collect();
-    own.sort_by(f64::total_cmp);
-    let q90 = own
-        .get((own.len() * 9 / 10).min(own.len().saturating_sub(1)))
-        .copied()
-        .unwrap_or(0.0);
-    let r = params.overlap_radius.max(q90);
-    // The smaller set's box, widened by the radius: a cheap filter before the distances.
-    let mut lo = vec![f64::INFINITY; dim];
-    let mut hi = vec![f64::NEG_INFINITY; dim];
-    for p in small {
-        for v in 0..dim {
-            lo[v] = lo[v].min(p[v] - r);
-            hi[v] = hi[v].max(p[v] + r);
-        }
-    }
+    let Region { r, lo, hi } = regions[s].get_or_insert_with(|| Region::of(small, params));
+    let (r, lo, hi) = (*r, &lo[..], &hi[..]);
     let r2 = r * r;
     let mut hits = 0;
     for &t in &clusters[l].transitions {
@@ -884,46 +918,58 @@ impl<'a> Starts<'a> {
     }
 }
 
-/// Whether two start sets overlap (see the module docs).
+/// Whether the start sets of clusters `a` and `b` overlap (see the module docs);
+/// `spacing[c]`: the 90th percentile of set c's nearest-neighbour distances, once computed.
 fn overlap(
-    a: &[&[f64]],
-    b: &[&[f64]],
-    ma: &Margins,
-    mb: &Margins,
+    starts: &[Vec<&[f64]>],
+    a: usize,
+    b: usize,
+    margins: &[Margins],
+    spacing: &mut [Option<f64>],
     params: &PartitionParams,
 ) -> bool {
-    let (small, large, margins) = if a.len() <= b.len() {
-        (a, b, mb)
+    let (small, l) = if starts[a].len() <= starts[b].len() {
+        (&starts[a][..], b)
     } else {
-        (b, a, ma)
+        (&starts[b][..], a)
     };
+    let (large, margins) = (&starts[l][..], &margins[l]);
     if small.is_empty() {
         return false;
     }
-    let nn = |p: &[f64], set: &[&[f64]], skip: Option<usize>| -> f64 {
-        set.iter()
-            .enumerate()
-            .filter(|(i, _)| Some(*i) != skip)
-            .map(|(_, q)| super::svm::sq_dist(p, q))
-            .fold(f64::INFINITY, f64::min)
-            .sqrt()
-    };
-    let mut own: Vec<f64> = (0..large.len())
-        .map(|i| nn(large[i], large, Some(i)))
+    let q90 = *spacing[l].get_or_insert_with(|| nn_spacing(large));
+    let r = params.overlap_radius.max(q90);
+    // Some point within r: the nearest is (sqrt is monotone), the scan stops at the first.
+    let hits = small
+        .iter()
+        .filter(|p| margins.holds(p) && large.iter().any(|q| super::svm::sq_dist(p, q).sqrt() <= r))
+        .count();
+    hits as f64 >= params.overlap_fraction * small.len() as f64
+}
+
+/// The distance from `p` to its nearest point of `set` (but for the one at `skip`).
+fn nn(p: &[f64], set: &[&[f64]], skip: Option<usize>) -> f64 {
+    set.iter()
+        .enumerate()
+        .filter(|(i, _)| Some(*i) != skip)
+        .map(|(_, q)| super::svm::sq_dist(p, q))
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
+}
+
+/// The 90th percentile of the distances from each point of `set` to its nearest other one
+/// (0 for fewer than two points).
+fn nn_spacing(set: &[&[f64]]) -> f64 {
+    let mut own: Vec<f64> = (0..set.len())
+        .map(|i| nn(set[i], set, Some(i)))
         .filter(|d| d.is_finite())
         .collect();
     own.sort_by(f64::total_cmp);
-    let q90 = if own.is_empty() {
+    if own.is_empty() {
         0.0
     } else {
         own[(own.len() * 9 / 10).min(own.len() - 1)]
-    };
-    let r = params.overlap_radius.max(q90);
-    let hits = small
-        .iter()
-        .filter(|p| margins.holds(p) && nn(p, large, None) <= r)
-        .count();
-    hits as f64 >= params.overlap_fraction * small.len() as f64
+    }
 }
 
 #[cfg(test)]
