@@ -477,6 +477,8 @@ struct Neighbours {
     full: Vec<f64>,
     /// The evaluated positives (indices into the sample).
     from: Vec<usize>,
+    /// Every positive of the sample (indices, increasing).
+    positives: Vec<usize>,
     labels: Vec<bool>,
     k: usize,
 }
@@ -534,6 +536,7 @@ impl Neighbours {
             tab,
             full,
             from,
+            positives: (0..n).filter(|&i| sample.labels[i]).collect(),
             labels: sample.labels.clone(),
             k,
         }
@@ -594,8 +597,6 @@ impl Neighbours {
             .map(|&l| if l { f64::INFINITY } else { 0.0 })
             .collect();
         let mut buf = vec![0.0; n];
-        // The k smallest distances so far, in increasing order.
-        let mut nearest: Vec<f64> = Vec::with_capacity(self.k + 1);
         for (a, &i) in self.from.iter().enumerate() {
             if n < 2 || self.k == 0 {
                 continue;
@@ -622,26 +623,17 @@ impl Neighbours {
                 low[0] = if x < low[0] { x } else { low[0] };
             }
             let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
-            // The k-th smallest distance to another point.
-            nearest.clear();
-            let mut kth = f64::INFINITY;
-            for &d in &buf {
-                if d < kth {
-                    let at = nearest.partition_point(|&x| x <= d);
-                    nearest.insert(at, d);
-                    if nearest.len() > k {
-                        nearest.pop();
-                    }
-                    if nearest.len() == k {
-                        kth = nearest[k - 1];
-                    }
-                }
-            }
             // The neighbours (every point within the k-th distance) are clean when the
-            // nearest negative lies beyond them. Sums that differ by rounding only (a
-            // subtracted variable) still tie.
-            let reach = nearest[k - 1] + 1e-9;
-            let clean = negative > reach;
+            // nearest negative lies beyond them (sums that differ by rounding only, a
+            // subtracted variable, still tie): when fl(kth + 1e-9) < negative. x ↦
+            // fl(x + 1e-9) is monotone, so that holds exactly when k of the other points
+            // have fl(d + 1e-9) < negative, all of them positives (a negative's d is at
+            // least the nearest's): a count, with no k nearest to sort.
+            let mut count = 0usize;
+            for &j in &self.positives {
+                count += (j != i && buf[j] + 1e-9 < negative) as usize;
+            }
+            let clean = count >= k;
             total += clean as u8 as f64;
         }
         total / self.from.len() as f64

@@ -262,6 +262,54 @@ pub fn solve_weighted(
     solve_rows(&mut Dense { k, n: n_all }, rows, labels, weights, p)
 }
 
+/// Lanes of the solver's selection passes: independent running maxima and minima, so that
+/// a pass does not wait on one comparison chain. Each lane keeps the first index of its own
+/// best value (its indices increase), and the lanes are combined by value, a tie going to
+/// the smallest index: the first index of the best value over the pass, which is what one
+/// chain in index order keeps with a strict comparison.
+const LANES: usize = 4;
+
+/// The first `t` of `up` (increasing indices) where `m[t]` is largest, and that value
+/// (`usize::MAX` and −∞ when there is none, or none above −∞).
+fn select_up(m: &[f64], up: &[usize]) -> (f64, usize) {
+    let mut best = [f64::NEG_INFINITY; LANES];
+    let mut at = [usize::MAX; LANES];
+    let n = m.len();
+    if n == 0 {
+        return (f64::NEG_INFINITY, usize::MAX);
+    }
+    let mut quads = up.chunks_exact(LANES);
+    for quad in &mut quads {
+        for q in 0..LANES {
+            let t = quad[q].min(n - 1);
+            if m[t] > best[q] {
+                best[q] = m[t];
+                at[q] = t;
+            }
+        }
+    }
+    for &t in quads.remainder() {
+        let t = t.min(n - 1);
+        if m[t] > best[0] {
+            best[0] = m[t];
+            at[0] = t;
+        }
+    }
+    combine_max(&best, &at)
+}
+
+/// The largest of the lanes' values and its smallest index.
+fn combine_max(best: &[f64; LANES], at: &[usize; LANES]) -> (f64, usize) {
+    let (mut v, mut i) = (f64::NEG_INFINITY, usize::MAX);
+    for q in 0..LANES {
+        if at[q] != usize::MAX && (i == usize::MAX || best[q] > v || (best[q] == v && at[q] < i)) {
+            v = best[q];
+            i = at[q];
+        }
+    }
+    (v, i)
+}
+
 /// As [`solve_weighted`], reading the kernel from any [`KernelRows`].
 pub fn solve_rows<K: KernelRows>(
     k: &mut K,
@@ -276,7 +324,11 @@ pub fn solve_rows<K: KernelRows>(
     let cap: Vec<f64> = weights.iter().map(|w| p.c * w).collect();
     let diag: Vec<f64> = rows.iter().map(|&r| k.diag(r)).collect();
     let mut alpha = vec![0.0; n];
-    let mut grad = vec![-1.0; n];
+    // m_t = −y_t G_t, G the gradient (−1 at the start): the value the selections compare.
+    // With y_t = ±1 the negation and the products by y_t are exact, so G_t = −y_t m_t to the
+    // bit, and the gradient's update G_t += y_t (K_it Δ_i + K_jt Δ_j) is m_t −= K_it Δ_i +
+    // K_jt Δ_j, rounded the same (rounding is symmetric about 0).
+    let mut m: Vec<f64> = y.iter().map(|&yt| -yt * -1.0).collect();
     const TAU: f64 = 1e-12;
     let max_iter = (100 * n).max(10_000);
     let is_up = |a: f64, c: f64, yt: f64| (yt > 0.0 && a < c) || (yt < 0.0 && a > 0.0);
@@ -304,59 +356,68 @@ pub fn solve_rows<K: KernelRows>(
         }
     };
     // Select i: maximal violating in I_up (after the first, in the gradient's update pass).
-    let mut gmax = f64::NEG_INFINITY;
-    let mut i = usize::MAX;
-    for &t in &up {
-        let v = -y[t] * grad[t];
-        if v > gmax {
-            gmax = v;
-            i = t;
-        }
-    }
+    let (mut gmax, mut i) = select_up(&m, &up);
     for _ in 0..max_iter {
         if i == usize::MAX {
             break;
         }
         fetch(i, k, &mut local);
-        // Select j by second-order gain in I_low.
-        let mut gmin = f64::INFINITY;
-        let mut j = usize::MAX;
-        let mut best = f64::INFINITY;
-        {
+        // Select j by second-order gain in I_low: the first of the least −b²/a, and the
+        // least m over I_low.
+        let (gmin, j) = {
             let ki = local[i].as_deref().expect("row fetched");
             let di = diag[i];
             // Slices of length n, so that the pass needs no bound checks.
-            let (ki, y, grad, diag) = (&ki[..n], &y[..n], &grad[..n], &diag[..n]);
-            for &t in &low {
-                {
-                    let t = t.min(n - 1);
-                    let v = -y[t] * grad[t];
-                    if v < gmin {
-                        gmin = v;
+            let (ki, m, diag) = (&ki[..n], &m[..n], &diag[..n]);
+            let mut gmin = [f64::INFINITY; LANES];
+            let mut best = [f64::INFINITY; LANES];
+            let mut at = [usize::MAX; LANES];
+            let mut visit = |q: usize, t: usize| {
+                let t = t.min(n - 1);
+                let v = m[t];
+                if v < gmin[q] {
+                    gmin[q] = v;
+                }
+                let b = gmax - v;
+                if b > 0.0 {
+                    let mut a = di + diag[t] - 2.0 * ki[t];
+                    if a <= 0.0 {
+                        a = TAU;
                     }
-                    let b = gmax - v;
-                    if b > 0.0 {
-                        let mut a = di + diag[t] - 2.0 * ki[t];
-                        if a <= 0.0 {
-                            a = TAU;
-                        }
-                        // −b²/a beats `best` only if b²/a > −best: skip the division when
-                        // b² is below −best × a by more than the products' rounding (the
-                        // quotient then rounds to at most −best, which does not win).
-                        let s = b * b;
-                        let bound = (-best * a) * (1.0 - 1e-12);
-                        if s < bound && bound > 1e-300 {
-                            continue;
-                        }
-                        let obj = -s / a;
-                        if obj < best {
-                            best = obj;
-                            j = t;
-                        }
+                    // −b²/a beats the lane's best only if b²/a > −best: skip the division
+                    // when b² is below −best × a by more than the products' rounding (the
+                    // quotient then rounds to at most −best, which does not win).
+                    let s = b * b;
+                    let bound = (-best[q] * a) * (1.0 - 1e-12);
+                    if s < bound && bound > 1e-300 {
+                        return;
+                    }
+                    let obj = -s / a;
+                    if obj < best[q] {
+                        best[q] = obj;
+                        at[q] = t;
                     }
                 }
+            };
+            let mut quads = low.chunks_exact(LANES);
+            for quad in &mut quads {
+                for (q, &t) in quad.iter().enumerate() {
+                    visit(q, t);
+                }
             }
-        }
+            for &t in quads.remainder() {
+                visit(0, t);
+            }
+            let mut j = usize::MAX;
+            let mut top = f64::INFINITY;
+            for q in 0..LANES {
+                if at[q] != usize::MAX && (best[q] < top || (best[q] == top && at[q] < j)) {
+                    top = best[q];
+                    j = at[q];
+                }
+            }
+            (gmin.iter().copied().fold(f64::INFINITY, f64::min), j)
+        };
         if gmax - gmin < p.eps || j == usize::MAX {
             break;
         }
@@ -367,13 +428,14 @@ pub fn solve_rows<K: KernelRows>(
         );
         let (ci, cj) = (cap[i], cap[j]);
         let (old_i, old_j) = (alpha[i], alpha[j]);
+        let (grad_i, grad_j) = (-y[i] * m[i], -y[j] * m[j]);
         let qij = y[i] * y[j] * ki[j];
         if y[i] != y[j] {
             let mut quad = diag[i] + diag[j] + 2.0 * qij;
             if quad <= 0.0 {
                 quad = TAU;
             }
-            let delta = (-grad[i] - grad[j]) / quad;
+            let delta = (-grad_i - grad_j) / quad;
             let diff = alpha[i] - alpha[j];
             alpha[i] += delta;
             alpha[j] += delta;
@@ -400,7 +462,7 @@ pub fn solve_rows<K: KernelRows>(
             if quad <= 0.0 {
                 quad = TAU;
             }
-            let delta = (grad[i] - grad[j]) / quad;
+            let delta = (grad_i - grad_j) / quad;
             let sum = alpha[i] + alpha[j];
             alpha[i] -= delta;
             alpha[j] += delta;
@@ -433,26 +495,17 @@ pub fn solve_rows<K: KernelRows>(
             set(&mut low, t, is_low(alpha[t], cap[t], y[t]));
         }
         let (ai, aj) = (y[i] * di, y[j] * dj);
-        for ((g, &yt), (&a, &b)) in grad.iter_mut().zip(&y).zip(ki.iter().zip(kj)) {
-            *g += yt * (a * ai + b * aj);
+        for (mt, (&a, &b)) in m.iter_mut().zip(ki.iter().zip(kj)) {
+            *mt -= a * ai + b * aj;
         }
-        gmax = f64::NEG_INFINITY;
-        i = usize::MAX;
-        let (y, grad) = (&y[..n], &grad[..n]);
-        for &t in &up {
-            let t = t.min(n - 1);
-            let v = -y[t] * grad[t];
-            if v > gmax {
-                gmax = v;
-                i = t;
-            }
-        }
+        (gmax, i) = select_up(&m, &up);
     }
     // rho: mean of y G over free variables, else the middle of the feasible interval.
     let (mut ub, mut lb) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut nfree, mut sfree) = (0usize, 0.0);
     for t in 0..n {
-        let yg = y[t] * grad[t];
+        // y G = y (−y m) = −m, exactly.
+        let yg = -m[t];
         if alpha[t] >= cap[t] {
             if y[t] < 0.0 {
                 ub = ub.min(yg);
