@@ -191,6 +191,20 @@ pub fn abstract_experience(
         .iter()
         .map(|r| r * params.partition.unlike_noise)
         .collect();
+    // Per option with partitions: the states where it cannot start (once, not once per
+    // partition).
+    let cannot: Vec<Vec<&[f64]>> = (0..exp.options.len())
+        .map(|o| {
+            if !parts.iter().any(|p| p.option == o) {
+                return Vec::new();
+            }
+            exp.initiation
+                .iter()
+                .filter(|s| (s.can_start >> o) & 1 == 0)
+                .map(|s| s.state.as_slice())
+                .collect()
+        })
+        .collect();
     let preconditions = parallel_map(
         parts.len(),
         threads,
@@ -205,12 +219,7 @@ pub fn abstract_experience(
                 .collect();
             // Negatives in groups: where the option cannot start, then each other
             // partition of the option (inert ones included).
-            let cannot: Vec<&[f64]> = exp
-                .initiation
-                .iter()
-                .filter(|s| (s.can_start >> o) & 1 == 0)
-                .map(|s| s.state.as_slice())
-                .collect();
+            let cannot = &cannot[o];
             let mut others: Vec<Vec<&[f64]>> = Vec::new();
             let all = parts
                 .iter()
@@ -248,7 +257,7 @@ pub fn abstract_experience(
                     }
                 }
             }
-            let mut neg: Vec<&[&[f64]]> = vec![&cannot];
+            let mut neg: Vec<&[&[f64]]> = vec![cannot];
             neg.extend(others.iter().map(|g| g.as_slice()));
             precondition::learn_grouped(
                 &pos,

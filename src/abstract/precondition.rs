@@ -425,12 +425,13 @@ impl Sample {
                 dec[i] = -rho;
             }
             // Every point with a non-zero coefficient has its kernel row: the solver moved it.
+            let at: Vec<usize> = test.iter().map(|&i| k.class(i)).collect();
             for (t, &r) in train.iter().enumerate() {
                 if coef[t] != 0.0 {
                     k.prepare(r);
                     let row = k.row(r);
-                    for &i in &test {
-                        dec[i] += coef[t] * row[i];
+                    for (&i, &c) in test.iter().zip(&at) {
+                        dec[i] += coef[t] * row[c];
                     }
                 }
             }
@@ -896,16 +897,29 @@ fn consistent(
         let mut parent: Vec<usize> = (0..pts.len()).collect();
         let mut in_conflict = vec![false; pts.len()];
         let mut coinciding: Vec<(usize, usize)> = Vec::new();
+        // The scan's values in contiguous arrays: the sorted positives' keys, and every
+        // point's kept variables (row-major).
+        let keys: Vec<f64> = sorted.iter().map(|&i| pts[i][key]).collect();
+        let nk = kept.len();
+        let values: Vec<f64> = pts
+            .iter()
+            .flat_map(|p| kept.iter().map(move |&v| p[v]))
+            .collect();
+        let ktol: Vec<f64> = kept.iter().map(|&v| tol[v]).collect();
         for &j in &neg {
             let x = pts[j][key];
-            let from = sorted.partition_point(|&i| pts[i][key] < x - tol[key]);
-            for &i in sorted[from..].iter() {
-                if pts[i][key] > x + tol[key] {
+            let from = keys.partition_point(|&y| y < x - tol[key]);
+            let xj = &values[j * nk..(j + 1) * nk];
+            for (&i, &y) in sorted[from..].iter().zip(&keys[from..]) {
+                if y > x + tol[key] {
                     break;
                 }
-                if kept
+                let xi = &values[i * nk..(i + 1) * nk];
+                if xi
                     .iter()
-                    .all(|&v| (pts[i][v] - pts[j][v]).abs() <= tol[v])
+                    .zip(xj)
+                    .zip(&ktol)
+                    .all(|((a, b), t)| (a - b).abs() <= *t)
                 {
                     in_conflict[i] = true;
                     in_conflict[j] = true;

@@ -82,12 +82,12 @@ pub fn kernel_matrix(points: &[f64], dim: usize, gamma: f64) -> Vec<f64> {
     k
 }
 
-/// Where a solver reads kernel values: whole rows over all `n` points, computed on demand.
+/// Where a solver reads kernel values: rows computed on demand.
 pub trait KernelRows {
-    /// Makes row `i` available to [`KernelRows::row`].
+    /// Makes row `i` available to [`KernelRows::gather`].
     fn prepare(&mut self, i: usize);
-    /// Row `i` (after [`KernelRows::prepare`]): K(x_i, x_c) for every point c.
-    fn row(&self, i: usize) -> &[f64];
+    /// K(x_i, x_c) for each c of `cols` (after [`KernelRows::prepare`]).
+    fn gather(&self, i: usize, cols: &[usize]) -> Box<[f64]>;
     /// K(x_i, x_i).
     fn diag(&self, i: usize) -> f64;
 }
@@ -100,8 +100,9 @@ pub struct Dense<'a> {
 
 impl KernelRows for Dense<'_> {
     fn prepare(&mut self, _: usize) {}
-    fn row(&self, i: usize) -> &[f64] {
-        &self.k[i * self.n..(i + 1) * self.n]
+    fn gather(&self, i: usize, cols: &[usize]) -> Box<[f64]> {
+        let row = &self.k[i * self.n..(i + 1) * self.n];
+        cols.iter().map(|&c| row[c]).collect()
     }
     fn diag(&self, i: usize) -> f64 {
         self.k[i * self.n + i]
@@ -119,21 +120,18 @@ impl KernelRows for Dense<'_> {
 /// points) share one row, and a row computes one `exp` per distinct point: equal inputs give
 /// the same bits, and the row of point i, 1 at i, is the same as the row of its copy i′
 /// (exp(−γ · 0) = 1 at both).
-pub struct LazyKernel<'a> {
-    points: &'a [f64],
+pub struct LazyKernel {
     dim: usize,
     n: usize,
     gamma: f64,
     /// Per point: its class (points with bitwise equal values share one).
     class: Vec<usize>,
-    /// Per class: one of its points.
-    rep: Vec<usize>,
-    /// Per class: its row, once computed.
-    rows: Vec<Option<Box<[f64]>>>,
+    /// Per class: the values of its points, `dim` each.
+    reps: Vec<f64>,
     /// Per class: its row over the classes, once computed (K is symmetric to the bit:
     /// ‖a − b‖² sums the same squares as ‖b − a‖², so a new row reads what the rows before
-    /// it computed).
-    compact: Vec<Option<Box<[f64]>>>,
+    /// it computed). Point j's value in point i's row is at j's class.
+    rows: Vec<Option<Box<[f64]>>>,
 }
 
 /// Per row of `points` (n rows of `dim`): the index of its class, rows with bitwise equal
@@ -141,50 +139,72 @@ pub struct LazyKernel<'a> {
 /// first row.
 pub fn classes(points: &[f64], dim: usize, n: usize) -> (Vec<usize>, Vec<usize>) {
     let bits: Vec<u64> = points[..n * dim].iter().map(|x| x.to_bits()).collect();
-    let key = |i: usize| &bits[i * dim..(i + 1) * dim];
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_unstable_by(|&a, &b| key(a).cmp(key(b)).then(a.cmp(&b)));
-    // Runs of equal rows; each run's first (smallest) index is its representative.
-    let mut first = vec![0usize; n];
-    let mut s = 0;
-    while s < order.len() {
-        let mut e = s + 1;
-        while e < order.len() && key(order[s]) == key(order[e]) {
-            e += 1;
-        }
-        for &i in &order[s..e] {
-            first[i] = order[s];
-        }
-        s = e;
-    }
-    let mut class = vec![0usize; n];
+    let mut id: std::collections::HashMap<&[u64], usize, BuildMix> =
+        std::collections::HashMap::with_capacity_and_hasher(n, BuildMix);
+    let mut class = Vec::with_capacity(n);
     let mut rep = Vec::new();
-    let mut id = vec![usize::MAX; n];
     for i in 0..n {
-        let f = first[i];
-        if id[f] == usize::MAX {
-            id[f] = rep.len();
-            rep.push(f);
-        }
-        class[i] = id[f];
+        let c = *id.entry(&bits[i * dim..(i + 1) * dim]).or_insert_with(|| {
+            rep.push(i);
+            rep.len() - 1
+        });
+        class.push(c);
     }
     (class, rep)
 }
 
-impl<'a> LazyKernel<'a> {
-    pub fn new(points: &'a [f64], dim: usize, gamma: f64) -> Self {
+/// A fast hasher for the bit patterns of [`classes`] (a multiply–rotate mix per word; the
+/// map is only looked up, so its iteration order does not matter).
+#[derive(Clone, Copy, Default)]
+struct BuildMix;
+
+struct Mix(u64);
+
+impl std::hash::BuildHasher for BuildMix {
+    type Hasher = Mix;
+    fn build_hasher(&self) -> Mix {
+        Mix(0)
+    }
+}
+
+impl std::hash::Hasher for Mix {
+    fn finish(&self) -> u64 {
+        let z = self.0 ^ (self.0 >> 29);
+        z.wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ (z >> 32)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        let mut words = bytes.chunks_exact(8);
+        for w in &mut words {
+            self.write_u64(u64::from_le_bytes(w.try_into().expect("8 bytes")));
+        }
+        for &b in words.remainder() {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+}
+
+impl LazyKernel {
+    pub fn new(points: &[f64], dim: usize, gamma: f64) -> Self {
         let n = points.len().checked_div(dim).unwrap_or(0);
         let (class, rep) = classes(points, dim, n);
         let k = rep.len();
+        let mut reps = Vec::with_capacity(k * dim);
+        for &r in &rep {
+            reps.extend_from_slice(&points[r * dim..(r + 1) * dim]);
+        }
         LazyKernel {
-            points,
             dim,
             n,
             gamma,
             class,
-            rep,
+            reps,
             rows: (0..k).map(|_| None).collect(),
-            compact: (0..k).map(|_| None).collect(),
         }
     }
 
@@ -196,37 +216,42 @@ impl<'a> LazyKernel<'a> {
         self.n == 0
     }
 
-    /// Row `i` if it has been computed.
-    pub fn cached(&self, i: usize) -> Option<&[f64]> {
-        self.rows[self.class[i]].as_deref()
+    /// The class of point `i`: its place in every row.
+    pub fn class(&self, i: usize) -> usize {
+        self.class[i]
+    }
+
+    /// Row `i` over the classes (after [`KernelRows::prepare`]): K(x_i, x_j) at j's class.
+    pub fn row(&self, i: usize) -> &[f64] {
+        self.rows[self.class[i]].as_deref().expect("row prepared")
     }
 }
 
-impl KernelRows for LazyKernel<'_> {
+impl KernelRows for LazyKernel {
     fn prepare(&mut self, i: usize) {
         let ci = self.class[i];
         if self.rows[ci].is_some() {
             return;
         }
         let d = self.dim;
-        let a = &self.points[i * d..(i + 1) * d];
-        let compact: Box<[f64]> = (0..self.rep.len())
+        // The class's values: those of point i, bit for bit.
+        let a = &self.reps[ci * d..(ci + 1) * d];
+        let row: Box<[f64]> = (0..self.rows.len())
             .map(|c| {
                 if c == ci {
                     1.0
-                } else if let Some(known) = &self.compact[c] {
+                } else if let Some(known) = &self.rows[c] {
                     known[ci]
                 } else {
-                    let r = self.rep[c];
-                    (-self.gamma * sq_dist(a, &self.points[r * d..(r + 1) * d])).exp()
+                    (-self.gamma * sq_dist(a, &self.reps[c * d..(c + 1) * d])).exp()
                 }
             })
             .collect();
-        self.rows[ci] = Some(self.class.iter().map(|&c| compact[c]).collect());
-        self.compact[ci] = Some(compact);
+        self.rows[ci] = Some(row);
     }
-    fn row(&self, i: usize) -> &[f64] {
-        self.rows[self.class[i]].as_deref().expect("row prepared")
+    fn gather(&self, i: usize, cols: &[usize]) -> Box<[f64]> {
+        let row = self.row(i);
+        cols.iter().map(|&c| row[self.class[c]]).collect()
     }
     fn diag(&self, _: usize) -> f64 {
         1.0
@@ -351,8 +376,7 @@ pub fn solve_rows<K: KernelRows>(
     let fetch = |t: usize, k: &mut K, local: &mut Vec<Option<Box<[f64]>>>| {
         if local[t].is_none() {
             k.prepare(rows[t]);
-            let r = k.row(rows[t]);
-            local[t] = Some(rows.iter().map(|&c| r[c]).collect());
+            local[t] = Some(k.gather(rows[t], rows));
         }
     };
     // Select i: maximal violating in I_up (after the first, in the gradient's update pass).
