@@ -478,8 +478,9 @@ struct Neighbours {
     full: Vec<f64>,
     /// The evaluated positives (indices into the sample).
     from: Vec<usize>,
-    /// Every positive of the sample (indices, increasing).
+    /// Every positive of the sample (indices, increasing), and every negative.
     positives: Vec<usize>,
+    negatives: Vec<usize>,
     labels: Vec<bool>,
     k: usize,
 }
@@ -538,6 +539,7 @@ impl Neighbours {
             full,
             from,
             positives: (0..n).filter(|&i| sample.labels[i]).collect(),
+            negatives: (0..n).filter(|&i| !sample.labels[i]).collect(),
             labels: sample.labels.clone(),
             k,
         }
@@ -547,15 +549,12 @@ impl Neighbours {
     fn separated(&self, skip: Option<usize>) -> f64 {
         let (n, w) = (self.labels.len(), self.width);
         match skip {
-            None => self.score(|a| self.full[a * n..(a + 1) * n].iter().copied()),
+            None => self.score(|a, j| self.full[a * n + j]),
             Some(v) => {
                 let col = &self.at[v][..n];
-                self.score(|a| {
+                self.score(|a, j| {
                     let t = &self.tab[a * w..(a + 1) * w];
-                    self.full[a * n..(a + 1) * n]
-                        .iter()
-                        .zip(col)
-                        .map(move |(&f, &c)| (f - t[c]).max(0.0))
+                    (self.full[a * n + j] - t[col[j]]).max(0.0)
                 })
             }
         }
@@ -571,68 +570,57 @@ impl Neighbours {
             .filter(|(_, &u)| u)
             .map(|(c, _)| &c[..n])
             .collect();
-        let cols = &cols;
-        self.score(|a| {
+        self.score(|a, j| {
             let t = &self.tab[a * w..(a + 1) * w];
-            (0..n).map(move |j| {
-                let mut d = 0.0;
-                for col in cols {
-                    d += t[col[j]];
-                }
-                d
-            })
+            let mut d = 0.0;
+            for col in &cols {
+                d += t[col[j]];
+            }
+            d
         })
     }
 
-    /// The score, `dist(a)` the distances from the a-th evaluated positive to every point.
-    fn score<I: Iterator<Item = f64>>(&self, dist: impl Fn(usize) -> I) -> f64 {
+    /// The score, `dist(a, j)` the distance from the a-th evaluated positive to point j.
+    fn score(&self, dist: impl Fn(usize, usize) -> f64) -> f64 {
         if self.from.is_empty() {
             return 1.0;
         }
         let n = self.labels.len();
         let mut total = 0.0;
-        // Added to a distance: a positive is no negative neighbour.
-        let shift: Vec<f64> = self
-            .labels
-            .iter()
-            .map(|&l| if l { f64::INFINITY } else { 0.0 })
-            .collect();
-        let mut buf = vec![0.0; n];
         for (a, &i) in self.from.iter().enumerate() {
             if n < 2 || self.k == 0 {
                 continue;
             }
             let k = self.k.min(n - 1);
-            for (b, d) in buf.iter_mut().zip(dist(a)) {
-                *b = d;
-            }
-            // The point itself is no neighbour: the farthest (k < n, so it is never the k-th).
-            buf[i] = f64::INFINITY;
             // The nearest negative, in four independent minima (one chain would wait on
             // every comparison); the order of a minimum does not change it.
             let mut low = [f64::INFINITY; 4];
-            let mut quads = buf.chunks_exact(4).zip(shift.chunks_exact(4));
-            for (d, s) in &mut quads {
-                for q in 0..4 {
-                    let x = d[q] + s[q];
+            let mut quads = self.negatives.chunks_exact(4);
+            for quad in &mut quads {
+                for (q, &j) in quad.iter().enumerate() {
+                    let x = dist(a, j);
                     low[q] = if x < low[q] { x } else { low[q] };
                 }
             }
-            let tail = n - n % 4;
-            for (d, s) in buf[tail..].iter().zip(&shift[tail..]) {
-                let x = d + s;
+            for &j in quads.remainder() {
+                let x = dist(a, j);
                 low[0] = if x < low[0] { x } else { low[0] };
             }
             let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
-            // The neighbours (every point within the k-th distance) are clean when the
-            // nearest negative lies beyond them (sums that differ by rounding only, a
-            // subtracted variable, still tie): when fl(kth + 1e-9) < negative. x ↦
-            // fl(x + 1e-9) is monotone, so that holds exactly when k of the other points
+            // The neighbours (every point within the k-th distance of another point) are
+            // clean when the nearest negative lies beyond them (sums that differ by rounding
+            // only, a subtracted variable, still tie): when fl(kth + 1e-9) < negative.
+            // x ↦ fl(x + 1e-9) is monotone, so that holds exactly when k of the other points
             // have fl(d + 1e-9) < negative, all of them positives (a negative's d is at
-            // least the nearest's): a count, with no k nearest to sort.
+            // least the nearest's): a count, with no k nearest to sort, that can stop at k.
             let mut count = 0usize;
             for &j in &self.positives {
-                count += (j != i && buf[j] + 1e-9 < negative) as usize;
+                if j != i && dist(a, j) + 1e-9 < negative {
+                    count += 1;
+                    if count >= k {
+                        break;
+                    }
+                }
             }
             let clean = count >= k;
             total += clean as u8 as f64;
