@@ -393,9 +393,12 @@ pub fn solve_rows<K: KernelRows>(
             let di = diag[i];
             // Slices of length n, so that the pass needs no bound checks.
             let (ki, m, diag) = (&ki[..n], &m[..n], &diag[..n]);
+            // The least m in lanes (a minimum's order does not change it); the gain's
+            // best in one chain in index order (it rarely changes, and its bound lets most
+            // points skip the division).
             let mut gmin = [f64::INFINITY; LANES];
-            let mut best = [f64::INFINITY; LANES];
-            let mut at = [usize::MAX; LANES];
+            let mut best = f64::INFINITY;
+            let mut j = usize::MAX;
             let mut visit = |q: usize, t: usize| {
                 let t = t.min(n - 1);
                 let v = m[t];
@@ -408,18 +411,18 @@ pub fn solve_rows<K: KernelRows>(
                     if a <= 0.0 {
                         a = TAU;
                     }
-                    // −b²/a beats the lane's best only if b²/a > −best: skip the division
-                    // when b² is below −best × a by more than the products' rounding (the
-                    // quotient then rounds to at most −best, which does not win).
+                    // −b²/a beats `best` only if b²/a > −best: skip the division when b² is
+                    // below −best × a by more than the products' rounding (the quotient then
+                    // rounds to at most −best, which does not win).
                     let s = b * b;
-                    let bound = (-best[q] * a) * (1.0 - 1e-12);
+                    let bound = (-best * a) * (1.0 - 1e-12);
                     if s < bound && bound > 1e-300 {
                         return;
                     }
                     let obj = -s / a;
-                    if obj < best[q] {
-                        best[q] = obj;
-                        at[q] = t;
+                    if obj < best {
+                        best = obj;
+                        j = t;
                     }
                 }
             };
@@ -431,14 +434,6 @@ pub fn solve_rows<K: KernelRows>(
             }
             for &t in quads.remainder() {
                 visit(0, t);
-            }
-            let mut j = usize::MAX;
-            let mut top = f64::INFINITY;
-            for q in 0..LANES {
-                if at[q] != usize::MAX && (best[q] < top || (best[q] == top && at[q] < j)) {
-                    top = best[q];
-                    j = at[q];
-                }
             }
             (gmin.iter().copied().fold(f64::INFINITY, f64::min), j)
         };
