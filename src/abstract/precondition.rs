@@ -425,12 +425,13 @@ impl Sample {
                 dec[i] = -rho;
             }
             // Every point with a non-zero coefficient has its kernel row: the solver moved it.
+            let at: Vec<usize> = test.iter().map(|&i| k.class(i)).collect();
             for (t, &r) in train.iter().enumerate() {
                 if coef[t] != 0.0 {
                     k.prepare(r);
                     let row = k.row(r);
-                    for &i in &test {
-                        dec[i] += coef[t] * row[i];
+                    for (&i, &c) in test.iter().zip(&at) {
+                        dec[i] += coef[t] * row[c];
                     }
                 }
             }
@@ -477,6 +478,9 @@ struct Neighbours {
     full: Vec<f64>,
     /// The evaluated positives (indices into the sample).
     from: Vec<usize>,
+    /// Every positive of the sample (indices, increasing), and every negative.
+    positives: Vec<usize>,
+    negatives: Vec<usize>,
     labels: Vec<bool>,
     k: usize,
 }
@@ -534,6 +538,8 @@ impl Neighbours {
             tab,
             full,
             from,
+            positives: (0..n).filter(|&i| sample.labels[i]).collect(),
+            negatives: (0..n).filter(|&i| !sample.labels[i]).collect(),
             labels: sample.labels.clone(),
             k,
         }
@@ -543,15 +549,12 @@ impl Neighbours {
     fn separated(&self, skip: Option<usize>) -> f64 {
         let (n, w) = (self.labels.len(), self.width);
         match skip {
-            None => self.score(|a| self.full[a * n..(a + 1) * n].iter().copied()),
+            None => self.score(|a, j| self.full[a * n + j]),
             Some(v) => {
                 let col = &self.at[v][..n];
-                self.score(|a| {
+                self.score(|a, j| {
                     let t = &self.tab[a * w..(a + 1) * w];
-                    self.full[a * n..(a + 1) * n]
-                        .iter()
-                        .zip(col)
-                        .map(move |(&f, &c)| (f - t[c]).max(0.0))
+                    (self.full[a * n + j] - t[col[j]]).max(0.0)
                 })
             }
         }
@@ -567,81 +570,59 @@ impl Neighbours {
             .filter(|(_, &u)| u)
             .map(|(c, _)| &c[..n])
             .collect();
-        let cols = &cols;
-        self.score(|a| {
+        self.score(|a, j| {
             let t = &self.tab[a * w..(a + 1) * w];
-            (0..n).map(move |j| {
-                let mut d = 0.0;
-                for col in cols {
-                    d += t[col[j]];
-                }
-                d
-            })
+            let mut d = 0.0;
+            for col in &cols {
+                d += t[col[j]];
+            }
+            d
         })
     }
 
-    /// The score, `dist(a)` the distances from the a-th evaluated positive to every point.
-    fn score<I: Iterator<Item = f64>>(&self, dist: impl Fn(usize) -> I) -> f64 {
+    /// The score, `dist(a, j)` the distance from the a-th evaluated positive to point j.
+    fn score(&self, dist: impl Fn(usize, usize) -> f64) -> f64 {
         if self.from.is_empty() {
             return 1.0;
         }
         let n = self.labels.len();
         let mut total = 0.0;
-        // Added to a distance: a positive is no negative neighbour.
-        let shift: Vec<f64> = self
-            .labels
-            .iter()
-            .map(|&l| if l { f64::INFINITY } else { 0.0 })
-            .collect();
-        let mut buf = vec![0.0; n];
-        // The k smallest distances so far, in increasing order.
-        let mut nearest: Vec<f64> = Vec::with_capacity(self.k + 1);
         for (a, &i) in self.from.iter().enumerate() {
             if n < 2 || self.k == 0 {
                 continue;
             }
             let k = self.k.min(n - 1);
-            for (b, d) in buf.iter_mut().zip(dist(a)) {
-                *b = d;
-            }
-            // The point itself is no neighbour: the farthest (k < n, so it is never the k-th).
-            buf[i] = f64::INFINITY;
             // The nearest negative, in four independent minima (one chain would wait on
             // every comparison); the order of a minimum does not change it.
             let mut low = [f64::INFINITY; 4];
-            let mut quads = buf.chunks_exact(4).zip(shift.chunks_exact(4));
-            for (d, s) in &mut quads {
-                for q in 0..4 {
-                    let x = d[q] + s[q];
+            let mut quads = self.negatives.chunks_exact(4);
+            for quad in &mut quads {
+                for (q, &j) in quad.iter().enumerate() {
+                    let x = dist(a, j);
                     low[q] = if x < low[q] { x } else { low[q] };
                 }
             }
-            let tail = n - n % 4;
-            for (d, s) in buf[tail..].iter().zip(&shift[tail..]) {
-                let x = d + s;
+            for &j in quads.remainder() {
+                let x = dist(a, j);
                 low[0] = if x < low[0] { x } else { low[0] };
             }
             let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
-            // The k-th smallest distance to another point.
-            nearest.clear();
-            let mut kth = f64::INFINITY;
-            for &d in &buf {
-                if d < kth {
-                    let at = nearest.partition_point(|&x| x <= d);
-                    nearest.insert(at, d);
-                    if nearest.len() > k {
-                        nearest.pop();
-                    }
-                    if nearest.len() == k {
-                        kth = nearest[k - 1];
+            // The neighbours (every point within the k-th distance of another point) are
+            // clean when the nearest negative lies beyond them (sums that differ by rounding
+            // only, a subtracted variable, still tie): when fl(kth + 1e-9) < negative.
+            // x ↦ fl(x + 1e-9) is monotone, so that holds exactly when k of the other points
+            // have fl(d + 1e-9) < negative, all of them positives (a negative's d is at
+            // least the nearest's): a count, with no k nearest to sort, that can stop at k.
+            let mut count = 0usize;
+            for &j in &self.positives {
+                if j != i && dist(a, j) + 1e-9 < negative {
+                    count += 1;
+                    if count >= k {
+                        break;
                     }
                 }
             }
-            // The neighbours (every point within the k-th distance) are clean when the
-            // nearest negative lies beyond them. Sums that differ by rounding only (a
-            // subtracted variable) still tie.
-            let reach = nearest[k - 1] + 1e-9;
-            let clean = negative > reach;
+            let clean = count >= k;
             total += clean as u8 as f64;
         }
         total / self.from.len() as f64
@@ -904,16 +885,29 @@ fn consistent(
         let mut parent: Vec<usize> = (0..pts.len()).collect();
         let mut in_conflict = vec![false; pts.len()];
         let mut coinciding: Vec<(usize, usize)> = Vec::new();
+        // The scan's values in contiguous arrays: the sorted positives' keys, and every
+        // point's kept variables (row-major).
+        let keys: Vec<f64> = sorted.iter().map(|&i| pts[i][key]).collect();
+        let nk = kept.len();
+        let values: Vec<f64> = pts
+            .iter()
+            .flat_map(|p| kept.iter().map(move |&v| p[v]))
+            .collect();
+        let ktol: Vec<f64> = kept.iter().map(|&v| tol[v]).collect();
         for &j in &neg {
             let x = pts[j][key];
-            let from = sorted.partition_point(|&i| pts[i][key] < x - tol[key]);
-            for &i in sorted[from..].iter() {
-                if pts[i][key] > x + tol[key] {
+            let from = keys.partition_point(|&y| y < x - tol[key]);
+            let xj = &values[j * nk..(j + 1) * nk];
+            for (&i, &y) in sorted[from..].iter().zip(&keys[from..]) {
+                if y > x + tol[key] {
                     break;
                 }
-                if kept
+                let xi = &values[i * nk..(i + 1) * nk];
+                if xi
                     .iter()
-                    .all(|&v| (pts[i][v] - pts[j][v]).abs() <= tol[v])
+                    .zip(xj)
+                    .zip(&ktol)
+                    .all(|((a, b), t)| (a - b).abs() <= *t)
                 {
                     in_conflict[i] = true;
                     in_conflict[j] = true;

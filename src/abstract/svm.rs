@@ -82,12 +82,12 @@ pub fn kernel_matrix(points: &[f64], dim: usize, gamma: f64) -> Vec<f64> {
     k
 }
 
-/// Where a solver reads kernel values: whole rows over all `n` points, computed on demand.
+/// Where a solver reads kernel values: rows computed on demand.
 pub trait KernelRows {
-    /// Makes row `i` available to [`KernelRows::row`].
+    /// Makes row `i` available to [`KernelRows::gather`].
     fn prepare(&mut self, i: usize);
-    /// Row `i` (after [`KernelRows::prepare`]): K(x_i, x_c) for every point c.
-    fn row(&self, i: usize) -> &[f64];
+    /// K(x_i, x_c) for each c of `cols` (after [`KernelRows::prepare`]).
+    fn gather(&self, i: usize, cols: &[usize]) -> Box<[f64]>;
     /// K(x_i, x_i).
     fn diag(&self, i: usize) -> f64;
 }
@@ -100,8 +100,9 @@ pub struct Dense<'a> {
 
 impl KernelRows for Dense<'_> {
     fn prepare(&mut self, _: usize) {}
-    fn row(&self, i: usize) -> &[f64] {
-        &self.k[i * self.n..(i + 1) * self.n]
+    fn gather(&self, i: usize, cols: &[usize]) -> Box<[f64]> {
+        let row = &self.k[i * self.n..(i + 1) * self.n];
+        cols.iter().map(|&c| row[c]).collect()
     }
     fn diag(&self, i: usize) -> f64 {
         self.k[i * self.n + i]
@@ -119,21 +120,18 @@ impl KernelRows for Dense<'_> {
 /// points) share one row, and a row computes one `exp` per distinct point: equal inputs give
 /// the same bits, and the row of point i, 1 at i, is the same as the row of its copy i′
 /// (exp(−γ · 0) = 1 at both).
-pub struct LazyKernel<'a> {
-    points: &'a [f64],
+pub struct LazyKernel {
     dim: usize,
     n: usize,
     gamma: f64,
     /// Per point: its class (points with bitwise equal values share one).
     class: Vec<usize>,
-    /// Per class: one of its points.
-    rep: Vec<usize>,
-    /// Per class: its row, once computed.
-    rows: Vec<Option<Box<[f64]>>>,
+    /// Per class: the values of its points, `dim` each.
+    reps: Vec<f64>,
     /// Per class: its row over the classes, once computed (K is symmetric to the bit:
     /// ‖a − b‖² sums the same squares as ‖b − a‖², so a new row reads what the rows before
-    /// it computed).
-    compact: Vec<Option<Box<[f64]>>>,
+    /// it computed). Point j's value in point i's row is at j's class.
+    rows: Vec<Option<Box<[f64]>>>,
 }
 
 /// Per row of `points` (n rows of `dim`): the index of its class, rows with bitwise equal
@@ -141,50 +139,72 @@ pub struct LazyKernel<'a> {
 /// first row.
 pub fn classes(points: &[f64], dim: usize, n: usize) -> (Vec<usize>, Vec<usize>) {
     let bits: Vec<u64> = points[..n * dim].iter().map(|x| x.to_bits()).collect();
-    let key = |i: usize| &bits[i * dim..(i + 1) * dim];
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_unstable_by(|&a, &b| key(a).cmp(key(b)).then(a.cmp(&b)));
-    // Runs of equal rows; each run's first (smallest) index is its representative.
-    let mut first = vec![0usize; n];
-    let mut s = 0;
-    while s < order.len() {
-        let mut e = s + 1;
-        while e < order.len() && key(order[s]) == key(order[e]) {
-            e += 1;
-        }
-        for &i in &order[s..e] {
-            first[i] = order[s];
-        }
-        s = e;
-    }
-    let mut class = vec![0usize; n];
+    let mut id: std::collections::HashMap<&[u64], usize, BuildMix> =
+        std::collections::HashMap::with_capacity_and_hasher(n, BuildMix);
+    let mut class = Vec::with_capacity(n);
     let mut rep = Vec::new();
-    let mut id = vec![usize::MAX; n];
     for i in 0..n {
-        let f = first[i];
-        if id[f] == usize::MAX {
-            id[f] = rep.len();
-            rep.push(f);
-        }
-        class[i] = id[f];
+        let c = *id.entry(&bits[i * dim..(i + 1) * dim]).or_insert_with(|| {
+            rep.push(i);
+            rep.len() - 1
+        });
+        class.push(c);
     }
     (class, rep)
 }
 
-impl<'a> LazyKernel<'a> {
-    pub fn new(points: &'a [f64], dim: usize, gamma: f64) -> Self {
+/// A fast hasher for the bit patterns of [`classes`] (a multiply–rotate mix per word; the
+/// map is only looked up, so its iteration order does not matter).
+#[derive(Clone, Copy, Default)]
+struct BuildMix;
+
+struct Mix(u64);
+
+impl std::hash::BuildHasher for BuildMix {
+    type Hasher = Mix;
+    fn build_hasher(&self) -> Mix {
+        Mix(0)
+    }
+}
+
+impl std::hash::Hasher for Mix {
+    fn finish(&self) -> u64 {
+        let z = self.0 ^ (self.0 >> 29);
+        z.wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ (z >> 32)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        let mut words = bytes.chunks_exact(8);
+        for w in &mut words {
+            self.write_u64(u64::from_le_bytes(w.try_into().expect("8 bytes")));
+        }
+        for &b in words.remainder() {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+}
+
+impl LazyKernel {
+    pub fn new(points: &[f64], dim: usize, gamma: f64) -> Self {
         let n = points.len().checked_div(dim).unwrap_or(0);
         let (class, rep) = classes(points, dim, n);
         let k = rep.len();
+        let mut reps = Vec::with_capacity(k * dim);
+        for &r in &rep {
+            reps.extend_from_slice(&points[r * dim..(r + 1) * dim]);
+        }
         LazyKernel {
-            points,
             dim,
             n,
             gamma,
             class,
-            rep,
+            reps,
             rows: (0..k).map(|_| None).collect(),
-            compact: (0..k).map(|_| None).collect(),
         }
     }
 
@@ -196,37 +216,42 @@ impl<'a> LazyKernel<'a> {
         self.n == 0
     }
 
-    /// Row `i` if it has been computed.
-    pub fn cached(&self, i: usize) -> Option<&[f64]> {
-        self.rows[self.class[i]].as_deref()
+    /// The class of point `i`: its place in every row.
+    pub fn class(&self, i: usize) -> usize {
+        self.class[i]
+    }
+
+    /// Row `i` over the classes (after [`KernelRows::prepare`]): K(x_i, x_j) at j's class.
+    pub fn row(&self, i: usize) -> &[f64] {
+        self.rows[self.class[i]].as_deref().expect("row prepared")
     }
 }
 
-impl KernelRows for LazyKernel<'_> {
+impl KernelRows for LazyKernel {
     fn prepare(&mut self, i: usize) {
         let ci = self.class[i];
         if self.rows[ci].is_some() {
             return;
         }
         let d = self.dim;
-        let a = &self.points[i * d..(i + 1) * d];
-        let compact: Box<[f64]> = (0..self.rep.len())
+        // The class's values: those of point i, bit for bit.
+        let a = &self.reps[ci * d..(ci + 1) * d];
+        let row: Box<[f64]> = (0..self.rows.len())
             .map(|c| {
                 if c == ci {
                     1.0
-                } else if let Some(known) = &self.compact[c] {
+                } else if let Some(known) = &self.rows[c] {
                     known[ci]
                 } else {
-                    let r = self.rep[c];
-                    (-self.gamma * sq_dist(a, &self.points[r * d..(r + 1) * d])).exp()
+                    (-self.gamma * sq_dist(a, &self.reps[c * d..(c + 1) * d])).exp()
                 }
             })
             .collect();
-        self.rows[ci] = Some(self.class.iter().map(|&c| compact[c]).collect());
-        self.compact[ci] = Some(compact);
+        self.rows[ci] = Some(row);
     }
-    fn row(&self, i: usize) -> &[f64] {
-        self.rows[self.class[i]].as_deref().expect("row prepared")
+    fn gather(&self, i: usize, cols: &[usize]) -> Box<[f64]> {
+        let row = self.row(i);
+        cols.iter().map(|&c| row[self.class[c]]).collect()
     }
     fn diag(&self, _: usize) -> f64 {
         1.0
@@ -262,6 +287,54 @@ pub fn solve_weighted(
     solve_rows(&mut Dense { k, n: n_all }, rows, labels, weights, p)
 }
 
+/// Lanes of the solver's selection passes: independent running maxima and minima, so that
+/// a pass does not wait on one comparison chain. Each lane keeps the first index of its own
+/// best value (its indices increase), and the lanes are combined by value, a tie going to
+/// the smallest index: the first index of the best value over the pass, which is what one
+/// chain in index order keeps with a strict comparison.
+const LANES: usize = 4;
+
+/// The first `t` of `up` (increasing indices) where `m[t]` is largest, and that value
+/// (`usize::MAX` and −∞ when there is none, or none above −∞).
+fn select_up(m: &[f64], up: &[usize]) -> (f64, usize) {
+    let mut best = [f64::NEG_INFINITY; LANES];
+    let mut at = [usize::MAX; LANES];
+    let n = m.len();
+    if n == 0 {
+        return (f64::NEG_INFINITY, usize::MAX);
+    }
+    let mut quads = up.chunks_exact(LANES);
+    for quad in &mut quads {
+        for q in 0..LANES {
+            let t = quad[q].min(n - 1);
+            if m[t] > best[q] {
+                best[q] = m[t];
+                at[q] = t;
+            }
+        }
+    }
+    for &t in quads.remainder() {
+        let t = t.min(n - 1);
+        if m[t] > best[0] {
+            best[0] = m[t];
+            at[0] = t;
+        }
+    }
+    combine_max(&best, &at)
+}
+
+/// The largest of the lanes' values and its smallest index.
+fn combine_max(best: &[f64; LANES], at: &[usize; LANES]) -> (f64, usize) {
+    let (mut v, mut i) = (f64::NEG_INFINITY, usize::MAX);
+    for q in 0..LANES {
+        if at[q] != usize::MAX && (i == usize::MAX || best[q] > v || (best[q] == v && at[q] < i)) {
+            v = best[q];
+            i = at[q];
+        }
+    }
+    (v, i)
+}
+
 /// As [`solve_weighted`], reading the kernel from any [`KernelRows`].
 pub fn solve_rows<K: KernelRows>(
     k: &mut K,
@@ -276,7 +349,11 @@ pub fn solve_rows<K: KernelRows>(
     let cap: Vec<f64> = weights.iter().map(|w| p.c * w).collect();
     let diag: Vec<f64> = rows.iter().map(|&r| k.diag(r)).collect();
     let mut alpha = vec![0.0; n];
-    let mut grad = vec![-1.0; n];
+    // m_t = −y_t G_t, G the gradient (−1 at the start): the value the selections compare.
+    // With y_t = ±1 the negation and the products by y_t are exact, so G_t = −y_t m_t to the
+    // bit, and the gradient's update G_t += y_t (K_it Δ_i + K_jt Δ_j) is m_t −= K_it Δ_i +
+    // K_jt Δ_j, rounded the same (rounding is symmetric about 0).
+    let mut m: Vec<f64> = y.iter().map(|&yt| -yt * -1.0).collect();
     const TAU: f64 = 1e-12;
     let max_iter = (100 * n).max(10_000);
     let is_up = |a: f64, c: f64, yt: f64| (yt > 0.0 && a < c) || (yt < 0.0 && a > 0.0);
@@ -299,64 +376,67 @@ pub fn solve_rows<K: KernelRows>(
     let fetch = |t: usize, k: &mut K, local: &mut Vec<Option<Box<[f64]>>>| {
         if local[t].is_none() {
             k.prepare(rows[t]);
-            let r = k.row(rows[t]);
-            local[t] = Some(rows.iter().map(|&c| r[c]).collect());
+            local[t] = Some(k.gather(rows[t], rows));
         }
     };
     // Select i: maximal violating in I_up (after the first, in the gradient's update pass).
-    let mut gmax = f64::NEG_INFINITY;
-    let mut i = usize::MAX;
-    for &t in &up {
-        let v = -y[t] * grad[t];
-        if v > gmax {
-            gmax = v;
-            i = t;
-        }
-    }
+    let (mut gmax, mut i) = select_up(&m, &up);
     for _ in 0..max_iter {
         if i == usize::MAX {
             break;
         }
         fetch(i, k, &mut local);
-        // Select j by second-order gain in I_low.
-        let mut gmin = f64::INFINITY;
-        let mut j = usize::MAX;
-        let mut best = f64::INFINITY;
-        {
+        // Select j by second-order gain in I_low: the first of the least −b²/a, and the
+        // least m over I_low.
+        let (gmin, j) = {
             let ki = local[i].as_deref().expect("row fetched");
             let di = diag[i];
             // Slices of length n, so that the pass needs no bound checks.
-            let (ki, y, grad, diag) = (&ki[..n], &y[..n], &grad[..n], &diag[..n]);
-            for &t in &low {
-                {
-                    let t = t.min(n - 1);
-                    let v = -y[t] * grad[t];
-                    if v < gmin {
-                        gmin = v;
+            let (ki, m, diag) = (&ki[..n], &m[..n], &diag[..n]);
+            // The least m in lanes (a minimum's order does not change it); the gain's
+            // best in one chain in index order (it rarely changes, and its bound lets most
+            // points skip the division).
+            let mut gmin = [f64::INFINITY; LANES];
+            let mut best = f64::INFINITY;
+            let mut j = usize::MAX;
+            let mut visit = |q: usize, t: usize| {
+                let t = t.min(n - 1);
+                let v = m[t];
+                if v < gmin[q] {
+                    gmin[q] = v;
+                }
+                let b = gmax - v;
+                if b > 0.0 {
+                    let mut a = di + diag[t] - 2.0 * ki[t];
+                    if a <= 0.0 {
+                        a = TAU;
                     }
-                    let b = gmax - v;
-                    if b > 0.0 {
-                        let mut a = di + diag[t] - 2.0 * ki[t];
-                        if a <= 0.0 {
-                            a = TAU;
-                        }
-                        // −b²/a beats `best` only if b²/a > −best: skip the division when
-                        // b² is below −best × a by more than the products' rounding (the
-                        // quotient then rounds to at most −best, which does not win).
-                        let s = b * b;
-                        let bound = (-best * a) * (1.0 - 1e-12);
-                        if s < bound && bound > 1e-300 {
-                            continue;
-                        }
-                        let obj = -s / a;
-                        if obj < best {
-                            best = obj;
-                            j = t;
-                        }
+                    // −b²/a beats `best` only if b²/a > −best: skip the division when b² is
+                    // below −best × a by more than the products' rounding (the quotient then
+                    // rounds to at most −best, which does not win).
+                    let s = b * b;
+                    let bound = (-best * a) * (1.0 - 1e-12);
+                    if s < bound && bound > 1e-300 {
+                        return;
+                    }
+                    let obj = -s / a;
+                    if obj < best {
+                        best = obj;
+                        j = t;
                     }
                 }
+            };
+            let mut quads = low.chunks_exact(LANES);
+            for quad in &mut quads {
+                for (q, &t) in quad.iter().enumerate() {
+                    visit(q, t);
+                }
             }
-        }
+            for &t in quads.remainder() {
+                visit(0, t);
+            }
+            (gmin.iter().copied().fold(f64::INFINITY, f64::min), j)
+        };
         if gmax - gmin < p.eps || j == usize::MAX {
             break;
         }
@@ -367,13 +447,14 @@ pub fn solve_rows<K: KernelRows>(
         );
         let (ci, cj) = (cap[i], cap[j]);
         let (old_i, old_j) = (alpha[i], alpha[j]);
+        let (grad_i, grad_j) = (-y[i] * m[i], -y[j] * m[j]);
         let qij = y[i] * y[j] * ki[j];
         if y[i] != y[j] {
             let mut quad = diag[i] + diag[j] + 2.0 * qij;
             if quad <= 0.0 {
                 quad = TAU;
             }
-            let delta = (-grad[i] - grad[j]) / quad;
+            let delta = (-grad_i - grad_j) / quad;
             let diff = alpha[i] - alpha[j];
             alpha[i] += delta;
             alpha[j] += delta;
@@ -400,7 +481,7 @@ pub fn solve_rows<K: KernelRows>(
             if quad <= 0.0 {
                 quad = TAU;
             }
-            let delta = (grad[i] - grad[j]) / quad;
+            let delta = (grad_i - grad_j) / quad;
             let sum = alpha[i] + alpha[j];
             alpha[i] -= delta;
             alpha[j] += delta;
@@ -433,26 +514,17 @@ pub fn solve_rows<K: KernelRows>(
             set(&mut low, t, is_low(alpha[t], cap[t], y[t]));
         }
         let (ai, aj) = (y[i] * di, y[j] * dj);
-        for ((g, &yt), (&a, &b)) in grad.iter_mut().zip(&y).zip(ki.iter().zip(kj)) {
-            *g += yt * (a * ai + b * aj);
+        for (mt, (&a, &b)) in m.iter_mut().zip(ki.iter().zip(kj)) {
+            *mt -= a * ai + b * aj;
         }
-        gmax = f64::NEG_INFINITY;
-        i = usize::MAX;
-        let (y, grad) = (&y[..n], &grad[..n]);
-        for &t in &up {
-            let t = t.min(n - 1);
-            let v = -y[t] * grad[t];
-            if v > gmax {
-                gmax = v;
-                i = t;
-            }
-        }
+        (gmax, i) = select_up(&m, &up);
     }
     // rho: mean of y G over free variables, else the middle of the feasible interval.
     let (mut ub, mut lb) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut nfree, mut sfree) = (0usize, 0.0);
     for t in 0..n {
-        let yg = y[t] * grad[t];
+        // y G = y (−y m) = −m, exactly.
+        let yg = -m[t];
         if alpha[t] >= cap[t] {
             if y[t] < 0.0 {
                 ub = ub.min(yg);
