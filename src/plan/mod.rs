@@ -183,6 +183,9 @@ pub mod work {
         pub const WEIGH: u64 = 85;
         /// A successor weighed in one turn of the finite-horizon value iteration.
         pub const SWEEP: u64 = 10;
+        /// A ground action of a planner built (its model and relaxation): 2.8 ms for the
+        /// 2548 actions of a learned twin-vault domain.
+        pub const BUILD: u64 = 2400;
     }
 
     /// Counts `n` steps of weight `w`.
@@ -242,6 +245,30 @@ impl Budget {
         let mut b = Budget::new(limit);
         b.work_end = limit.map(|d| (work::done().saturating_add(units(d, rate)), rate));
         b
+    }
+
+    /// A budget of `limit × rate` units of [`work`] alone, without a time cap (None:
+    /// unlimited); its slices take a cap of their own with [`Budget::capped`].
+    pub fn work_only(limit: Option<Duration>, rate: f64) -> Self {
+        Budget {
+            end: None,
+            work_end: limit.map(|d| (work::done().saturating_add(units(d, rate)), rate)),
+        }
+    }
+
+    /// This budget with a time cap of at most `d` from now.
+    pub fn capped(&self, d: Duration) -> Budget {
+        let now = Budget::new(Some(d)).end;
+        let end = match (self.end, now) {
+            (Some(Mark::Cpu(a)), Some(Mark::Cpu(b))) => Some(Mark::Cpu(a.min(b))),
+            (Some(Mark::Wall(a)), Some(Mark::Wall(b))) => Some(Mark::Wall(a.min(b))),
+            (None, n) => n,
+            (e, _) => e,
+        };
+        Budget {
+            end,
+            work_end: self.work_end,
+        }
     }
 
     /// A budget of `limit` (None: unlimited), counted when `rate` is given.
@@ -353,6 +380,9 @@ pub struct Planner<'t> {
 
 impl<'t> Planner<'t> {
     pub fn new(task: &'t Task, config: &PlannerConfig) -> Self {
+        // Building the model and the relaxation is planning work too (a rollout that replans
+        // around its surprises builds one planner per surprise).
+        work::add_weighed(work::weight::BUILD, task.actions.len() as u64);
         let model = Model::new(task);
         let unit = model.typical_cost();
         let relaxed = heuristic::Relaxed::new(&model, config.heuristic);
@@ -710,6 +740,14 @@ mod tests {
         while !b.expired() {}
         assert!(work::take_capped());
         assert!(!work::take_capped(), "taken once");
+        // A budget of work alone has no cap until a slice takes one.
+        let w = Budget::work_only(Some(Duration::from_secs(1)), 1e15);
+        assert!(!w.expired() && w.remaining().is_some());
+        let c = w
+            .slice(Duration::from_secs(1))
+            .capped(Duration::from_nanos(1));
+        while !c.expired() {}
+        assert!(work::take_capped() && !w.expired());
         // A budget of time alone is not a cap.
         assert!(Budget::new(Some(Duration::ZERO)).expired());
         assert!(!work::take_capped());

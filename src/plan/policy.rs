@@ -110,7 +110,9 @@ pub fn reach(model: &Model, policy: &Policy, init: &[(f64, State)], limit: usize
         };
         r.action[i as usize] = Some(a);
         let mut succ: Vec<(u32, f64)> = Vec::new();
-        for o in model.outcomes(a, &s).iter() {
+        let outs = model.outcomes(a, &s);
+        super::work::add_weighed(super::work::weight::OUTCOME, outs.len() as u64);
+        for o in outs.iter() {
             let t = o.apply(&s);
             let j = add(&t, &mut r, &mut queue);
             match succ.iter_mut().find(|x| x.0 == j) {
@@ -169,7 +171,9 @@ pub fn reach_goal_probability(r: &Reach) -> Option<f64> {
     let order: Vec<usize> = (0..n).rev().filter(|&i| can[i] && !r.goal[i]).collect();
     let sweeps = (200_000_000 / order.len().max(1)).clamp(1_000, 1_000_000);
     let mut converged = order.is_empty();
+    let weighed: usize = order.iter().map(|&i| r.succ[i].len()).sum();
     for _ in 0..sweeps {
+        super::work::add_weighed(super::work::weight::SWEEP, weighed as u64);
         let mut delta: f64 = 0.0;
         for &i in &order {
             let v: f64 = r.succ[i].iter().map(|&(j, q)| q * p[j as usize]).sum();

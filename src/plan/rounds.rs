@@ -128,6 +128,7 @@ pub fn run_rounds_turns(
             }
             reward += outs[pick].reward;
             s = outs[pick].apply(&s);
+            super::work::add_weighed(super::work::weight::OUTCOME, 1);
             t += 1;
         }
         reward_sum += reward;

@@ -146,12 +146,20 @@ pub fn run_in_world<E: Env>(
         ..PlannerConfig::default()
     };
     // The whole run's budget: the first search's own is the same, and what it leaves pays
-    // for the rollouts' replans (counted in work, so that the rollouts do the same on any
-    // machine; its time cap holds the run to the time limit).
-    let total = Budget::with_rate(config.time_limit, config.work_rate);
+    // for the rollouts' replans, counted in work so that the rollouts do the same on any
+    // machine. The time limit caps the planning time itself (the first search and each
+    // replan, not the world's simulation between them).
+    let total = match config.work_rate {
+        Some(r) => Budget::work_only(config.time_limit, r),
+        None => Budget::new(config.time_limit),
+    };
+    let clock = || crate::plan::cpu_time().unwrap_or_else(|| t1.elapsed());
+    let c1 = clock();
     let mut planner = Planner::new(task, &config);
     let result = planner.solve_starts(&task.init);
     let plan_s = t1.elapsed().as_secs_f64();
+    let mut time_left =
+        Duration::from_secs_f64(cfg.time_limit.max(0.0)).saturating_sub(clock() - c1);
     let w_replans = work::done();
     let plan: Vec<String> = result
         .plan
@@ -203,7 +211,10 @@ pub fn run_in_world<E: Env>(
                 all.extend(surprises[seen..].iter().cloned());
                 seen = surprises.len();
                 let a = loop {
-                    let budget = total.slice(Duration::from_secs_f64(REPLAN_SECONDS));
+                    let c = clock();
+                    let replan = Duration::from_secs_f64(REPLAN_SECONDS);
+                    // The cap is a safety net: four times the replan's work at the rate.
+                    let budget = total.slice(replan).capped((replan * 4).min(time_left));
                     let k = all.len().min(MAX_SURPRISES);
                     let a = if k == 0 {
                         planner.act(s, &budget)
@@ -215,6 +226,7 @@ pub fn run_in_world<E: Env>(
                         let p = &mut replanner.as_mut().expect("just set").1;
                         p.act(s, &budget)
                     };
+                    time_left = time_left.saturating_sub(clock().saturating_sub(c));
                     match a {
                         Some(b) if !startable(b) && all.len() < MAX_SURPRISES => {
                             all.push((s.clone(), b));
@@ -288,7 +300,8 @@ pub fn run_in_world<E: Env>(
 pub struct RefineConfig {
     /// Rounds of plan, run, collect, recompile (0: none).
     pub rounds: usize,
-    /// Rollouts of each round's run (the surprises come from them).
+    /// Rollouts of each round's run (the surprises come from them); by default
+    /// [`rollouts_to_see`]`(tolerance, 0.05)`: 59.
     pub rollouts: usize,
     /// Distinct surprise places explored again per round, at most.
     pub places: usize,
@@ -302,15 +315,28 @@ pub struct RefineConfig {
     pub tolerance: f64,
 }
 
+/// The rollouts a round needs so that a world reaching the goal in less than `1 - tolerance`
+/// of them shows at least one failure with probability `1 - risk`: the least n with
+/// `(1 - tolerance)^n <= risk`. At 20 (the default before), a world at 0.86 passed a probe
+/// with no failure and no surprise one time in twenty (the twin vaults, seed 1: 20 of 20 in
+/// the probe, 43 of 50 in the end).
+pub fn rollouts_to_see(tolerance: f64, risk: f64) -> usize {
+    if !(tolerance > 0.0 && tolerance < 1.0 && risk > 0.0 && risk < 1.0) {
+        return 1;
+    }
+    (risk.ln() / (1.0 - tolerance).ln()).ceil().max(1.0) as usize
+}
+
 impl Default for RefineConfig {
     fn default() -> Self {
+        let tolerance = 0.05;
         RefineConfig {
             rounds: 3,
-            rollouts: 20,
+            rollouts: rollouts_to_see(tolerance, 0.05),
             places: 40,
             repeats: 8,
             walk: 12,
-            tolerance: 0.05,
+            tolerance,
         }
     }
 }
@@ -536,4 +562,21 @@ pub fn refine<E: Env + Sync>(
         planning_s,
         time_capped,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_probe_has_enough_rollouts_to_see_a_failing_world_fail() {
+        let n = rollouts_to_see(0.05, 0.05);
+        assert_eq!(n, 59);
+        // A world at 0.95 passes n rollouts without a failure at most 5 % of the time, and
+        // n − 1 would not do.
+        assert!(0.95f64.powi(n as i32) <= 0.05);
+        assert!(0.95f64.powi(n as i32 - 1) > 0.05);
+        assert_eq!(RefineConfig::default().rollouts, n);
+        assert_eq!(rollouts_to_see(0.0, 0.05), 1);
+    }
 }
