@@ -68,6 +68,12 @@ pub struct Args {
     pub format: Format,
 }
 
+/// A probability to six places, never `-0.000000` (a sum of rounded terms can fall a hair
+/// below 0 or above 1).
+pub fn probability(p: f64) -> String {
+    format!("{:.6}", p.clamp(0.0, 1.0) + 0.0)
+}
+
 fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
@@ -316,8 +322,8 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
                 if r.solved { "yes" } else { "no" }
             ));
             s.push_str(&format!(
-                "goal probability: {:.6} ({})\n",
-                r.goal_probability,
+                "goal probability: {} ({})\n",
+                probability(r.goal_probability),
                 if r.exact {
                     "exact, over the policy's reachable graph".to_string()
                 } else {
@@ -338,9 +344,9 @@ pub fn render(task: &Task, o: &Outcome, format: Format) -> String {
             ));
             if let Some(p) = o.goal_probability_within_turns {
                 s.push_str(&format!(
-                    "within {} turns: {:.6} (exact{})\n",
+                    "within {} turns: {} (exact{})\n",
                     o.rounds.turn_limit,
-                    p,
+                    probability(p),
                     if o.turn_aware {
                         "; the rounds follow the finite-horizon optimum, whose actions depend on the turns left"
                     } else {
@@ -451,5 +457,16 @@ pub fn run(args: Args) -> u8 {
         0
     } else {
         1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_probability_prints_without_a_minus_zero() {
+        assert_eq!(super::probability(-1e-17), "0.000000");
+        assert_eq!(super::probability(-0.0), "0.000000");
+        assert_eq!(super::probability(1.0 + 1e-15), "1.000000");
+        assert_eq!(super::probability(0.8385), "0.838500");
     }
 }

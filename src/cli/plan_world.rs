@@ -169,13 +169,17 @@ pub fn run(a: &WorldArgs) -> u8 {
         Format::Text => {
             super::compile::print_summary(c, &a.world.display().to_string());
             super::compile::print_rounds(&loaded.rounds);
-            println!("plan ({} options, the most likely run):", plan.len());
+            if plan.is_empty() && !run.solved {
+                println!("no plan: the model gives the goal probability 0 from the start");
+            } else {
+                println!("plan ({} options, the most likely run):", plan.len());
+            }
             for (i, p) in plan.iter().enumerate() {
                 println!("{:>4} {p}", i + 1);
             }
             println!(
                 "model goal probability: {:.4} ({})",
-                run.goal_probability,
+                run.goal_probability.clamp(0.0, 1.0) + 0.0,
                 if run.exact { "exact" } else { "estimated" }
             );
             println!(
