@@ -82,14 +82,6 @@ impl Scale {
         x * self.divisor[v]
     }
 
-    /// A whole observed vector in the model's units.
-    pub fn vector_to_model(&self, obs: &[f64]) -> Vec<f64> {
-        obs.iter()
-            .enumerate()
-            .map(|(v, &x)| self.to_model(v, x))
-            .collect()
-    }
-
     /// A whole model vector in the world's units.
     pub fn vector_to_world(&self, x: &[f64]) -> Vec<f64> {
         x.iter()

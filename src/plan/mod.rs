@@ -167,9 +167,11 @@ pub mod work {
     }
 
     /// The weight of each kind of step, in units (a unit is about half a nanosecond of the
-    /// reference machine): fitted to the CPU time of 35 searches of the IPPC-2006 corpus and
-    /// learned domains (LRTDP, iLAO*, replanning; 0.05–3 s each), where the units so
-    /// weighed predict the CPU time within 0.75–1.3 of it for all but two.
+    /// reference machine), from a one-off least-squares fit (with per-kind counters not kept
+    /// in the code) to the CPU time of 35 searches of the IPPC-2006 corpus and learned
+    /// domains. What the rate comes to can be checked with `tsc plan DOMAIN PROBLEM
+    /// --deterministic --time-limit 3`, which prints the units and the CPU time: 3.0e9 units
+    /// in 1.0–1.7 s of CPU on zenotravel p10, blocksworld p13 and schedule p13.
     pub mod weight {
         /// An element of a linear scan (the heuristic's per-search reset, FF's helpful actions).
         pub const SCAN: u64 = 15;
@@ -183,8 +185,8 @@ pub mod work {
         pub const WEIGH: u64 = 85;
         /// A successor weighed in one turn of the finite-horizon value iteration.
         pub const SWEEP: u64 = 10;
-        /// A ground action of a planner built (its model and relaxation): 2.8 ms for the
-        /// 2548 actions of a learned twin-vault domain.
+        /// A ground action of a planner built (its model and relaxation), from one timing of
+        /// a learned twin-vault domain (about 2.8 ms for its 2548 actions).
         pub const BUILD: u64 = 2400;
     }
 
