@@ -254,9 +254,10 @@ fn stock_random_walk_milestones() {
 }
 
 /// Exploration at the default budget (40 episodes × 1000 options), plain and novelty-seeking:
-/// how many transitions end with the gold in the bag and at the goal, seeds 0–4. With
-/// `TSC_EXPERIENCE_DIR`, each novelty run is written there (`DIR/seedS`) for `tsc compile
-/// --from-experience`.
+/// how many transitions end with the gold in the bag and at the goal, seeds 0–4; then
+/// novelty-seeking exploration in batches of that budget until a batch after the first goal
+/// (`TSC_NOVELTY_BATCHES`, default 10). With `TSC_EXPERIENCE_DIR`, each batched novelty run is
+/// written there (`DIR/seedS`) for `tsc compile --from-experience`.
 #[test]
 #[ignore]
 fn stock_exploration_plain_and_novelty() {
@@ -278,7 +279,7 @@ fn stock_exploration_plain_and_novelty() {
             bins: env_or("TSC_BINS", NoveltyConfig::default().bins as usize) as f64,
         };
         let plain = explore::explore(&sim, &opts, &config, &mut rng::seeded(seed));
-        let mut novel =
+        let novel =
             explore::explore_novelty(&sim, &opts, &config, &novelty, &mut rng::seeded(seed));
         let var =
             |e: &explore::Experience, n: &str| e.variables.iter().position(|v| v == n).unwrap();
@@ -320,7 +321,26 @@ fn stock_exploration_plain_and_novelty() {
                 first.map(|i| e.transitions[i].episode)
             );
         }
+        // Novelty in batches of the same budget, one archive, until a batch after the first
+        // goal (at most TSC_NOVELTY_BATCHES, default 10): when the goal first comes.
+        let batches = env_or("TSC_NOVELTY_BATCHES", 10);
+        let long = explore::explore_novelty_until_goal(
+            &sim,
+            &opts,
+            &config,
+            &novelty,
+            batches,
+            &mut rng::seeded(seed),
+        );
+        let first_goal = long.transitions.iter().position(|t| t.goal);
+        println!(
+            "    novelty in up to {batches} batches: {} transitions, first goal at transition {first_goal:?} (episode {:?}), {} goal transitions",
+            long.transitions.len(),
+            first_goal.map(|i| long.transitions[i].episode),
+            long.transitions.iter().filter(|t| t.goal).count()
+        );
         if let Ok(dir) = std::env::var("TSC_EXPERIENCE_DIR") {
+            let mut novel = long;
             novel.world = world.clone();
             novel.seed = seed;
             explore::write_dir(

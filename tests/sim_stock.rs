@@ -27,7 +27,6 @@ fn a_jump_rises_22_or_23_steps_of_4_px_then_falls_back() {
         let mut s = on_floor_11(&sim, seed, 5);
         assert!(sim.is_available(&s, jump));
         sim.step(&mut s, jump, &mut rng);
-        assert!(!sim.is_available(&s, jump), "no second jump in the air");
         let mut top = s.y;
         for _ in 0..60 {
             // any move during the jump: here a wiggle that keeps the agent in column 5
@@ -43,6 +42,29 @@ fn a_jump_rises_22_or_23_steps_of_4_px_then_falls_back() {
         assert_eq!(s.y, 526, "back on the floor (the fall stops 2 px above it)");
     }
     assert_eq!(heights.into_iter().collect::<Vec<_>>(), vec![88, 92]);
+}
+
+/// The stock game's jump needs headroom and no ladder below, nothing else: pressed again while
+/// rising it starts over (gym-treasure-game sets the jump's counter on every press), so the
+/// agent rises on until something is overhead (here the floor of row 7, 144 px up).
+#[test]
+fn a_jump_pressed_again_in_mid_air_starts_over() {
+    let sim = stock();
+    let jump = sim.primitive_index("jump").unwrap();
+    for seed in 0..20 {
+        let mut rng = rng::seeded(seed);
+        let mut s = on_floor_11(&sim, seed, 5);
+        let mut top = s.y;
+        for _ in 0..80 {
+            if sim.is_available(&s, jump) {
+                sim.step(&mut s, jump, &mut rng);
+            } else {
+                sim.step(&mut s, sim.primitive_index("go_right").unwrap(), &mut rng);
+            }
+            top = top.min(s.y);
+        }
+        assert_eq!(top, 384, "risen to the ceiling of row 8, seed {seed}");
+    }
 }
 
 #[test]

@@ -150,24 +150,29 @@ pub fn explore_until_goal<E: Env>(
     let mut batch = 1;
     while batch < batches && !exp.transitions.iter().any(|t| t.goal) {
         let more = explore(env, options, config, &mut batch_rng(seed, batch));
-        let offset = u32::try_from(exp.starts.len()).unwrap_or(u32::MAX);
-        exp.starts.extend(more.starts);
-        exp.transitions
-            .extend(more.transitions.into_iter().map(|mut t| {
-                t.episode = t.episode.saturating_add(offset);
-                t
-            }));
-        exp.initiation
-            .extend(more.initiation.into_iter().map(|mut s| {
-                s.episode = s.episode.saturating_add(offset);
-                s
-            }));
+        append(&mut exp, more);
         batch += 1;
     }
     if batch > 1 {
         change_masks(&mut exp, config.change_tolerance);
     }
     exp
+}
+
+/// Appends the episodes of `more` to `exp`, numbered after its own.
+fn append(exp: &mut Experience, more: Experience) {
+    let offset = u32::try_from(exp.starts.len()).unwrap_or(u32::MAX);
+    exp.starts.extend(more.starts);
+    exp.transitions
+        .extend(more.transitions.into_iter().map(|mut t| {
+            t.episode = t.episode.saturating_add(offset);
+            t
+        }));
+    exp.initiation
+        .extend(more.initiation.into_iter().map(|mut s| {
+            s.episode = s.episode.saturating_add(offset);
+            s
+        }));
 }
 
 /// The stream of exploration batch `batch` (≥ 1) of `seed`: independent of the first

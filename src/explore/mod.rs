@@ -29,7 +29,7 @@ pub use collect::{
     ExploreConfig, MAX_OPTIONS,
 };
 pub use io::{read_dir, write_dir, write_dir_described, ReadError};
-pub use novelty::{explore_novelty, NoveltyConfig};
+pub use novelty::{explore_novelty, explore_novelty_until_goal, NoveltyConfig};
 
 /// One option execution.
 #[derive(Debug, Clone, PartialEq)]

@@ -22,13 +22,10 @@
 //! - Same seed, same experience.
 //!
 //! Not the default of `tsc explore` or `tsc compile` (they run [`super::explore_until_goal`]); a library
-//! strategy, measured in `tests/explore_stock.rs`. On the stock map as written (jumps only
-//! from the ground, gold collected by `interact`) it reaches the key on 5 of 5 seeds at 40 ×
-//! 1000 options (uniform choice: 3 of 5) and the open bolt on 3 of 5 (2 of 5), but the gold on
-//! none, at 40 × 1000 or 40 × 5000: the last stretch is a funnel where every wrong option
-//! drops the agent back to the bottom floor. With the stock game's mid-air jump (the
-//! experiment in the test), it picks up the gold on 4 of 5 seeds at 40 × 1000 (uniform
-//! choice: 0 of 5).
+//! strategy, measured in `tests/explore_stock.rs`. On the stock map (with the stock game's
+//! jump, which also starts in mid-air) it holds the gold on 4 of 5 seeds at 40 × 1000 options
+//! (uniform choice: 0 of 5) but reaches the goal on none; in batches with one archive
+//! ([`explore_novelty_until_goal`]) it first reaches the goal in episodes 43–77 on 5 of 5 seeds.
 
 use super::collect::{can_start_set, empty, step_uniform};
 use super::{Experience, ExploreConfig};
@@ -157,6 +154,33 @@ pub fn explore_novelty<E: Env>(
     novelty: &NoveltyConfig,
     rng: &mut Rng,
 ) -> Experience {
+    novelty_run(env, options, config, novelty, 1, rng)
+}
+
+/// [`explore_novelty`] in batches of `config.episodes` episodes, one archive throughout: up
+/// to `batches` batches, stopping at the end of the batch after the first in which a run
+/// reached the world's goal (so that the goal's neighbourhood is explored for a whole batch,
+/// not left at its first transition). On the stock map, the first goal comes in episodes
+/// 43–77 of 1000 options each (seeds 0–4; `tests/explore_stock.rs`).
+pub fn explore_novelty_until_goal<E: Env>(
+    env: &E,
+    options: &[Opt],
+    config: &ExploreConfig,
+    novelty: &NoveltyConfig,
+    batches: usize,
+    rng: &mut Rng,
+) -> Experience {
+    novelty_run(env, options, config, novelty, batches.max(1), rng)
+}
+
+fn novelty_run<E: Env>(
+    env: &E,
+    options: &[Opt],
+    config: &ExploreConfig,
+    novelty: &NoveltyConfig,
+    batches: usize,
+    rng: &mut Rng,
+) -> Experience {
     let options = &options[..options.len().min(super::MAX_OPTIONS)];
     let n = env.variables().len();
     let mut exp = empty(env, options, config);
@@ -169,7 +193,17 @@ pub fn explore_novelty<E: Env>(
     let mut first: Vec<(Vec<f64>, E::State)> = Vec::new();
     let segment = novelty.segment.max(1);
     let mut obs = Vec::new();
-    for episode in 0..config.episodes {
+    // With one batch, the episodes run whatever happens; with more, the run stops at the end
+    // of the batch after the one that first reached the goal.
+    let mut goal_batch: Option<usize> = None;
+    for episode in 0..config.episodes.saturating_mul(batches) {
+        let batch = episode / config.episodes.max(1);
+        if batches > 1
+            && episode % config.episodes.max(1) == 0
+            && goal_batch.is_some_and(|g| g + 1 < batch)
+        {
+            break;
+        }
         let episode_u32 = u32::try_from(episode).unwrap_or(u32::MAX);
         let mut s = env.reset(rng);
         env.observe(&s, &mut obs);
@@ -198,6 +232,9 @@ pub fn explore_novelty<E: Env>(
                 rng,
             ) {
                 break;
+            }
+            if goal_batch.is_none() && exp.transitions.last().is_some_and(|t| t.goal) {
+                goal_batch = Some(batch);
             }
             match &grid {
                 Some(g) => archive.enter(g.cell(&obs), &s, rng),
@@ -262,6 +299,60 @@ observe { x = agent.x / width  y = agent.y / height  lever = h.angle }
             &NoveltyConfig::default(),
             &mut rng::seeded(seed),
         )
+    }
+
+    #[test]
+    fn batched_novelty_stops_one_batch_after_the_first_goal() {
+        // The README's lever world: its goal is a few options from the start.
+        let src = include_str!("../../examples/lever.tw");
+        let sim = match crate::world::load_str("lever.tw", src) {
+            Ok((w, _)) => Simulator::new(w),
+            Err((m, d)) => panic!("{}", crate::diag::render_plain(&m, &d)),
+        };
+        let opts = crate::discover::discover(
+            &sim,
+            &crate::discover::DiscoverConfig::default(),
+            &mut rng::seeded(0),
+        )
+        .opts();
+        let config = ExploreConfig {
+            episodes: 1,
+            options_per_episode: 6,
+            ..ExploreConfig::default()
+        };
+        let novelty = NoveltyConfig::default();
+        let one =
+            explore_novelty_until_goal(&sim, &opts, &config, &novelty, 1, &mut rng::seeded(5));
+        let plain = explore_novelty(&sim, &opts, &config, &novelty, &mut rng::seeded(5));
+        assert_eq!(one, plain, "one batch is the plain run");
+        let mut stopped = 0;
+        for seed in 0..10 {
+            let batches = 12;
+            let e = explore_novelty_until_goal(
+                &sim,
+                &opts,
+                &config,
+                &novelty,
+                batches,
+                &mut rng::seeded(seed),
+            );
+            let first = e
+                .transitions
+                .iter()
+                .find(|t| t.goal)
+                .map(|t| t.episode as usize);
+            let ran = e.starts.len();
+            match first {
+                Some(ep) => {
+                    let batch = ep / config.episodes;
+                    let expect = config.episodes * (batch + 2).min(batches);
+                    assert_eq!(ran, expect, "seed {seed}: first goal in episode {ep}");
+                    stopped += (ran < config.episodes * batches) as usize;
+                }
+                None => assert_eq!(ran, config.episodes * batches, "seed {seed}"),
+            }
+        }
+        assert!(stopped > 0, "no seed stopped early: the rule went untested");
     }
 
     #[test]
