@@ -1,12 +1,14 @@
-//! `tsc check FILE...`: `.tw` worlds one by one, PPDDL files together.
+//! `tsc check FILE...`: `.tw` worlds one by one, PPDDL files together (a file named neither
+//! way is PPDDL when it starts with `(` after `;` comments).
 
-use super::{read_source, report, Format};
+use super::{read_source, report, Format, InputKind};
 use crate::diag::{self, SourceMap};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Files to check: `.tw` worlds, `.ppddl` / `.pddl` domains and problems
+    /// Files to check: `.tw` worlds, PPDDL domains and problems (`.ppddl`, `.pddl`, or any
+    /// other name when the file starts with `(` after `;` comments)
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Output format of the diagnostics
@@ -17,24 +19,14 @@ pub struct Args {
     pub deny_warnings: bool,
 }
 
-enum Kind {
-    World,
-    Ppddl,
-}
-
-fn kind(path: &std::path::Path) -> Option<Kind> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("tw") => Some(Kind::World),
-        Some("ppddl" | "pddl") => Some(Kind::Ppddl),
-        _ => None,
-    }
-}
-
+/// A file is checked as a world when it is `.tw`, as PPDDL when it is `.ppddl` or `.pddl`, and
+/// otherwise as PPDDL when it starts with `(` after `;` comments.
 pub fn run(args: Args) -> u8 {
-    for f in &args.files {
-        if kind(f).is_none() {
+    let kinds: Vec<InputKind> = args.files.iter().map(|f| super::input_kind(f)).collect();
+    for (f, k) in args.files.iter().zip(&kinds) {
+        if *k == InputKind::Unknown && f.exists() {
             eprintln!(
-                "error: I do not know how to check `{}`: expected a `.tw`, `.ppddl` or `.pddl` file",
+                "error: I do not know how to check `{}`: it is not named `.tw`, `.ppddl` or `.pddl`, and it does not start with `(` as PPDDL does",
                 f.display()
             );
             return 2;
@@ -44,7 +36,7 @@ pub fn run(args: Args) -> u8 {
     let mut diags = Vec::new();
     let mut ppddl_files = Vec::new();
     let mut unreadable = false;
-    for f in &args.files {
+    for (f, k) in args.files.iter().zip(&kinds) {
         let id = match read_source(&mut map, f) {
             Ok(id) => id,
             Err(e) => {
@@ -53,10 +45,10 @@ pub fn run(args: Args) -> u8 {
                 continue;
             }
         };
-        match kind(f) {
-            Some(Kind::World) => diags.extend(crate::world::check_source(&mut map, id)),
-            Some(Kind::Ppddl) => ppddl_files.push(id),
-            None => unreachable!("checked above"),
+        match k {
+            InputKind::World => diags.extend(crate::world::check_source(&mut map, id)),
+            // Unknown here is an unreadable file, reported above.
+            InputKind::Ppddl | InputKind::Unknown => ppddl_files.push(id),
         }
     }
     if !ppddl_files.is_empty() {

@@ -389,12 +389,85 @@ pub fn rounds_json(rounds: &[crate::refine::Round]) -> Value {
     )
 }
 
-fn write(path: &Path, text: &str) -> Result<(), u8> {
-    std::fs::write(path, text)
-        .map_err(|e| super::fail(format!("cannot write `{}`: {e}", path.display())))
+/// Every file and directory `tsc compile` writes, from its arguments: the domain (None:
+/// standard output), the problem (None: standard output), and each `--emit` entry.
+struct Paths {
+    domain: Option<PathBuf>,
+    problem: Option<PathBuf>,
+    emits: Vec<(Emit, PathBuf)>,
+}
+
+impl Paths {
+    fn of(args: &Args) -> Paths {
+        let base: PathBuf = match &args.out {
+            Some(p) => p.clone(),
+            None => PathBuf::from(
+                args.world
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "world".into()),
+            ),
+        };
+        let beside = |ext: &str| {
+            let name = base
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            base.with_file_name(format!("{name}.{ext}"))
+        };
+        let mut emits = args.emit.clone();
+        emits.sort();
+        emits.dedup();
+        Paths {
+            domain: args.out.clone(),
+            problem: args
+                .problem
+                .clone()
+                .or_else(|| args.out.as_deref().map(problem_path)),
+            emits: emits
+                .into_iter()
+                .map(|e| {
+                    let p = beside(match e {
+                        Emit::Options => "options",
+                        Emit::Experience => "experience",
+                        Emit::Partitions => "partitions.json",
+                        Emit::Symbols => "symbols.json",
+                        Emit::Report => "report.json",
+                    });
+                    (e, p)
+                })
+                .collect(),
+        }
+    }
+
+    /// Every path with what it is to be.
+    fn all(&self) -> Vec<(&Path, super::output::Kind)> {
+        use super::output::Kind;
+        let files = self.domain.iter().chain(&self.problem);
+        let mut v: Vec<(&Path, Kind)> = files.map(|p| (p.as_path(), Kind::File)).collect();
+        for (e, p) in &self.emits {
+            let kind = match e {
+                Emit::Experience => Kind::Dir {
+                    marker: crate::explore::RUN,
+                },
+                _ => Kind::File,
+            };
+            v.push((p.as_path(), kind));
+        }
+        v
+    }
 }
 
 pub fn run(args: Args) -> u8 {
+    if let Err(code) = super::expect_world(&args.world, "compile") {
+        return code;
+    }
+    let paths = Paths::of(&args);
+    let mut inputs = vec![args.world.as_path()];
+    inputs.extend(args.from_experience.as_deref());
+    if let Err(code) = super::check_outputs(&inputs, &paths.all()) {
+        return code;
+    }
     let style = match args.names {
         Names::Readable => Style::Readable,
         Names::Numeric => Style::Numeric,
@@ -434,77 +507,56 @@ pub fn run(args: Args) -> u8 {
         );
     }
     let world = args.world.display().to_string();
-    let base: PathBuf = match &args.out {
-        Some(p) => p.clone(),
-        None => PathBuf::from(
-            args.world
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "world".into()),
-        ),
-    };
-    let beside = |ext: &str| {
-        let name = base
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        base.with_file_name(format!("{name}.{ext}"))
-    };
-    match &args.out {
+    // Everything is staged first and renamed into place at the end: a failure on the way
+    // leaves every target as it was.
+    let mut out = super::output::Outputs::new();
+    let mut stdout = String::new();
+    match &paths.domain {
         Some(p) => {
-            if let Err(code) = write(p, &c.emitted.domain) {
-                return code;
+            if let Err(e) = out.file(p, c.emitted.domain.as_bytes()) {
+                return super::fail(e);
             }
         }
-        None => print!("{}", c.emitted.domain),
+        None => stdout.push_str(&c.emitted.domain),
     }
-    let problem = args
-        .problem
-        .clone()
-        .or_else(|| args.out.as_deref().map(problem_path));
-    match problem {
+    match &paths.problem {
         Some(p) => {
-            if let Err(code) = write(&p, &c.emitted.problem) {
-                return code;
+            if let Err(e) = out.file(p, c.emitted.problem.as_bytes()) {
+                return super::fail(e);
             }
         }
-        None => print!("\n{}", c.emitted.problem),
+        None => {
+            stdout.push('\n');
+            stdout.push_str(&c.emitted.problem);
+        }
     }
-    let mut emits = args.emit.clone();
-    emits.sort();
-    emits.dedup();
-    for e in emits {
+    for (e, path) in &paths.emits {
         let r = match e {
-            Emit::Options => write(
-                &beside("options"),
-                &c.experience
+            Emit::Options => out.file(
+                path,
+                c.experience
                     .options
                     .iter()
                     .map(|o| format!("{o}\n"))
-                    .collect::<String>(),
+                    .collect::<String>()
+                    .as_bytes(),
             ),
-            Emit::Experience => {
-                let dir = beside("experience");
-                crate::explore::write_dir(&c.experience, &dir)
-                    .map_err(|e| super::fail(format!("cannot write `{}`: {e}", dir.display())))
-            }
-            Emit::Partitions => write(
-                &beside("partitions.json"),
-                &format!("{:#}\n", partitions_json(&c)),
-            ),
-            Emit::Symbols => write(
-                &beside("symbols.json"),
-                &format!("{:#}\n", symbols_json(&c)),
-            ),
-            Emit::Report => write(
-                &beside("report.json"),
-                &format!("{:#}\n", report_json(&c, &world, args.seed)),
+            Emit::Experience => out.dir(path, |dir| crate::explore::write_dir(&c.experience, dir)),
+            Emit::Partitions => out.file(path, format!("{:#}\n", partitions_json(&c)).as_bytes()),
+            Emit::Symbols => out.file(path, format!("{:#}\n", symbols_json(&c)).as_bytes()),
+            Emit::Report => out.file(
+                path,
+                format!("{:#}\n", report_json(&c, &world, args.seed)).as_bytes(),
             ),
         };
-        if let Err(code) = r {
-            return code;
+        if let Err(e) = r {
+            return super::fail(e);
         }
     }
+    if let Err(e) = out.commit() {
+        return super::fail(e);
+    }
+    print!("{stdout}");
     print_summary(&c, &world);
     0
 }

@@ -48,6 +48,7 @@ pub(crate) fn load_world(
     path: &std::path::Path,
     format: Format,
 ) -> Result<(crate::sim::Simulator, crate::diag::SourceMap), u8> {
+    super::expect_world(path, "discover")?;
     match crate::world::load_path(path) {
         Ok((world, map)) => Ok((crate::sim::Simulator::new(world), map)),
         Err((map, diags)) => {

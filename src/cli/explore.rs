@@ -40,6 +40,17 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
+    if let Err(code) = super::expect_world(&args.world, "explore") {
+        return code;
+    }
+    let mut inputs = vec![args.world.as_path()];
+    inputs.extend(args.options.as_deref());
+    let kind = super::output::Kind::Dir {
+        marker: crate::explore::RUN,
+    };
+    if let Err(code) = super::check_outputs(&inputs, &[(&args.out, kind)]) {
+        return code;
+    }
     match super::discover::load_world(&args.world, args.format) {
         Ok((sim, mut map)) => explore_in(&sim, &mut map, &args),
         Err(code) => code,
@@ -123,8 +134,14 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
         }
         .into(),
     );
-    if let Err(e) = crate::explore::write_dir_described(&exp, &extra, &args.out) {
-        return super::fail(format!("cannot write `{}`: {e}", args.out.display()));
+    let mut out = super::output::Outputs::new();
+    let written = out
+        .dir(&args.out, |dir| {
+            crate::explore::write_dir_described(&exp, &extra, dir)
+        })
+        .and_then(|()| out.commit());
+    if let Err(e) = written {
+        return super::fail(e);
     }
     println!(
         "{} transitions and {} initiation samples of {} options in {} episodes written to `{}`",

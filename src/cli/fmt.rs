@@ -14,6 +14,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
+    if let Err(code) = super::expect_ppddl(std::slice::from_ref(&args.file), "fmt") {
+        return code;
+    }
     let mut map = SourceMap::new();
     let id = match read_source(&mut map, &args.file) {
         Ok(id) => id,

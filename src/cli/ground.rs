@@ -21,6 +21,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
+    if let Err(code) = super::expect_ppddl(&args.files, "ground") {
+        return code;
+    }
     let mut map = SourceMap::new();
     let mut ids = Vec::new();
     for f in &args.files {

@@ -9,6 +9,7 @@ pub mod discover;
 pub mod explore;
 pub mod fmt;
 pub mod ground;
+pub mod output;
 pub mod plan;
 pub mod plan_world;
 pub mod simulate;
@@ -113,4 +114,114 @@ pub fn report(map: &crate::diag::SourceMap, diags: &[crate::diag::Diagnostic], f
 pub fn fail(message: impl std::fmt::Display) -> u8 {
     eprintln!("error: {message}");
     1
+}
+
+/// A usage error (the command was given the wrong things): one line on stderr, exit 2.
+pub fn usage(message: impl std::fmt::Display) -> u8 {
+    eprintln!("error: {message}");
+    2
+}
+
+/// What an input file holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputKind {
+    /// A `.tw` world (or module).
+    World,
+    /// PPDDL (`.ppddl`, `.pddl`).
+    Ppddl,
+    /// Neither by its name nor by its first characters (or unreadable).
+    Unknown,
+}
+
+/// What `path` holds: by its extension (`.tw`; `.ppddl`, `.pddl`), else PPDDL when its
+/// content starts as PPDDL does ([`sniff`]; a world is known by its name only).
+pub fn input_kind(path: &std::path::Path) -> InputKind {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("tw") => InputKind::World,
+        Some("ppddl" | "pddl") => InputKind::Ppddl,
+        _ => match std::fs::read(path) {
+            Ok(bytes) if sniff(&String::from_utf8_lossy(&bytes)) == InputKind::Ppddl => {
+                InputKind::Ppddl
+            }
+            _ => InputKind::Unknown,
+        },
+    }
+}
+
+/// What a text is by its first characters: PPDDL starts with `(` (after blank space and `;`
+/// comments), a world with a `//` comment or a word (`use`, `map`, `kind`).
+pub fn sniff(text: &str) -> InputKind {
+    let mut rest = text.trim_start_matches('\u{feff}');
+    loop {
+        rest = rest.trim_start();
+        if rest.starts_with(';') {
+            rest = rest.split_once('\n').map_or("", |x| x.1);
+            continue;
+        }
+        return match rest.chars().next() {
+            Some('(') => InputKind::Ppddl,
+            Some(c) if c.is_alphabetic() => InputKind::World,
+            Some('/') if rest.starts_with("//") => InputKind::World,
+            _ => InputKind::Unknown,
+        };
+    }
+}
+
+/// A usage error unless `path` may be a world (exit 2 for PPDDL given where a world is
+/// needed).
+pub fn expect_world(path: &std::path::Path, command: &str) -> Result<(), u8> {
+    if input_kind(path) == InputKind::Ppddl {
+        return Err(usage(format!(
+            "`{}` is PPDDL, not a world: `tsc {command}` takes a `.tw` world",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// A usage error if one of `paths` is a world where PPDDL is needed (exit 2).
+pub fn expect_ppddl(paths: &[std::path::PathBuf], command: &str) -> Result<(), u8> {
+    for p in paths {
+        if input_kind(p) == InputKind::World {
+            return Err(usage(format!(
+                "`{}` is a `.tw` world, not PPDDL: `tsc {command}` takes PPDDL files{}",
+                p.display(),
+                if command == "plan" {
+                    " (a domain and a problem), or one world alone"
+                } else {
+                    ""
+                }
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the output paths before any work ([`output::check_all`]): the exit code on error.
+pub fn check_outputs(
+    inputs: &[&std::path::Path],
+    outputs: &[(&std::path::Path, output::Kind)],
+) -> Result<(), u8> {
+    output::check_all(inputs, outputs).map_err(|(code, message)| {
+        eprintln!("error: {message}");
+        code
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{sniff, InputKind};
+
+    #[test]
+    fn ppddl_and_worlds_are_told_apart_by_their_first_characters() {
+        assert_eq!(
+            sniff("; a comment\n\n  (define (domain d))"),
+            InputKind::Ppddl
+        );
+        assert_eq!(sniff("// a world\nuse platform\n"), InputKind::World);
+        assert_eq!(sniff("use platform"), InputKind::World);
+        assert_eq!(sniff(""), InputKind::Unknown);
+        assert_eq!(sniff("; only a comment"), InputKind::Unknown);
+        assert_eq!(sniff("#!"), InputKind::Unknown);
+    }
 }

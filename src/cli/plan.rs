@@ -19,12 +19,12 @@ pub struct Args {
     /// PPDDL domain and problem files, or one `.tw` world
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
-    /// The search algorithm
-    #[arg(long, value_enum, default_value_t = Algorithm::Lrtdp)]
-    pub algorithm: Algorithm,
-    /// The heuristic guiding the search
-    #[arg(long, value_enum, default_value_t = HeuristicKind::Ff)]
-    pub heuristic: HeuristicKind,
+    /// For PPDDL: the search algorithm [default: lrtdp]
+    #[arg(long, value_enum)]
+    pub algorithm: Option<Algorithm>,
+    /// For PPDDL: the heuristic guiding the search [default: ff]
+    #[arg(long, value_enum)]
+    pub heuristic: Option<HeuristicKind>,
     /// Seconds for planning and the rounds together: CPU time where the system tells it; for a
     /// world (and with --deterministic) counted in planner work, capped at that much CPU time
     #[arg(long, default_value_t = 60.0, value_parser = parse_seconds)]
@@ -33,40 +33,50 @@ pub struct Args {
     /// machine that does the work within the limit); always on for a world
     #[arg(long)]
     pub deterministic: bool,
-    /// Rounds to run the policy for on the model, as the IPPC does
-    #[arg(long, default_value_t = 30)]
-    pub rounds: usize,
-    /// The turn limit of a round
+    /// For PPDDL: rounds to run the policy for on the model, as the IPPC does [default: 30]
+    #[arg(long, value_name = "N")]
+    pub rounds: Option<usize>,
+    /// The turn limit of a round (for a world: the options one rollout may run)
     #[arg(long, default_value_t = 200)]
     pub turns: usize,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// For a world: episodes to run the policy's options in the world itself
-    #[arg(long, default_value_t = 200)]
-    pub rollouts: usize,
-    /// The cost of giving up in a dead end, in typical step costs (larger: the goal
+    /// For a world: episodes to run the policy's options in the world itself [default: 200]
+    #[arg(long, value_name = "N")]
+    pub rollouts: Option<usize>,
+    /// For PPDDL: the cost of giving up in a dead end, in typical step costs (larger: the goal
     /// probability weighs more against the expected cost). Default: 1000, then, when the
     /// problem asks for the goal probability, a second search with 10^6 that is kept if it
     /// finds a higher one; given, the one penalty is used as it is
     #[arg(long, value_parser = parse_seconds)]
     pub dead_end_penalty: Option<f64>,
     /// Write the plan (the most likely run) to this file, one action a line, for `tsc validate`
+    /// (for a world: on the domain and problem `tsc compile` writes with the same seed and
+    /// --refine). Written only when the run succeeds
     #[arg(long, value_name = "FILE")]
     pub save_plan: Option<PathBuf>,
-    /// Write the policy graph to this file (Graphviz dot)
+    /// Write the policy graph to this file (Graphviz dot). Written only when the run succeeds
     #[arg(long, value_name = "FILE.dot")]
     pub emit_policy: Option<PathBuf>,
     /// For a world: write every option run in the world to this file, one JSON object a line
-    /// (the symbols before and after, the action, how the option ended, the observation)
+    /// (the symbols before and after, the action, how the option ended, the observation),
+    /// whether or not the rollouts reach the goal
     #[arg(long, value_name = "FILE.jsonl")]
     pub trace: Option<PathBuf>,
     /// For a world: rounds of refinement before the final run (plan, run in the world, explore
-    /// again where the model was wrong, recompile); 0 switches it off
-    #[arg(long, default_value_t = 2, value_name = "N")]
-    pub refine: usize,
+    /// again where the model was wrong, recompile); 0 switches it off [default: 2]
+    #[arg(long, value_name = "N")]
+    pub refine: Option<usize>,
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
+
+/// The default of `--rollouts` (a world).
+pub const ROLLOUTS: usize = 200;
+/// The default of `--refine` (a world).
+pub const REFINE: usize = 2;
+/// The default of `--rounds` (PPDDL).
+pub const ROUNDS: usize = 30;
 
 /// A probability to six places, never `-0.000000` (a sum of rounded terms can fall a hair
 /// below 0 or above 1).
@@ -96,8 +106,8 @@ impl Options {
         let time_limit = Duration::from_secs_f64(a.time_limit);
         Options {
             config: PlannerConfig {
-                algorithm: a.algorithm,
-                heuristic: a.heuristic,
+                algorithm: a.algorithm.unwrap_or(Algorithm::Lrtdp),
+                heuristic: a.heuristic.unwrap_or(HeuristicKind::Ff),
                 // The first search may take most of the time; the rest is for replanning.
                 time_limit: Some(time_limit.mul_f64(0.6)),
                 seed: a.seed,
@@ -114,7 +124,7 @@ impl Options {
                 ..PlannerConfig::default()
             },
             time_limit,
-            rounds: a.rounds,
+            rounds: a.rounds.unwrap_or(ROUNDS),
             turns: a.turns,
         }
     }
@@ -418,18 +428,89 @@ pub fn load(files: &[PathBuf], format: Format) -> Result<(SourceMap, Task), u8> 
     }
 }
 
+/// The flags that apply to a world only, with whether each was given.
+fn world_only(a: &Args) -> [(&'static str, bool); 3] {
+    [
+        ("--trace", a.trace.is_some()),
+        ("--rollouts", a.rollouts.is_some()),
+        ("--refine", a.refine.is_some()),
+    ]
+}
+
+/// The flags that apply to PPDDL files only, with whether each was given.
+fn ppddl_only(a: &Args) -> [(&'static str, bool); 4] {
+    [
+        ("--algorithm", a.algorithm.is_some()),
+        ("--heuristic", a.heuristic.is_some()),
+        ("--rounds", a.rounds.is_some()),
+        ("--dead-end-penalty", a.dead_end_penalty.is_some()),
+    ]
+}
+
+/// The flags given among `flags`, with the verb: "`--a` applies", "`--a`, `--b` apply".
+fn given(flags: &[(&str, bool)]) -> Option<String> {
+    let on: Vec<String> = flags
+        .iter()
+        .filter(|f| f.1)
+        .map(|f| format!("`{}`", f.0))
+        .collect();
+    match on.len() {
+        0 => None,
+        1 => Some(format!("{} applies", on[0])),
+        _ => Some(format!("{} apply", on.join(", "))),
+    }
+}
+
 pub fn run(args: Args) -> u8 {
-    if args.files.len() == 1 && args.files[0].extension().is_some_and(|e| e == "tw") {
+    if args.files.len() == 1 && super::input_kind(&args.files[0]) == super::InputKind::World {
+        if let Some(flags) = given(&ppddl_only(&args)) {
+            return super::usage(format!(
+                "{flags} to PPDDL files only, not to a world (`{}`)",
+                args.files[0].display()
+            ));
+        }
+        let (save, dot, trace) = (
+            args.save_plan.as_deref(),
+            args.emit_policy.as_deref(),
+            args.trace.as_deref(),
+        );
+        let outputs: Vec<_> = [save, dot, trace]
+            .into_iter()
+            .flatten()
+            .map(|p| (p, super::output::Kind::File))
+            .collect();
+        if let Err(code) = super::check_outputs(&[&args.files[0]], &outputs) {
+            return code;
+        }
         return super::plan_world::run(&super::plan_world::WorldArgs {
             world: &args.files[0],
-            rollouts: args.rollouts,
+            rollouts: args.rollouts.unwrap_or(ROLLOUTS),
             seed: args.seed,
             format: args.format,
             time_limit: args.time_limit,
             max_options: args.turns,
-            trace: args.trace.as_deref(),
-            refine: args.refine,
+            trace,
+            refine: args.refine.unwrap_or(REFINE),
+            save_plan: save,
+            emit_policy: dot,
         });
+    }
+    if let Err(code) = super::expect_ppddl(&args.files, "plan") {
+        return code;
+    }
+    if let Some(flags) = given(&world_only(&args)) {
+        return super::usage(format!(
+            "{flags} to a world (`tsc plan WORLD.tw`) only, not to PPDDL files"
+        ));
+    }
+    let inputs: Vec<&std::path::Path> = args.files.iter().map(|p| p.as_path()).collect();
+    let outputs: Vec<_> = [args.save_plan.as_deref(), args.emit_policy.as_deref()]
+        .into_iter()
+        .flatten()
+        .map(|p| (p, super::output::Kind::File))
+        .collect();
+    if let Err(code) = super::check_outputs(&inputs, &outputs) {
+        return code;
     }
     let (_map, task) = match load(&args.files, args.format) {
         Ok(x) => x,
@@ -437,26 +518,54 @@ pub fn run(args: Args) -> u8 {
     };
     let opts = Options::from_args(&args);
     let outcome = plan_task(&task, &opts, args.emit_policy.is_some());
-    if let (Some(path), Some(dot)) = (&args.emit_policy, &outcome.dot) {
-        if let Err(e) = std::fs::write(path, dot) {
-            return super::fail(format!("cannot write `{}`: {e}", path.display()));
+    let solved = outcome.result.solved;
+    if solved {
+        let mut out = super::output::Outputs::new();
+        if let (Some(path), Some(dot)) = (&args.emit_policy, &outcome.dot) {
+            if let Err(e) = out.file(path, dot.as_bytes()) {
+                return super::fail(e);
+            }
         }
-    }
-    if let Some(path) = &args.save_plan {
-        let mut text = String::new();
-        for &a in &outcome.result.plan {
-            text.push_str(&task.actions[a].name);
-            text.push('\n');
+        if let Some(path) = &args.save_plan {
+            let names = outcome
+                .result
+                .plan
+                .iter()
+                .map(|&a| task.actions[a].name.as_str());
+            if let Err(e) = out.file(path, plan_text(names).as_bytes()) {
+                return super::fail(e);
+            }
         }
-        if let Err(e) = std::fs::write(path, text) {
-            return super::fail(format!("cannot write `{}`: {e}", path.display()));
+        if let Err(e) = out.commit() {
+            return super::fail(e);
         }
     }
     print!("{}", render(&task, &outcome, args.format));
-    if outcome.result.solved {
+    if solved {
         0
     } else {
+        not_written(
+            &[args.save_plan.as_deref(), args.emit_policy.as_deref()],
+            "no plan reaches the goal",
+        );
         1
+    }
+}
+
+/// A plan file's text: one ground action a line, as `tsc validate` reads it.
+pub fn plan_text<'a>(actions: impl IntoIterator<Item = &'a str>) -> String {
+    let mut text = String::new();
+    for a in actions {
+        text.push_str(a);
+        text.push('\n');
+    }
+    text
+}
+
+/// Says on stderr which of the asked-for files a failed run left as they were.
+pub fn not_written(paths: &[Option<&std::path::Path>], why: &str) {
+    for p in paths.iter().flatten() {
+        eprintln!("note: `{}` was not written: {why}", p.display());
     }
 }
 

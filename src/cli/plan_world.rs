@@ -26,6 +26,10 @@ pub struct WorldArgs<'a> {
     pub trace: Option<&'a Path>,
     /// Rounds of refinement before the final run.
     pub refine: usize,
+    /// Where to write the plan (one ground action a line, as `tsc validate` reads it).
+    pub save_plan: Option<&'a Path>,
+    /// Where to write the final search's policy graph (dot).
+    pub emit_policy: Option<&'a Path>,
 }
 
 /// One line of the trace: an option run of rollout `rollout`.
@@ -59,16 +63,15 @@ fn trace_line(
 }
 
 pub fn run(a: &WorldArgs) -> u8 {
-    let trace = match a.trace.map(std::fs::File::create) {
+    if let Err(code) = super::expect_world(a.world, "plan") {
+        return code;
+    }
+    // Every file goes to a temporary beside it, renamed over it at the end only.
+    let mut outputs = super::output::Outputs::new();
+    let trace = match a.trace.map(|p| outputs.create(p)) {
         None => None,
         Some(Ok(f)) => Some(std::io::BufWriter::new(f)),
-        Some(Err(e)) => {
-            eprintln!(
-                "error: cannot write `{}`: {e}",
-                a.trace.expect("given").display()
-            );
-            return 1;
-        }
+        Some(Err(e)) => return super::fail(e),
     };
     let t0 = Instant::now();
     let rcfg = crate::refine::RefineConfig {
@@ -80,6 +83,7 @@ pub fn run(a: &WorldArgs) -> u8 {
         seed: a.seed,
         time_limit: a.time_limit,
         max_options: a.max_options,
+        emit_policy: false,
     };
     let loaded = match super::compile::load_and_compile(
         a.world,
@@ -128,6 +132,7 @@ pub fn run(a: &WorldArgs) -> u8 {
     // `--time-limit` bounds the planning of the whole command: what the rounds spent is gone.
     let final_cfg = crate::refine::RunConfig {
         time_limit: (a.time_limit - loaded.planning_s).max(0.0),
+        emit_policy: a.emit_policy.is_some(),
         ..run_cfg.clone()
     };
     let run = crate::refine::run_in_world(sim, c, &task, &final_cfg, &mut observe, &mut finished);
@@ -136,11 +141,33 @@ pub fn run(a: &WorldArgs) -> u8 {
     let (plan, successes, plan_s, run_s, rereads) =
         (&run.plan, run.successes, run.plan_s, run.run_s, run.rereads);
     if let Some(e) = trace_error.or_else(|| trace.as_mut().and_then(|w| w.flush().err())) {
-        eprintln!(
-            "error: cannot write `{}`: {e}",
+        return super::fail(format!(
+            "cannot write `{}`: {e}",
             a.trace.expect("a trace was written").display()
-        );
-        return 1;
+        ));
+    }
+    drop(trace);
+    let succeeded = run.solved && successes > 0;
+    // The plan and the policy graph are written by a run that succeeds only; the trace of any
+    // run that went through (it shows why the rollouts failed, when they did).
+    if succeeded {
+        if let (Some(path), Some(dot)) = (a.emit_policy, &run.policy_dot) {
+            if let Err(e) = outputs.file(path, dot.as_bytes()) {
+                return super::fail(e);
+            }
+        }
+        if let Some(path) = a.save_plan {
+            let names = run
+                .plan_actions
+                .iter()
+                .map(|&i| task.actions[i].name.as_str());
+            if let Err(e) = outputs.file(path, super::plan::plan_text(names).as_bytes()) {
+                return super::fail(e);
+            }
+        }
+    }
+    if let Err(e) = outputs.commit() {
+        return super::fail(e);
     }
     let capped = loaded.time_capped || run.time_capped;
     let rate = run.success_rate();
@@ -196,9 +223,17 @@ pub fn run(a: &WorldArgs) -> u8 {
             }
         }
     }
-    if run.solved && successes > 0 {
+    if succeeded {
         0
     } else {
+        super::plan::not_written(
+            &[a.save_plan, a.emit_policy],
+            if run.solved {
+                "no rollout reached the goal in the world"
+            } else {
+                "no plan reaches the goal in the model"
+            },
+        );
         1
     }
 }

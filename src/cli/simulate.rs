@@ -42,6 +42,9 @@ pub fn run(args: Args) -> u8 {
         );
         return 2;
     }
+    if let Err(code) = super::expect_world(&args.world, "simulate") {
+        return code;
+    }
     let (world, mut map) = match crate::world::load_path(&args.world) {
         Ok(x) => x,
         Err((map, diags)) => {

@@ -192,6 +192,7 @@ fn run_job(j: &Job) -> Outcome {
         seed: j.seed,
         time_limit: j.time_limit,
         max_options: j.turns,
+        emit_policy: false,
     };
     let quiet = |_: &str, _: usize, _: usize| {};
     // With 0 rounds, `refine` compiles and grounds once.
@@ -355,6 +356,9 @@ pub fn run(args: Args) -> u8 {
     let mut sims: Vec<(String, Simulator)> = Vec::new();
     let mut bad = false;
     for path in &args.worlds {
+        if let Err(code) = super::expect_world(path, "sweep") {
+            return code;
+        }
         match crate::world::load_path(path) {
             Ok((world, _map)) => sims.push((path.display().to_string(), Simulator::new(world))),
             Err((map, diags)) => {

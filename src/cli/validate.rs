@@ -150,8 +150,39 @@ fn fmt_p(p: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// Why the last file cannot be the plan, when it plainly is not one: a PPDDL definition (the
+/// plan forgotten) or a world.
+fn not_a_plan(path: &std::path::Path) -> Option<String> {
+    let shown = path.display();
+    let missing =
+        "the plan file is missing: `tsc validate DOMAIN PROBLEM PLAN` takes the plan last";
+    if super::input_kind(path) == super::InputKind::World {
+        return Some(format!("`{shown}` is a `.tw` world, not a plan; {missing}"));
+    }
+    let text = std::fs::read(path).ok()?;
+    let text = String::from_utf8_lossy(&text);
+    let is_definition = super::sniff(&text) == super::InputKind::Ppddl && {
+        // Past comments, the first `(` then `define`.
+        let body: String = text
+            .lines()
+            .map(|l| l.split(';').next().unwrap_or(""))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let rest = body.trim_start().trim_start_matches('(').trim_start();
+        rest.get(..6)
+            .is_some_and(|w| w.eq_ignore_ascii_case("define"))
+    };
+    is_definition.then(|| format!("`{shown}` is a PPDDL definition, not a plan; {missing}"))
+}
+
 pub fn run(args: Args) -> u8 {
     let (ppddl, plan_path) = args.files.split_at(args.files.len() - 1);
+    if let Err(code) = super::expect_ppddl(ppddl, "validate") {
+        return code;
+    }
+    if let Some(msg) = not_a_plan(&plan_path[0]) {
+        return super::usage(msg);
+    }
     let (mut map, task) = match super::plan::load(ppddl, args.format) {
         Ok(x) => x,
         Err(code) => return code,

@@ -22,7 +22,8 @@ const VERSION: u64 = 1;
 const TRANSITIONS: &str = "transitions.csv";
 const INITIATION: &str = "initiation.csv";
 const STARTS: &str = "starts.csv";
-const RUN: &str = "run.json";
+/// The run description of an experience directory (its presence says tsc wrote the directory).
+pub const RUN: &str = "run.json";
 
 /// Why an experience directory could not be read: the file, and where in it when known.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -28,7 +28,7 @@ pub use collect::{
     can_start_set, change_masks, explore, explore_until_goal, options_of, pick, run_option,
     ExploreConfig, MAX_OPTIONS,
 };
-pub use io::{read_dir, write_dir, write_dir_described, ReadError};
+pub use io::{read_dir, write_dir, write_dir_described, ReadError, RUN};
 pub use novelty::{explore_novelty, NoveltyConfig};
 
 /// One option execution.

@@ -29,6 +29,8 @@ pub struct RunConfig {
     pub time_limit: f64,
     /// Options one rollout may run at most.
     pub max_options: usize,
+    /// Keep the first search's policy graph in dot ([`WorldRun::policy_dot`]).
+    pub emit_policy: bool,
 }
 
 impl Default for RunConfig {
@@ -38,6 +40,7 @@ impl Default for RunConfig {
             seed: 0,
             time_limit: 30.0,
             max_options: 200,
+            emit_policy: false,
         }
     }
 }
@@ -56,6 +59,10 @@ pub struct Surprise<S> {
 pub struct WorldRun<S> {
     /// The plan of the most likely successful run, one action name each.
     pub plan: Vec<String>,
+    /// The same plan, as the task's ground actions.
+    pub plan_actions: Vec<usize>,
+    /// The first search's policy graph in dot, when [`RunConfig::emit_policy`] asked for it.
+    pub policy_dot: Option<String>,
     pub solved: bool,
     pub goal_probability: f64,
     pub exact: bool,
@@ -125,6 +132,9 @@ fn forbid(task: &Task, surprises: &[(State, usize)]) -> Task {
     t
 }
 
+/// The most states of a policy graph in dot (as `tsc plan DOMAIN PROBLEM --emit-policy`).
+const DOT_STATES: usize = 2000;
+
 /// Plans the task of `c` and runs the policy's options in the world for `cfg.rollouts`
 /// rollouts (each with its own stream of the seed), replanning around surprises. `observe`
 /// sees every option run: (rollout, step); `finished` every rollout's end.
@@ -172,10 +182,15 @@ pub fn run_in_world<E: Env>(
                 .to_string()
         })
         .collect();
+    let policy_dot = cfg.emit_policy.then(|| {
+        crate::plan::policy::to_dot(&planner.model, &result.policy, &task.init, DOT_STATES)
+    });
     let binding = Binding::new(c, task);
     let t2 = Instant::now();
     let mut run = WorldRun {
         plan,
+        plan_actions: result.plan.clone(),
+        policy_dot,
         solved: result.solved,
         goal_probability: result.goal_probability,
         exact: result.exact,
@@ -489,6 +504,7 @@ pub fn refine<E: Env + Sync>(
             rollouts: rcfg.rollouts,
             seed: seed.wrapping_add(1_000_003 * (round as u64 + 1)),
             time_limit: run.time_limit / (2.0 * (rcfg.rounds + 1) as f64),
+            emit_policy: false,
             ..run.clone()
         };
         let r = run_in_world(

@@ -65,6 +65,18 @@ fn is_world_file(f: &ast::File) -> bool {
     })
 }
 
+/// The error of a file with nothing in it but blank space and comments: at its start (1:1).
+fn empty_file(name: &str, file: FileId, text: &str) -> Diagnostic {
+    let what = if text.trim().is_empty() {
+        "the file is empty"
+    } else {
+        "the file holds only comments"
+    };
+    Diagnostic::error("E0007", format!("`{name}` has nothing in it: no map, no definitions"))
+        .at(file, 0..0, what)
+        .with_help("a world uses modules (`use platform`) and adds a map, objects, a start, a goal and a state vector (see `examples/treasure.tw`)")
+}
+
 /// Loads a world, or checks a module: (world, diagnostics, whether the file is a module).
 fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnostic>, bool) {
     let mut module = false;
@@ -77,6 +89,10 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
         match parse::parse_all(f, &text) {
             Ok(ast) => {
                 let is_world = if f == file {
+                    if ast.items.is_empty() {
+                        diags.push(empty_file(map.name(f), f, &text));
+                        return (None, diags, false);
+                    }
                     module = !is_world_file(&ast);
                     !module
                 } else {

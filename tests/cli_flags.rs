@@ -1,0 +1,102 @@
+//! `tsc plan`'s flags for a world and for PPDDL files (issue 11): a world's `--save-plan` and
+//! `--emit-policy` write what they write for a domain and problem, and a flag that applies to
+//! the other kind of input is a usage error (exit 2) rather than silently ignored.
+
+mod cli;
+use cli::tsc;
+use std::path::PathBuf;
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tsc-cli-flags-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &std::path::Path) -> String {
+    p.display().to_string()
+}
+
+const ROADS: &str = "tests/fixtures/plan/roads.ppddl";
+
+#[test]
+fn a_worlds_plan_and_policy_are_written_and_validate_on_the_compiled_domain() {
+    let d = scratch("world");
+    let (plan, dot) = (d.join("w.plan"), d.join("w.dot"));
+    let (code, _, err) = tsc(&[
+        "plan",
+        "examples/treasure.tw",
+        "--refine",
+        "0",
+        "--rollouts",
+        "5",
+        "--save-plan",
+        &s(&plan),
+        "--emit-policy",
+        &s(&dot),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&plan).expect("the plan is written");
+    assert!(text.lines().count() > 5, "{text}");
+    assert!(
+        text.lines().all(|l| l.starts_with('(') && l.ends_with(')')),
+        "{text}"
+    );
+    let graph = std::fs::read_to_string(&dot).expect("the policy is written");
+    assert!(graph.starts_with("digraph {"), "{graph}");
+    // The same seed and refinement give the same domain: `tsc validate` reads the plan back.
+    let domain = d.join("d.ppddl");
+    let (code, _, err) = tsc(&["compile", "examples/treasure.tw", "-o", &s(&domain)]);
+    assert_eq!(code, 0, "{err}");
+    let problem = d.join("d.problem.ppddl");
+    let (code, out, err) = tsc(&["validate", &s(&domain), &s(&problem), &s(&plan)]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("the plan reaches the goal"), "{out}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn world_only_flags_on_ppddl_files_are_usage_errors() {
+    let d = scratch("ppddl");
+    let t = d.join("t.jsonl");
+    for flags in [
+        vec!["--trace", t.to_str().unwrap()],
+        vec!["--rollouts", "7"],
+        vec!["--refine", "0"],
+    ] {
+        let mut args = vec!["plan", ROADS];
+        args.extend(&flags);
+        let (code, out, err) = tsc(&args);
+        assert_eq!(code, 2, "{flags:?}: {err}");
+        assert_eq!(out, "", "{flags:?}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(flags[0]), "{err}");
+        assert!(err.contains("to a world"), "{err}");
+        assert!(err.contains("only"), "{err}");
+    }
+    assert!(!t.exists());
+    let (code, _, err) = tsc(&["plan", ROADS, "--trace", &s(&t), "--rollouts", "7"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`--trace`, `--rollouts` apply"), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn ppddl_only_flags_on_a_world_are_usage_errors() {
+    for flags in [
+        ["--algorithm", "ilao"],
+        ["--heuristic", "add"],
+        ["--rounds", "3"],
+        ["--dead-end-penalty", "50"],
+    ] {
+        let (code, out, err) = tsc(&["plan", "examples/treasure.tw", flags[0], flags[1]]);
+        assert_eq!(code, 2, "{flags:?}: {err}");
+        assert_eq!(out, "");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(flags[0]), "{err}");
+        assert!(err.contains("PPDDL files only"), "{err}");
+    }
+    // And the PPDDL path still takes them.
+    let (code, _, err) = tsc(&["plan", ROADS, "--algorithm", "ilao", "--rounds", "3"]);
+    assert_eq!(code, 0, "{err}");
+}
