@@ -280,13 +280,18 @@ observe { x = agent.x / width  y = agent.y / height  lever = h.angle }
         }
     }
 
-    fn run(sim: &Simulator, seed: u64) -> Experience {
-        let opts = crate::discover::discover(
+    /// The options discovery finds in `sim` (seed 0).
+    fn options(sim: &Simulator) -> Vec<crate::discover::Opt> {
+        crate::discover::discover(
             sim,
             &crate::discover::DiscoverConfig::default(),
             &mut rng::seeded(0),
         )
-        .opts();
+        .opts()
+    }
+
+    fn run(sim: &Simulator, seed: u64) -> Experience {
+        let opts = options(sim);
         let config = ExploreConfig {
             episodes: 6,
             options_per_episode: 200,
@@ -309,12 +314,7 @@ observe { x = agent.x / width  y = agent.y / height  lever = h.angle }
             Ok((w, _)) => Simulator::new(w),
             Err((m, d)) => panic!("{}", crate::diag::render_plain(&m, &d)),
         };
-        let opts = crate::discover::discover(
-            &sim,
-            &crate::discover::DiscoverConfig::default(),
-            &mut rng::seeded(0),
-        )
-        .opts();
+        let opts = options(&sim);
         let config = ExploreConfig {
             episodes: 1,
             options_per_episode: 6,
