@@ -672,3 +672,59 @@ fn a_search_stopped_by_counted_work_gives_the_same_result_every_time() {
         assert_eq!(a.plan, b.plan, "{algorithm:?}");
     }
 }
+
+/// `t` with action `a` forbidden in `s` (a negative condition, as a rollout's replanner adds).
+fn forbidden(t: &Task, a: usize, s: &State) -> Task {
+    let mut f = t.clone();
+    let here = Cond::And(s.atoms().map(Cond::Atom).collect());
+    let pre = std::mem::replace(&mut f.actions[a].precondition, Cond::True);
+    f.actions[a].precondition = Cond::And(vec![pre, Cond::Not(Box::new(here))]);
+    f
+}
+
+#[test]
+fn a_shared_heuristic_cache_answers_a_task_with_a_forbidden_action_without_work() {
+    let t = blocks();
+    let s = t.init[0].1.clone();
+    let f = forbidden(&t, 0, &s);
+    let (mt, mf) = (plan::model::Model::new(&t), plan::model::Model::new(&f));
+    let cache = plan::heuristic::Cache::new(HeuristicKind::Ff);
+    let mut a = plan::heuristic::Relaxed::new(&mt, HeuristicKind::Ff);
+    a.share(&cache);
+    let ha = a.eval_cached(&s);
+    assert_eq!(cache.len(), 1);
+    // The forbidding condition is negative: the relaxation drops it, the value is the same.
+    let mut b = plan::heuristic::Relaxed::new(&mf, HeuristicKind::Ff);
+    assert_eq!(b.eval(&s), ha);
+    b.share(&cache);
+    let w = plan::work::done();
+    assert_eq!(b.eval_cached(&s), ha);
+    assert_eq!(plan::work::done(), w, "a cached value costs no work");
+    // Helpful actions come with the value once asked for, and then from the cache.
+    let (mut h1, mut h2) = (Vec::new(), Vec::new());
+    let v1 = b.eval_helpful(&s, &mut h1);
+    let w = plan::work::done();
+    let v2 = a.eval_helpful(&s, &mut h2);
+    assert_eq!(plan::work::done(), w);
+    assert_eq!((v1, &h1), (v2, &h2));
+    assert!(!h1.is_empty());
+    // A cache of another kind is not used.
+    let mut c = plan::heuristic::Relaxed::new(&mt, HeuristicKind::Max);
+    c.share(&cache);
+    assert_eq!(c.eval_cached(&s), 3.0);
+    // Planners sharing one cache plan as planners without it.
+    for config in configs() {
+        let alone = plan::Planner::new(&f, &config).solve_starts(&f.init);
+        let mut first = plan::Planner::new(&t, &config);
+        let cache = plan::heuristic::Cache::new(config.heuristic);
+        first.share_heuristic(&cache);
+        first.solve_starts(&t.init);
+        let mut second = plan::Planner::new(&f, &config);
+        second.share_heuristic(&cache);
+        let shared = second.solve_starts(&f.init);
+        assert_eq!(
+            (shared.plan, shared.goal_probability),
+            (alone.plan, alone.goal_probability)
+        );
+    }
+}

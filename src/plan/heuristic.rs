@@ -69,9 +69,44 @@ pub struct Relaxed {
     support: Vec<u32>,
     marked: Vec<bool>,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Values shared with other relaxations of the same relaxed task ([`Cache`]).
+    cache: Option<Cache>,
 }
 
 const NONE: u32 = u32::MAX;
+
+/// Heuristic values (and, where asked, FF's helpful actions) by state, shared by planners of
+/// tasks that differ only in negative conditions: the relaxation drops those, so every such
+/// task has the same relaxed task and the same values. A rollout that replans around its
+/// surprises forbids an action in a state with a negative condition, builds a planner for the
+/// new task, and evaluated every state it met again (the vault, seed 5: the heuristic was
+/// ~40 % of a `tsc plan` run). A cache belongs to one heuristic kind; a relaxation of another
+/// kind ignores it.
+#[derive(Debug, Clone)]
+pub struct Cache {
+    kind: HeuristicKind,
+    values: std::rc::Rc<std::cell::RefCell<std::collections::HashMap<State, CacheEntry>>>,
+}
+
+type CacheEntry = (f64, Option<Vec<u32>>);
+
+impl Cache {
+    pub fn new(kind: HeuristicKind) -> Self {
+        Cache {
+            kind,
+            values: Default::default(),
+        }
+    }
+
+    /// States with a value.
+    pub fn len(&self) -> usize {
+        self.values.borrow().len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
 
 /// The disjunctive normal form of a condition's positive part (see the module doc).
 /// An empty list means the condition cannot hold.
@@ -242,6 +277,7 @@ impl Relaxed {
             support: vec![NONE; num_atoms],
             marked: Vec::new(),
             heap: BinaryHeap::new(),
+            cache: None,
         };
         let mut uses: Vec<Vec<u32>> = vec![Vec::new(); num_atoms];
         for (i, (pre, add, c, act)) in ops.iter().enumerate() {
@@ -275,6 +311,50 @@ impl Relaxed {
 
     pub fn num_ops(&self) -> usize {
         self.cost.len()
+    }
+
+    /// Shares values with the other relaxations holding `cache` (of the same relaxed task: the
+    /// caller's promise) when it is of this kind.
+    pub fn share(&mut self, cache: &Cache) {
+        if cache.kind == self.kind {
+            self.cache = Some(cache.clone());
+        }
+    }
+
+    /// [`Relaxed::eval`], answered from the shared cache when it holds `s`.
+    pub fn eval_cached(&mut self, s: &State) -> f64 {
+        let Some(cache) = self.cache.clone() else {
+            return self.eval(s);
+        };
+        if let Some(&(h, _)) = cache.values.borrow().get(s) {
+            return h;
+        }
+        let h = self.eval(s);
+        cache.values.borrow_mut().insert(s.clone(), (h, None));
+        h
+    }
+
+    /// [`Relaxed::eval`] and, when finite, the helpful actions ([`Relaxed::helpful_actions`])
+    /// into `out`; answered from the shared cache when it holds both for `s`.
+    pub fn eval_helpful(&mut self, s: &State, out: &mut Vec<u32>) -> f64 {
+        out.clear();
+        let cache = self.cache.clone();
+        if let Some(c) = &cache {
+            if let Some((h, Some(list))) = c.values.borrow().get(s) {
+                out.extend_from_slice(list);
+                return *h;
+            }
+        }
+        let h = self.eval(s);
+        if h.is_finite() {
+            self.helpful_actions(s, out);
+        }
+        if let Some(c) = &cache {
+            c.values
+                .borrow_mut()
+                .insert(s.clone(), (h, Some(out.clone())));
+        }
+        h
     }
 
     /// The estimated cost from `s` to the goal; infinite when the relaxation cannot reach it.

@@ -378,6 +378,8 @@ pub struct Planner<'t> {
     rng: crate::rng::Rng,
     epsilon: f64,
     replanner: Option<replan::Replanner>,
+    /// Heuristic values shared with other planners ([`Planner::share_heuristic`]).
+    cache: Option<heuristic::Cache>,
 }
 
 impl<'t> Planner<'t> {
@@ -397,7 +399,18 @@ impl<'t> Planner<'t> {
             epsilon: config.epsilon * unit,
             config: config.clone(),
             replanner: None,
+            cache: None,
         }
+    }
+
+    /// Shares heuristic values with the other planners holding `cache`. Only for tasks that
+    /// differ from theirs in negative conditions alone (a rollout's replanners, each forbidding
+    /// actions where they surprised): those have the same relaxation
+    /// ([`heuristic::Cache`]). The plans are the same as without the cache but for the work a
+    /// budget counts, which a cached value does not cost.
+    pub fn share_heuristic(&mut self, cache: &heuristic::Cache) {
+        self.space.heuristic.share(cache);
+        self.cache = Some(cache.clone());
     }
 
     /// Searches from a distribution of start states until solved or the budget runs out.
@@ -432,8 +445,9 @@ impl<'t> Planner<'t> {
 
     fn replan_act(&mut self, s: &State, budget: &Budget) -> Option<usize> {
         let model = &self.model;
+        let cache = self.cache.as_ref();
         self.replanner
-            .get_or_insert_with(|| replan::Replanner::new(model))
+            .get_or_insert_with(|| replan::Replanner::new(model, cache))
             .act(model, s, budget)
     }
 

@@ -26,9 +26,15 @@ pub struct Replanner {
 }
 
 impl Replanner {
-    pub fn new(model: &Model) -> Self {
+    /// A replanner; its heuristic shares values through `cache` when given (see
+    /// [`super::heuristic::Cache`]).
+    pub fn new(model: &Model, cache: Option<&super::heuristic::Cache>) -> Self {
+        let mut heuristic = Relaxed::new(model, HeuristicKind::Ff);
+        if let Some(c) = cache {
+            heuristic.share(c);
+        }
         Replanner {
-            heuristic: Relaxed::new(model, HeuristicKind::Ff),
+            heuristic,
             path_actions: HashMap::new(),
             max_nodes: 1_000_000,
             searches: 0,
@@ -109,11 +115,10 @@ impl Replanner {
                 path.reverse();
                 return Some(path);
             }
-            let h = self.heuristic.eval(&s);
+            let h = self.heuristic.eval_helpful(&s, &mut helpful);
             if !h.is_finite() {
                 continue;
             }
-            self.heuristic.helpful_actions(&s, &mut helpful);
             model.applicable_actions(&s, &mut acts);
             for &a in &acts {
                 let preferred = helpful.binary_search(&a).is_ok();

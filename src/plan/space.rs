@@ -81,7 +81,7 @@ impl Space {
             (self.goal_value, false)
         } else {
             self.evaluations += 1;
-            let h = self.heuristic.eval(s);
+            let h = self.heuristic.eval_cached(s);
             if h.is_finite() {
                 ((h + self.goal_value).min(self.dead_value), false)
             } else {

@@ -166,6 +166,10 @@ pub fn run_in_world<E: Env>(
     let clock = || crate::plan::cpu_time().unwrap_or_else(|| t1.elapsed());
     let c1 = clock();
     let mut planner = Planner::new(task, &config);
+    // One cache of heuristic values for the run: the rollouts' replanners forbid actions with
+    // negative conditions, which the relaxation drops, so every planner here has its values.
+    let cache = crate::plan::heuristic::Cache::new(config.heuristic);
+    planner.share_heuristic(&cache);
     let result = planner.solve_starts(&task.init);
     let plan_s = t1.elapsed().as_secs_f64();
     let mut time_left =
@@ -236,7 +240,9 @@ pub fn run_in_world<E: Env>(
                     } else {
                         if replanner.as_ref().map(|r| r.0) != Some(k) {
                             let t = slots[k - 1].get_or_init(|| forbid(task, &all[..k]));
-                            replanner = Some((k, Planner::new(t, &config)));
+                            let mut p = Planner::new(t, &config);
+                            p.share_heuristic(&cache);
+                            replanner = Some((k, p));
                         }
                         let p = &mut replanner.as_mut().expect("just set").1;
                         p.act(s, &budget)
