@@ -683,7 +683,7 @@ fn forbidden(t: &Task, a: usize, s: &State) -> Task {
 }
 
 #[test]
-fn a_shared_heuristic_cache_answers_a_task_with_a_forbidden_action_without_work() {
+fn a_shared_heuristic_cache_answers_a_task_with_a_forbidden_action_for_a_lookup() {
     let t = blocks();
     let s = t.init[0].1.clone();
     let f = forbidden(&t, 0, &s);
@@ -699,13 +699,17 @@ fn a_shared_heuristic_cache_answers_a_task_with_a_forbidden_action_without_work(
     b.share(&cache);
     let w = plan::work::done();
     assert_eq!(b.eval_cached(&s), ha);
-    assert_eq!(plan::work::done(), w, "a cached value costs no work");
+    assert_eq!(
+        plan::work::done() - w,
+        plan::work::weight::CACHED,
+        "a cached value costs a lookup, not an evaluation"
+    );
     // Helpful actions come with the value once asked for, and then from the cache.
     let (mut h1, mut h2) = (Vec::new(), Vec::new());
     let v1 = b.eval_helpful(&s, &mut h1);
     let w = plan::work::done();
     let v2 = a.eval_helpful(&s, &mut h2);
-    assert_eq!(plan::work::done(), w);
+    assert_eq!(plan::work::done() - w, plan::work::weight::CACHED);
     assert_eq!((v1, &h1), (v2, &h2));
     assert!(!h1.is_empty());
     // A cache of another kind is not used.

@@ -326,10 +326,12 @@ impl Relaxed {
         let Some(cache) = self.cache.clone() else {
             return self.eval(s);
         };
+        super::work::add_weighed(super::work::weight::CACHED, 1);
         if let Some(&(h, _)) = cache.values.borrow().get(s) {
             return h;
         }
         let h = self.eval(s);
+        super::work::add_weighed(super::work::weight::CACHED, 1);
         cache.values.borrow_mut().insert(s.clone(), (h, None));
         h
     }
@@ -340,6 +342,7 @@ impl Relaxed {
         out.clear();
         let cache = self.cache.clone();
         if let Some(c) = &cache {
+            super::work::add_weighed(super::work::weight::CACHED, 1);
             if let Some((h, Some(list))) = c.values.borrow().get(s) {
                 out.extend_from_slice(list);
                 return *h;
@@ -350,6 +353,7 @@ impl Relaxed {
             self.helpful_actions(s, out);
         }
         if let Some(c) = &cache {
+            super::work::add_weighed(super::work::weight::CACHED, 1);
             c.values
                 .borrow_mut()
                 .insert(s.clone(), (h, Some(out.clone())));

@@ -188,6 +188,12 @@ pub mod work {
         /// A ground action of a planner built (its model and relaxation), from one timing of
         /// a learned twin-vault domain (about 2.8 ms for its 2548 actions).
         pub const BUILD: u64 = 2400;
+        /// A heuristic value looked up in, or entered into, a shared cache
+        /// ([`super::super::heuristic::Cache`]): a state hashed and compared or cloned, about
+        /// a third of an outcome's cost (not fitted: set so that a run whose values come
+        /// from the cache still counts its time; twin seed 1's refinement probe stopped on
+        /// its time cap with cached lookups uncounted).
+        pub const CACHED: u64 = 300;
     }
 
     /// Counts `n` steps of weight `w`.

@@ -123,6 +123,8 @@ const REPLAN_SECONDS: f64 = 0.5;
 
 /// `task` with each action of `surprises` forbidden in the state where it surprised.
 fn forbid(task: &Task, surprises: &[(State, usize)]) -> Task {
+    // A copy of the task costs about what a planner's build does per action.
+    work::add_weighed(work::weight::BUILD, task.actions.len() as u64);
     let mut t = task.clone();
     for (s, a) in surprises {
         let here = Cond::And(s.atoms().map(Cond::Atom).collect());
