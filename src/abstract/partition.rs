@@ -577,8 +577,6 @@ pub fn split_by_start(
     // (G, the gap between the two neighbouring values, the threshold).
     type Threshold = (f64, f64, f64);
     let mut best: Option<(f64, usize, Vec<Threshold>)> = None;
-    // The same over every threshold, whatever its sides' distance (see below).
-    let mut best_any: Option<(f64, usize, Vec<Threshold>)> = None;
     let mut order: Vec<usize> = (0..n).collect();
     let mut left = vec![0.0f64; k];
     for v in 0..dim {
@@ -586,7 +584,6 @@ pub fn split_by_start(
         order.sort_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
         left.iter_mut().for_each(|x| *x = 0.0);
         let mut cands = Vec::new();
-        let mut any = Vec::new();
         for (j, &i) in order.iter().enumerate().take(n - 1) {
             left[slot(labelled[i].1)] += 1.0;
             let (nl, nr) = (j + 1, n - j - 1);
@@ -613,24 +610,13 @@ pub fn split_by_start(
             if tv >= params.split_distance {
                 cands.push((g, b - a, 0.5 * (a + b)));
             }
-            any.push((g, b - a, 0.5 * (a + b)));
         }
-        for (list, slot) in [(cands, &mut best), (any, &mut best_any)] {
-            let top = list.iter().map(|c| c.0).fold(f64::NEG_INFINITY, f64::max);
-            if !list.is_empty() && slot.as_ref().is_none_or(|(bg, _, _)| top > *bg) {
-                *slot = Some((top, v, list));
-            }
+        let top = cands.iter().map(|c| c.0).fold(f64::NEG_INFINITY, f64::max);
+        if !cands.is_empty() && best.as_ref().is_none_or(|(bg, _, _)| top > *bg) {
+            best = Some((top, v, cands));
         }
     }
     let quantile = chi_square_quantile(params.split_alpha, k - 1);
-    // No threshold both significant and far enough apart: an outcome may still depend on the
-    // start through an interaction that no single threshold shows at full distance (a gate on
-    // one floor shut by a lever: "go left" ends at the gate on that floor with the lever up,
-    // at the wall everywhere else; the floor alone or the lever alone moves the share by 0.1).
-    // The most significant threshold is then tried: its split is kept when a side splits on,
-    // at last at the full distance, and undone otherwise.
-    let tentative = !matches!(&best, Some((g, _, _)) if *g > quantile);
-    let best = if tentative { best_any } else { best };
     match best {
         Some((g, v, cands)) if g > quantile => {
             // Where the start values leave a gap, the outcome counts on either side of any
@@ -650,13 +636,10 @@ pub fn split_by_start(
                 })
                 .1;
             let (lo, hi): (Vec<_>, Vec<_>) = labelled
-                .iter()
-                .partition(|&&(t, _)| exp.transitions[t].state[v] < at);
+                .into_iter()
+                .partition(|&(t, _)| exp.transitions[t].state[v] < at);
             let mut leaves = split_by_start(exp, lo, params);
             leaves.extend(split_by_start(exp, hi, params));
-            if tentative && leaves.len() <= 2 {
-                return vec![labelled];
-            }
             leaves
         }
         _ => vec![labelled],
@@ -1280,67 +1263,6 @@ pub(crate) mod tests {
                 let x = rng::uniform(&mut r, 0.1, 0.4);
                 let y = rng::uniform(&mut r, 0.0, 1.0);
                 let next = if rng::chance(&mut r, 0.7) { 0.6 } else { 0.8 };
-                transition(vec![x, y], vec![next, y], -1.0)
-            })
-            .collect();
-        let exp = experience(&["x", "y"], "jump", ts);
-        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(2));
-        assert_eq!(p.partitions.len(), 1);
-        assert_eq!(p.partitions[0].outcomes.len(), 2);
-    }
-
-    /// Going left ends at a gate on one floor of seven when the lever is up, at the wall
-    /// everywhere else (the vault, seed 15: gate_b, shut by a lever, on floor 5). No single
-    /// threshold sets the two ends' shares 0.2 apart (the lever alone: 1/7; a floor
-    /// threshold: at most 1/8), yet the floors and then the lever do: each leaf must hold
-    /// one end, not "the wall, 0.93; the gate, 0.07".
-    #[test]
-    fn an_outcome_that_depends_on_two_start_variables_together_is_split_out() {
-        let mut r = rng::seeded(8);
-        let mut ts = Vec::new();
-        let mut labelled = Vec::new();
-        for i in 0..3000 {
-            let floor = (rng::below(&mut r, 7) as f64 + 0.5) / 7.0;
-            let up = rng::chance(&mut r, 0.5);
-            let lever = if up {
-                rng::uniform(&mut r, 0.85, 1.0)
-            } else {
-                rng::uniform(&mut r, 0.0, 0.15)
-            };
-            let x = rng::uniform(&mut r, 0.6, 0.9);
-            let gate = up && (floor - 3.5 / 7.0).abs() < 1e-9;
-            let end = if gate { 0.45 } else { 0.05 };
-            ts.push(transition(
-                vec![x, floor, lever],
-                vec![end, floor, lever],
-                -1.0,
-            ));
-            labelled.push((i, gate as usize));
-        }
-        let exp = experience(&["x", "floor", "lever"], "go_left", ts);
-        let leaves = split_by_start(&exp, labelled, &PartitionParams::default());
-        assert!(leaves.len() > 1);
-        for leaf in &leaves {
-            let gates = leaf.iter().filter(|&&(_, l)| l == 1).count();
-            assert!(
-                gates == 0 || gates == leaf.len(),
-                "a mixed leaf: {gates} of {}",
-                leaf.len()
-            );
-        }
-    }
-
-    /// An outcome share that differs a little with the start (0.6 against 0.7 of 4000 runs:
-    /// significant, 0.1 apart) and no further: a split tried there is undone.
-    #[test]
-    fn a_small_dependence_on_the_start_with_nothing_behind_it_stays_whole() {
-        let mut r = rng::seeded(9);
-        let ts = (0..4000)
-            .map(|_| {
-                let x = rng::uniform(&mut r, 0.1, 0.4);
-                let y = rng::uniform(&mut r, 0.0, 1.0);
-                let p = if y < 0.5 { 0.6 } else { 0.7 };
-                let next = if rng::chance(&mut r, p) { 0.6 } else { 0.8 };
                 transition(vec![x, y], vec![next, y], -1.0)
             })
             .collect();
