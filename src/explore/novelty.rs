@@ -154,7 +154,7 @@ pub fn explore_novelty<E: Env>(
     novelty: &NoveltyConfig,
     rng: &mut Rng,
 ) -> Experience {
-    novelty_run(env, options, config, novelty, 1, rng)
+    explore_novelty_until_goal(env, options, config, novelty, 1, rng)
 }
 
 /// [`explore_novelty`] in batches of `config.episodes` episodes, one archive throughout: up
@@ -170,17 +170,7 @@ pub fn explore_novelty_until_goal<E: Env>(
     batches: usize,
     rng: &mut Rng,
 ) -> Experience {
-    novelty_run(env, options, config, novelty, batches.max(1), rng)
-}
-
-fn novelty_run<E: Env>(
-    env: &E,
-    options: &[Opt],
-    config: &ExploreConfig,
-    novelty: &NoveltyConfig,
-    batches: usize,
-    rng: &mut Rng,
-) -> Experience {
+    let batches = batches.max(1);
     let options = &options[..options.len().min(super::MAX_OPTIONS)];
     let n = env.variables().len();
     let mut exp = empty(env, options, config);
