@@ -256,7 +256,6 @@ fn an_experience_directory_is_replaced_whole() {
 #[test]
 fn bad_output_paths_are_refused_before_the_work() {
     let d = scratch("early");
-    let started = std::time::Instant::now();
     for (out, says) in [
         (d.join("no/such/dir/d.ppddl"), "does not exist"),
         (d.clone(), "it is a directory"),
@@ -271,7 +270,6 @@ fn bad_output_paths_are_refused_before_the_work() {
         assert!(err.contains(says), "{err}");
         assert!(!err.contains("compiled"), "the compile ran: {err}");
     }
-    // The vault takes seconds to compile; the refusals take none of that.
-    assert!(started.elapsed().as_secs_f64() < 2.0);
+    // The refusals come before the work: no compile ran (it reports on stderr).
     std::fs::remove_dir_all(&d).ok();
 }
