@@ -237,7 +237,9 @@ pub fn choose(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
     }
     let mut out = if k * 4 < n {
         // Few of many: the same swaps on a sparse copy of 0..n (the positions moved so far).
-        let mut moved: std::collections::HashMap<usize, usize> = Default::default();
+        // (Only looked up: the hasher does not change the draw.)
+        let mut moved: std::collections::HashMap<usize, usize, svm::BuildMix> =
+            std::collections::HashMap::with_capacity_and_hasher(2 * k, svm::BuildMix);
         for i in 0..k {
             let j = i + rng::below(rng, (n - i) as u64) as usize;
             let vi = moved.get(&i).copied().unwrap_or(i);

@@ -132,6 +132,11 @@ pub struct LazyKernel {
     /// ‖a − b‖² sums the same squares as ‖b − a‖², so a new row reads what the rows before
     /// it computed). Point j's value in point i's row is at j's class.
     rows: Vec<Option<Box<[f64]>>>,
+    /// Per variable: every class's value of it (the classes' values by columns), so that a
+    /// row's squared distances accumulate one variable at a time over all the classes.
+    cols: Vec<f64>,
+    /// Scratch: a row's squared distances.
+    dist: Vec<f64>,
 }
 
 /// Per row of `points` (n rows of `dim`): the index of its class, rows with bitwise equal
@@ -153,12 +158,13 @@ pub fn classes(points: &[f64], dim: usize, n: usize) -> (Vec<usize>, Vec<usize>)
     (class, rep)
 }
 
-/// A fast hasher for the bit patterns of [`classes`] (a multiply–rotate mix per word; the
-/// map is only looked up, so its iteration order does not matter).
+/// A fast hasher for the bit patterns of [`classes`] and the indices of
+/// [`super::precondition::choose`] (a multiply–rotate mix per word; the maps are only
+/// looked up, so their iteration order does not matter).
 #[derive(Clone, Copy, Default)]
-struct BuildMix;
+pub(crate) struct BuildMix;
 
-struct Mix(u64);
+pub(crate) struct Mix(u64);
 
 impl std::hash::BuildHasher for BuildMix {
     type Hasher = Mix;
@@ -198,6 +204,12 @@ impl LazyKernel {
         for &r in &rep {
             reps.extend_from_slice(&points[r * dim..(r + 1) * dim]);
         }
+        let mut cols = vec![0.0; k * dim];
+        for c in 0..k {
+            for v in 0..dim {
+                cols[v * k + c] = reps[c * dim + v];
+            }
+        }
         LazyKernel {
             dim,
             n,
@@ -205,6 +217,8 @@ impl LazyKernel {
             class,
             reps,
             rows: (0..k).map(|_| None).collect(),
+            cols,
+            dist: vec![0.0; k],
         }
     }
 
@@ -236,17 +250,20 @@ impl KernelRows for LazyKernel {
         let d = self.dim;
         // The class's values: those of point i, bit for bit.
         let a = &self.reps[ci * d..(ci + 1) * d];
-        let row: Box<[f64]> = (0..self.rows.len())
-            .map(|c| {
-                if c == ci {
-                    1.0
-                } else if let Some(known) = &self.rows[c] {
-                    known[ci]
-                } else {
-                    (-self.gamma * sq_dist(a, &self.reps[c * d..(c + 1) * d])).exp()
-                }
-            })
-            .collect();
+        let k = self.rows.len();
+        // ‖a − b‖² summed over the variables in order, as `sq_dist` sums it (its start, ±0,
+        // adds to the first square exactly: a square is never −0), for every class at once.
+        let dist = &mut self.dist[..k];
+        dist.fill(0.0);
+        squared_distances(dist, a, &self.cols);
+        let mut row = vec![0.0; k].into_boxed_slice();
+        for (c, (r, &x)) in row.iter_mut().zip(dist.iter()).enumerate() {
+            *r = match &self.rows[c] {
+                Some(known) => known[ci],
+                None => (-self.gamma * x).exp(),
+            };
+        }
+        row[ci] = 1.0;
         self.rows[ci] = Some(row);
     }
     fn gather(&self, i: usize, cols: &[usize]) -> Box<[f64]> {
@@ -256,6 +273,71 @@ impl KernelRows for LazyKernel {
     fn diag(&self, _: usize) -> f64 {
         1.0
     }
+}
+
+/// Adds to `dist[c]` the squared differences from `a` of the points whose values are the
+/// columns of `cols` (per variable of `a`, every point's value), one variable after another
+/// (the order in which [`sq_dist`] sums them).
+fn squared_distances(dist: &mut [f64], a: &[f64], cols: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if wide() {
+        // SAFETY: the CPU has AVX2 (checked at run time).
+        unsafe { squared_distances_avx2(dist, a, cols) };
+        return;
+    }
+    squared_distances_plain(dist, a, cols);
+}
+
+#[inline(always)]
+fn squared_distances_plain(dist: &mut [f64], a: &[f64], cols: &[f64]) {
+    let k = dist.len();
+    for (v, &av) in a.iter().enumerate() {
+        let col = &cols[v * k..(v + 1) * k];
+        for (x, &b) in dist.iter_mut().zip(col) {
+            let t = av - b;
+            *x += t * t;
+        }
+    }
+}
+
+/// [`squared_distances_plain`] compiled for AVX2: four lanes of the same IEEE operations
+/// (no fused multiply-add: Rust does not contract), so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn squared_distances_avx2(dist: &mut [f64], a: &[f64], cols: &[f64]) {
+    squared_distances_plain(dist, a, cols)
+}
+
+/// The gradient's update of the solver, m_t −= K_it a_i + K_jt a_j.
+fn update(m: &mut [f64], ki: &[f64], kj: &[f64], ai: f64, aj: f64) {
+    #[cfg(target_arch = "x86_64")]
+    if wide() {
+        // SAFETY: the CPU has AVX2 (checked at run time).
+        unsafe { update_avx2(m, ki, kj, ai, aj) };
+        return;
+    }
+    update_plain(m, ki, kj, ai, aj);
+}
+
+#[inline(always)]
+fn update_plain(m: &mut [f64], ki: &[f64], kj: &[f64], ai: f64, aj: f64) {
+    for (mt, (&a, &b)) in m.iter_mut().zip(ki.iter().zip(kj)) {
+        *mt -= a * ai + b * aj;
+    }
+}
+
+/// [`update_plain`] for AVX2 (the same operations, so the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn update_avx2(m: &mut [f64], ki: &[f64], kj: &[f64], ai: f64, aj: f64) {
+    update_plain(m, ki, kj, ai, aj)
+}
+
+/// Whether the CPU has AVX2 (and the loops above take their four-lane form).
+#[cfg(target_arch = "x86_64")]
+fn wide() -> bool {
+    static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *WIDE.get_or_init(|| std::is_x86_feature_detected!("avx2"))
 }
 
 /// Fits on a precomputed kernel matrix `k` (n × n) over the rows `rows` of it; returns
@@ -514,9 +596,7 @@ pub fn solve_rows<K: KernelRows>(
             set(&mut low, t, is_low(alpha[t], cap[t], y[t]));
         }
         let (ai, aj) = (y[i] * di, y[j] * dj);
-        for (mt, (&a, &b)) in m.iter_mut().zip(ki.iter().zip(kj)) {
-            *mt -= a * ai + b * aj;
-        }
+        update(&mut m, &ki[..n], &kj[..n], ai, aj);
         (gmax, i) = select_up(&m, &up);
     }
     // rho: mean of y G over free variables, else the middle of the feasible interval.
