@@ -478,28 +478,32 @@ struct Neighbours {
     tab: Vec<f64>,
     /// Per evaluated positive, per point: the squared distance over all the variables.
     full: Vec<f64>,
-    /// The evaluated positives (indices into the sample).
+    /// The evaluated positives (points).
     from: Vec<usize>,
-    /// Every positive of the sample (indices, increasing), and every negative.
-    positives: Vec<usize>,
-    negatives: Vec<usize>,
-    labels: Vec<bool>,
+    /// The points are numbered negatives first, then positives, each in the sample's order
+    /// (so that the passes over the negatives read contiguous values): the negatives are
+    /// points 0..`negatives`, the positives the rest.
+    negatives: usize,
+    n: usize,
     k: usize,
 }
 
 impl Neighbours {
     fn new(sample: &Sample, vars: &[usize], k: usize, max_points: usize) -> Neighbours {
         let n = sample.points.len();
-        let from: Vec<usize> = (0..n)
-            .filter(|&i| sample.labels[i])
-            .take(max_points)
+        // The sample's points in this numbering: negatives, then positives.
+        let order: Vec<usize> = (0..n)
+            .filter(|&i| !sample.labels[i])
+            .chain((0..n).filter(|&i| sample.labels[i]))
             .collect();
+        let negatives = (0..n).filter(|&i| !sample.labels[i]).count();
+        let from: Vec<usize> = (negatives..n).take(max_points).collect();
         // Per variable: its distinct values (by bits) and each point's.
         let mut at: Vec<Vec<usize>> = Vec::with_capacity(vars.len());
         let mut values: Vec<f64> = Vec::new();
         let mut offset: Vec<usize> = Vec::with_capacity(vars.len());
         for &v in vars {
-            let col: Vec<f64> = sample.points.iter().map(|p| p[v]).collect();
+            let col: Vec<f64> = order.iter().map(|&i| sample.points[i][v]).collect();
             let (class, rep) = super::svm::classes(&col, 1, n);
             let base = values.len();
             offset.push(base);
@@ -512,7 +516,7 @@ impl Neighbours {
             let t = &mut tab[a * width..(a + 1) * width];
             for (vp, &v) in vars.iter().enumerate() {
                 let w = sample.range[v];
-                let x = sample.points[i][v];
+                let x = sample.points[order[i]][v];
                 let end = offset.get(vp + 1).copied().unwrap_or(width);
                 for u in offset[vp]..end {
                     t[u] = if w > 0.0 {
@@ -540,16 +544,15 @@ impl Neighbours {
             tab,
             full,
             from,
-            positives: (0..n).filter(|&i| sample.labels[i]).collect(),
-            negatives: (0..n).filter(|&i| !sample.labels[i]).collect(),
-            labels: sample.labels.clone(),
+            negatives,
+            n,
             k,
         }
     }
 
     /// The score over the variables except the one at position `skip` of `vars` (none: all).
     fn separated(&self, skip: Option<usize>) -> f64 {
-        let (n, w) = (self.labels.len(), self.width);
+        let (n, w) = (self.n, self.width);
         match skip {
             None => self.score(|a, j| self.full[a * n + j]),
             Some(v) => {
@@ -564,7 +567,7 @@ impl Neighbours {
 
     /// The score over the variables at the positions of `vars` where `used` is true.
     fn separated_on(&self, used: &[bool]) -> f64 {
-        let (n, w) = (self.labels.len(), self.width);
+        let (n, w) = (self.n, self.width);
         let cols: Vec<&[usize]> = self
             .at
             .iter()
@@ -587,7 +590,8 @@ impl Neighbours {
         if self.from.is_empty() {
             return 1.0;
         }
-        let n = self.labels.len();
+        let n = self.n;
+        let nn = self.negatives;
         let mut total = 0.0;
         for (a, &i) in self.from.iter().enumerate() {
             if n < 2 || self.k == 0 {
@@ -597,16 +601,18 @@ impl Neighbours {
             // The nearest negative, in four independent minima (one chain would wait on
             // every comparison); the order of a minimum does not change it.
             let mut low = [f64::INFINITY; 4];
-            let mut quads = self.negatives.chunks_exact(4);
-            for quad in &mut quads {
-                for (q, &j) in quad.iter().enumerate() {
-                    let x = dist(a, j);
-                    low[q] = if x < low[q] { x } else { low[q] };
+            let mut j = 0;
+            while j + 4 <= nn {
+                for (q, l) in low.iter_mut().enumerate() {
+                    let x = dist(a, j + q);
+                    *l = if x < *l { x } else { *l };
                 }
+                j += 4;
             }
-            for &j in quads.remainder() {
+            while j < nn {
                 let x = dist(a, j);
                 low[0] = if x < low[0] { x } else { low[0] };
+                j += 1;
             }
             let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
             // The neighbours (every point within the k-th distance of another point) are
@@ -616,7 +622,7 @@ impl Neighbours {
             // have fl(d + 1e-9) < negative, all of them positives (a negative's d is at
             // least the nearest's): a count, with no k nearest to sort, that can stop at k.
             let mut count = 0usize;
-            for &j in &self.positives {
+            for j in nn..n {
                 if j != i && dist(a, j) + 1e-9 < negative {
                     count += 1;
                     if count >= k {
