@@ -63,6 +63,7 @@ fn world_only_flags_on_ppddl_files_are_usage_errors() {
         vec!["--trace", t.to_str().unwrap()],
         vec!["--rollouts", "7"],
         vec!["--refine", "0"],
+        vec!["--from-experience", "tests/fixtures"],
     ] {
         let mut args = vec!["plan", ROADS];
         args.extend(&flags);

@@ -380,3 +380,51 @@ fn a_state_variable_that_is_not_finite_is_a_located_error() {
     assert!(!d.join("x.ppddl").exists());
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Goal transitions in an experience directory (`transitions.csv`'s `goal` column).
+fn goal_runs(dir: &std::path::Path) -> usize {
+    let text = std::fs::read_to_string(dir.join("transitions.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let g = header.iter().position(|h| *h == "goal").unwrap();
+    lines.filter(|l| l.split(',').nth(g) == Some("1")).count()
+}
+
+/// Where uniform exploration's budget never reaches the goal, `auto` (the compile's default)
+/// explores novelty-seeking instead and gets there; `uniform` alone does not.
+#[test]
+fn exploration_falls_back_to_novelty_when_uniform_choice_never_reaches_the_goal() {
+    let d = temp("strategy");
+    let budget = [
+        "--episodes",
+        "1",
+        "--options-per-episode",
+        "6",
+        "--batches",
+        "1",
+    ];
+    let mut runs = Vec::new();
+    for strategy in ["uniform", "auto", "novelty"] {
+        let out = d.join(strategy);
+        let _ = std::fs::remove_dir_all(&out);
+        let mut args = vec!["explore", "examples/lever.tw", "-o", out.to_str().unwrap()];
+        args.extend(budget);
+        args.extend(["--strategy", strategy]);
+        let r = tsc(&args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        runs.push((
+            goal_runs(&out),
+            std::fs::read(out.join("transitions.csv")).unwrap(),
+        ));
+    }
+    assert_eq!(
+        runs[0].0, 0,
+        "uniform choice reached the goal on this budget"
+    );
+    assert!(runs[1].0 > 0, "auto never reached the goal");
+    assert_eq!(
+        runs[1].1, runs[2].1,
+        "auto's fallback is novelty-seeking exploration"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -100,6 +100,8 @@ fn explore_goes_on_in_batches_while_the_goal_is_not_reached() {
         "3",
         "--options-per-episode",
         "200",
+        "--strategy",
+        "uniform",
         "-o",
         dir.to_str().unwrap(),
     ]);
@@ -126,6 +128,8 @@ fn explore_writes_experience_that_reads_back() {
         "2",
         "--batches",
         "1",
+        "--strategy",
+        "uniform",
         "-o",
         d,
     ]);
@@ -154,6 +158,8 @@ fn explore_writes_experience_that_reads_back() {
         "2",
         "--batches",
         "1",
+        "--strategy",
+        "uniform",
         "-o",
         dir2.to_str().unwrap(),
     ]);

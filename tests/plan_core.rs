@@ -732,3 +732,79 @@ fn a_shared_heuristic_cache_answers_a_task_with_a_forbidden_action_for_a_lookup(
         );
     }
 }
+
+/// A planner that forbids an action where it surprised (`Planner::forbidding`, what a
+/// rollout's replanners are) plans as a planner built for the task with the forbidding
+/// condition written into the action's precondition, and the two models agree on every
+/// state's applicable actions.
+#[test]
+fn a_planner_forbidding_an_action_plans_as_one_built_for_the_rewritten_task() {
+    let t = blocks();
+    // The first state on the plan's path with a choice: its action forbidden there.
+    let m = plan::model::Model::new(&t);
+    let path = plan::Planner::new(&t, &PlannerConfig::default())
+        .solve_starts(&t.init)
+        .plan;
+    let mut s = t.init[0].1.clone();
+    let mut acts = Vec::new();
+    let mut first = usize::MAX;
+    for &a in &path {
+        m.applicable_actions(&s, &mut acts);
+        if acts.len() > 1 {
+            first = a;
+            break;
+        }
+        s = m.outcomes(a, &s)[0].apply(&s);
+    }
+    assert_ne!(first, usize::MAX, "no choice on the plan's path");
+    let mut configs = configs();
+    configs.push(PlannerConfig {
+        algorithm: Algorithm::Replan,
+        ..PlannerConfig::default()
+    });
+    let f = forbidden(&t, first, &s);
+    for config in configs {
+        let rewritten = plan::Planner::new(&f, &config).solve_starts(&f.init);
+        let mut base = plan::Planner::new(&t, &config);
+        let derived = base.forbidding(&[(s.clone(), first)]).solve_starts(&t.init);
+        assert_eq!(
+            (&derived.plan, derived.goal_probability),
+            (&rewritten.plan, rewritten.goal_probability),
+            "{config:?}"
+        );
+        let unforbidden = plan::Planner::new(&t, &config).solve_starts(&t.init);
+        assert_ne!(
+            (&derived.plan, derived.goal_probability),
+            (&unforbidden.plan, unforbidden.goal_probability),
+            "{config:?}: nothing was forbidden"
+        );
+    }
+    // Applicable actions, over the states a random walk meets.
+    let (mf, mt) = (plan::model::Model::new(&f), plan::model::Model::new(&t));
+    let md = mt.forbidding(&[(s.clone(), first)]);
+    let mut rng = tsc::rng::seeded(3);
+    let start = t.init[0].1.clone();
+    let mut x = start.clone();
+    let (mut a1, mut a2) = (Vec::new(), Vec::new());
+    let mut forbidden_seen = 0;
+    for _ in 0..500 {
+        mf.applicable_actions(&x, &mut a1);
+        md.applicable_actions(&x, &mut a2);
+        assert_eq!(a1, a2);
+        for a in 0..t.actions.len() {
+            assert_eq!(mf.applicable(a, &x), md.applicable(a, &x));
+        }
+        if x == s {
+            forbidden_seen += 1;
+            assert!(!a2.contains(&(first as u32)));
+        }
+        if a1.is_empty() {
+            x = start.clone();
+            continue;
+        }
+        let a = a1[tsc::rng::below(&mut rng, a1.len() as u64) as usize] as usize;
+        let outs = mf.outcomes(a, &x);
+        x = outs[0].apply(&x);
+    }
+    assert!(forbidden_seen > 0, "the walk never met the forbidden state");
+}

@@ -208,12 +208,22 @@ fn refuted(q: f64, runs: u32) -> bool {
     q > 0.0 && (q.powi(runs as i32) < REFUTED || runs > MAX_REPEATS)
 }
 
+/// Whether `runs` runs of one action from one abstract state in one rollout, with results that
+/// differ, refute the model all the same: the policy came back to that state and chose the
+/// same action more than [`MAX_REPEATS`] times, a cycle through states the model tells apart
+/// (the stock map's ledges: the agent went round a jump, a walk and a fall, landing a few
+/// pixels apart each time, for the rest of its 200 options).
+fn cycled(runs: u32) -> bool {
+    runs > MAX_REPEATS
+}
+
 /// Whether the run of action `a` from `state` to `next`, with the earlier runs of the same
 /// action from the same state in `repeats`, refutes the model: every run led to the same
 /// state, which the model gives probability q < 1, and q to the number of runs is below
 /// [`REFUTED`]. A rare outcome the model foresees as likely-to-be-escaped but that happens
 /// every time (a door the exploration saw open and rarely closed) would otherwise have the
-/// policy loop through it forever; counted as a surprise, the caller plans around it.
+/// policy loop through it forever; counted as a surprise, the caller plans around it. Runs
+/// with different results refute it once they are a cycle ([`cycled`]).
 fn repeated_unlikely(
     task: &Task,
     state: &State,
@@ -229,7 +239,7 @@ fn repeated_unlikely(
     }
     e.0 += 1;
     if e.1.is_none() {
-        return false;
+        return cycled(e.0);
     }
     let q: f64 = task.actions[a]
         .outcomes(state)
@@ -389,7 +399,16 @@ fn advance(
 
 #[cfg(test)]
 mod tests {
-    use super::refuted;
+    use super::{cycled, refuted};
+
+    /// Coming back to a state and choosing the same action, whatever the results, is a
+    /// cycle past [`super::MAX_REPEATS`] runs.
+    #[test]
+    fn a_state_left_the_same_way_too_often_is_a_cycle() {
+        assert!(!cycled(1));
+        assert!(!cycled(super::MAX_REPEATS));
+        assert!(cycled(super::MAX_REPEATS + 1));
+    }
 
     /// Two failed lever pulls in a row (the model: 0.18 each; the world: 0.2) are no
     /// refutation; four of an outcome the model calls rare (0.1) are, and so is any result

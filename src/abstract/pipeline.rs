@@ -22,6 +22,8 @@ pub struct CompileConfig {
     /// Batches of `explore`'s budget at most, while no run reaches the goal
     /// ([`crate::explore::explore_until_goal`]).
     pub explore_batches: usize,
+    /// How exploration chooses its options ([`Strategy`]).
+    pub strategy: Strategy,
     pub params: Params,
     pub style: Style,
 }
@@ -30,12 +32,32 @@ pub struct CompileConfig {
 /// budget.
 pub const EXPLORE_BATCHES: usize = 4;
 
+/// Batches of novelty-seeking exploration at most, when uniform exploration's
+/// [`EXPLORE_BATCHES`] never reached the goal ([`Strategy::Auto`]).
+pub const NOVELTY_BATCHES: usize = 10;
+
+/// How exploration picks the options it runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Strategy {
+    /// A uniform choice among the options that can start, in batches until the goal is
+    /// reached ([`crate::explore::explore_until_goal`]): the reference's exploration.
+    Uniform,
+    /// Novelty-seeking: return to rarely seen cells of the observed state
+    /// ([`crate::explore::explore_novelty_until_goal`]), in batches until the goal is reached.
+    Novelty,
+    /// Uniform; when none of its batches reached the goal, novelty-seeking instead (its
+    /// experience replaces the uniform one).
+    #[default]
+    Auto,
+}
+
 impl Default for CompileConfig {
     fn default() -> Self {
         CompileConfig {
             discover: DiscoverConfig::default(),
             explore: ExploreConfig::default(),
             explore_batches: EXPLORE_BATCHES,
+            strategy: Strategy::default(),
             params: Params::default(),
             style: Style::default(),
         }
@@ -194,6 +216,39 @@ fn non_finite(exp: &Experience) -> Option<CompileError> {
     Some(CompileError::NonFinite(i, name, v, count))
 }
 
+/// Exploration as a compile runs it: `batches` batches of `config` at most while no run
+/// reaches the goal, the options chosen by `strategy`. `tsc explore` runs the same.
+pub fn explore_by<E: Env>(
+    env: &E,
+    opts: &[Opt],
+    config: &ExploreConfig,
+    batches: usize,
+    strategy: Strategy,
+    seed: u64,
+) -> Experience {
+    let novelty = |env: &E| {
+        crate::explore::explore_novelty_until_goal(
+            env,
+            opts,
+            config,
+            &crate::explore::NoveltyConfig::default(),
+            NOVELTY_BATCHES,
+            &mut crate::rng::seeded(seed),
+        )
+    };
+    match strategy {
+        Strategy::Novelty => novelty(env),
+        Strategy::Uniform | Strategy::Auto => {
+            let exp = crate::explore::explore_until_goal(env, opts, config, batches, seed);
+            if strategy == Strategy::Uniform || exp.transitions.iter().any(|t| t.goal) {
+                exp
+            } else {
+                novelty(env)
+            }
+        }
+    }
+}
+
 /// Compiles `env`; `experience` given: skip discovery and exploration and learn from it.
 pub fn compile<E: Env + Sync>(
     env: &E,
@@ -237,11 +292,12 @@ pub fn compile<E: Env + Sync>(
             }
             let t = Instant::now();
             progress("explore", 0, 1);
-            let mut exp = crate::explore::explore_until_goal(
+            let mut exp = explore_by(
                 env,
                 &opts,
                 &config.explore,
                 config.explore_batches,
+                config.strategy,
                 seed,
             );
             exp.world = world.to_string();

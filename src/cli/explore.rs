@@ -34,6 +34,12 @@ pub struct Args {
     /// fresh stream), up to this many batches in all (as `tsc compile` does; 1: never)
     #[arg(long, default_value_t = crate::abstraction::pipeline::EXPLORE_BATCHES, value_parser = clap::value_parser!(usize))]
     pub batches: usize,
+    /// How options are chosen: uniformly among those that can start; novelty-seeking (return
+    /// to rarely seen cells of the observed state every 20 options, up to 10 batches until
+    /// the goal); auto: uniform, and novelty-seeking instead when no uniform batch reached
+    /// the goal (as `tsc compile` does)
+    #[arg(long, value_enum, default_value_t)]
+    pub strategy: crate::abstraction::pipeline::Strategy,
     /// Format of the diagnostics
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -110,8 +116,14 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
         step_cap: args.step_cap,
         change_tolerance: args.change_tolerance,
     };
-    let mut exp =
-        crate::explore::explore_until_goal(env, &opts, &config, args.batches.max(1), args.seed);
+    let mut exp = crate::abstraction::pipeline::explore_by(
+        env,
+        &opts,
+        &config,
+        args.batches.max(1),
+        args.strategy,
+        args.seed,
+    );
     exp.world = args.world.display().to_string();
     exp.seed = args.seed;
     let mut extra = serde_json::Map::new();
@@ -122,6 +134,10 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
     extra.insert("step_cap".into(), args.step_cap.into());
     extra.insert("batches".into(), args.batches.max(1).into());
     extra.insert("change_tolerance".into(), args.change_tolerance.into());
+    extra.insert(
+        "strategy".into(),
+        format!("{:?}", args.strategy).to_lowercase().into(),
+    );
     extra.insert(
         "reward".into(),
         "-1 per primitive step of the option execution".into(),

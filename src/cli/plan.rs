@@ -67,6 +67,10 @@ pub struct Args {
     /// again where the model was wrong, recompile); 0 switches it off [default: 2]
     #[arg(long, value_name = "N")]
     pub refine: Option<usize>,
+    /// For a world: learn from the experience `tsc explore` (or `tsc compile --emit
+    /// experience`) wrote in this directory instead of discovering and exploring
+    #[arg(long, value_name = "DIR")]
+    pub from_experience: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
@@ -429,9 +433,10 @@ pub fn load(files: &[PathBuf], format: Format) -> Result<(SourceMap, Task), u8> 
 }
 
 /// The flags that apply to a world only, with whether each was given.
-fn world_only(a: &Args) -> [(&'static str, bool); 3] {
+fn world_only(a: &Args) -> [(&'static str, bool); 4] {
     [
         ("--trace", a.trace.is_some()),
+        ("--from-experience", a.from_experience.is_some()),
         ("--rollouts", a.rollouts.is_some()),
         ("--refine", a.refine.is_some()),
     ]
@@ -493,6 +498,7 @@ pub fn run(args: Args) -> u8 {
             refine: args.refine.unwrap_or(REFINE),
             save_plan: save,
             emit_policy: dot,
+            from_experience: args.from_experience.as_deref(),
         });
     }
     if let Err(code) = super::expect_ppddl(&args.files, "plan") {

@@ -30,6 +30,8 @@ pub struct WorldArgs<'a> {
     pub save_plan: Option<&'a Path>,
     /// Where to write the final search's policy graph (dot).
     pub emit_policy: Option<&'a Path>,
+    /// Learn from this experience directory instead of discovering and exploring.
+    pub from_experience: Option<&'a Path>,
 }
 
 /// One line of the trace: an option run of rollout `rollout`.
@@ -88,7 +90,7 @@ pub fn run(a: &WorldArgs) -> u8 {
     let loaded = match super::compile::load_and_compile(
         a.world,
         a.seed,
-        None,
+        a.from_experience,
         Style::Readable,
         a.format,
         (a.refine > 0).then_some(super::compile::Refining {

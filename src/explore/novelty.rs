@@ -21,11 +21,13 @@
 //!   next rows start from the restored state.
 //! - Same seed, same experience.
 //!
-//! Not the default of `tsc explore` or `tsc compile` (they run [`super::explore_until_goal`]); a library
-//! strategy, measured in `tests/explore_stock.rs`. On the stock map (with the stock game's
-//! jump, which also starts in mid-air) it holds the gold on 4 of 5 seeds at 40 × 1000 options
-//! (uniform choice: 0 of 5) but reaches the goal on none; in batches with one archive
-//! ([`explore_novelty_until_goal`]) it first reaches the goal in episodes 43–77 on 5 of 5 seeds.
+//! `tsc compile` and `tsc explore` (`--strategy auto`, the default) run it when uniform choice
+//! ([`super::explore_until_goal`]) reached the goal in none of its batches; its experience then
+//! replaces the uniform one ([`crate::abstraction::pipeline::explore_by`]). On the stock map
+//! (with the stock game's jump, which also starts in mid-air) it holds the gold on 4 of 5
+//! seeds at 40 × 1000 options (uniform choice: 0 of 5) but reaches the goal on none; in
+//! batches with one archive ([`explore_novelty_until_goal`]) it first reaches the goal in
+//! episodes 43–77 on 5 of 5 seeds (`tests/explore_stock.rs`).
 
 use super::collect::{can_start_set, empty, step_uniform};
 use super::{Experience, ExploreConfig};

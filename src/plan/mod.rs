@@ -409,6 +409,38 @@ impl<'t> Planner<'t> {
         }
     }
 
+    /// A planner for this planner's task with each action of `pairs` forbidden in the states
+    /// that hold every atom of its state ([`Model::forbidding`]): what a planner built for the
+    /// task with `(not (and atoms…))` added to those preconditions finds, without building the
+    /// model and the relaxation again (the relaxation drops negative conditions, so it is
+    /// this one's). It starts with an empty search space and shares this planner's heuristic
+    /// cache.
+    pub fn forbidding(&mut self, pairs: &[(State, usize)]) -> Planner<'t> {
+        // Copying a relaxation is linear in the task; the model's core is shared.
+        work::add_weighed(work::weight::SCAN, self.model.task.actions.len() as u64);
+        let model = self.model.forbidding(pairs);
+        // The determinise-and-replan fallback's relaxation, built here once for all the
+        // planners forbidding actions, when the fallback can run.
+        let replanner =
+            (self.config.fallback || self.config.algorithm == Algorithm::Replan).then(|| {
+                work::add_weighed(work::weight::SCAN, self.model.task.actions.len() as u64);
+                let (m, cache) = (&self.model, self.cache.as_ref());
+                self.replanner
+                    .get_or_insert_with(|| replan::Replanner::new(m, cache))
+                    .fresh()
+            });
+        let space = Space::new(&model, self.space.heuristic.clone(), self.space.dead_value);
+        Planner {
+            model,
+            space,
+            rng: crate::rng::seeded(self.config.seed),
+            epsilon: self.epsilon,
+            config: self.config.clone(),
+            replanner,
+            cache: self.cache.clone(),
+        }
+    }
+
     /// Shares heuristic values with the other planners holding `cache`. Only for tasks that
     /// differ from theirs in negative conditions alone (a rollout's replanners, each forbidding
     /// actions where they surprised): those have the same relaxation

@@ -81,9 +81,21 @@ fn has_when(e: &Effect) -> bool {
 }
 
 /// The compiled task.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Model<'t> {
     pub task: &'t Task,
+    /// What the model compiled from the task, shared by the models that forbid actions in
+    /// states ([`Model::forbidding`]).
+    core: std::sync::Arc<Core>,
+    /// (state, action): `action` is not applicable in any state holding every atom of `state`,
+    /// as if `(not (and atoms…))` were added to its precondition.
+    forbidden: Vec<(State, u32)>,
+    /// Step-cost scale: costs are rewards negated, floored at this (reward metric), or 1.
+    pub reward_metric: bool,
+}
+
+#[derive(Debug)]
+struct Core {
     pre: Vec<Test>,
     goal: Test,
     /// Outcome lists of actions whose effect has no `when`.
@@ -92,8 +104,6 @@ pub struct Model<'t> {
     by_atom: Vec<Vec<u32>>,
     /// Actions whose precondition requires no atom.
     unindexed: Vec<u32>,
-    /// Step-cost scale: costs are rewards negated, floored at this (reward metric), or 1.
-    pub reward_metric: bool,
 }
 
 /// The smallest step cost under the reward metric (a zero or positive reward costs this).
@@ -132,13 +142,34 @@ impl<'t> Model<'t> {
         }
         Model {
             task,
-            pre,
-            goal: Test::compile(&task.goal),
-            fixed,
-            by_atom,
-            unindexed,
+            core: std::sync::Arc::new(Core {
+                pre,
+                goal: Test::compile(&task.goal),
+                fixed,
+                by_atom,
+                unindexed,
+            }),
+            forbidden: Vec::new(),
             reward_metric: task.metric == Metric::MaximizeReward,
         }
+    }
+
+    /// This model with each action of `pairs` forbidden in every state that holds all the
+    /// atoms of its state: the model of the task with `(not (and atoms…))` added to those
+    /// actions' preconditions, without compiling the task again (the compiled core is shared).
+    pub fn forbidding(&self, pairs: &[(State, usize)]) -> Model<'t> {
+        let mut m = self.clone();
+        m.forbidden
+            .extend(pairs.iter().map(|(s, a)| (s.clone(), *a as u32)));
+        m
+    }
+
+    /// Whether `a` is forbidden in `s` ([`Model::forbidding`]).
+    #[inline]
+    fn forbids(&self, a: u32, s: &State) -> bool {
+        self.forbidden
+            .iter()
+            .any(|(f, b)| *b == a && f.bits.iter().zip(&s.bits).all(|(x, y)| x & !y == 0))
     }
 
     pub fn action(&self, a: usize) -> &Action {
@@ -147,41 +178,45 @@ impl<'t> Model<'t> {
 
     #[inline]
     pub fn is_goal(&self, s: &State) -> bool {
-        self.goal.holds(s)
+        self.core.goal.holds(s)
     }
 
     #[inline]
     pub fn applicable(&self, a: usize, s: &State) -> bool {
-        self.pre[a].holds(s)
+        self.core.pre[a].holds(s) && (self.forbidden.is_empty() || !self.forbids(a as u32, s))
     }
 
     /// The actions applicable in `s`, in increasing index order.
     pub fn applicable_actions(&self, s: &State, out: &mut Vec<u32>) {
         out.clear();
-        let mut tested = self.unindexed.len() as u64;
+        let core = &*self.core;
+        let mut tested = core.unindexed.len() as u64;
         for x in s.atoms() {
-            if let Some(list) = self.by_atom.get(x as usize) {
+            if let Some(list) = core.by_atom.get(x as usize) {
                 tested += list.len() as u64;
                 out.extend(
                     list.iter()
                         .copied()
-                        .filter(|&a| self.pre[a as usize].holds(s)),
+                        .filter(|&a| core.pre[a as usize].holds(s)),
                 );
             }
         }
         out.extend(
-            self.unindexed
+            core.unindexed
                 .iter()
                 .copied()
-                .filter(|&a| self.pre[a as usize].holds(s)),
+                .filter(|&a| core.pre[a as usize].holds(s)),
         );
+        if !self.forbidden.is_empty() {
+            out.retain(|&a| !self.forbids(a, s));
+        }
         out.sort_unstable();
         super::work::add_weighed(super::work::weight::TEST, tested + out.len() as u64);
     }
 
     /// The outcome distribution of action `a` in `s`.
     pub fn outcomes(&self, a: usize, s: &State) -> Cow<'_, [Outcome]> {
-        match &self.fixed[a] {
+        match &self.core.fixed[a] {
             Some(o) => Cow::Borrowed(o.as_slice()),
             None => Cow::Owned(self.task.actions[a].outcomes(s)),
         }
@@ -214,7 +249,7 @@ impl<'t> Model<'t> {
         }
         let mut sum = 0.0;
         let mut n = 0usize;
-        for o in self.fixed.iter().flatten() {
+        for o in self.core.fixed.iter().flatten() {
             for x in o {
                 sum += self.outcome_cost(x) * x.prob;
             }
@@ -229,11 +264,11 @@ impl<'t> Model<'t> {
 
     /// Whether action `a` has conditional effects (its outcomes depend on the state).
     pub fn conditional(&self, a: usize) -> bool {
-        self.fixed[a].is_none()
+        self.core.fixed[a].is_none()
     }
 
     /// The fixed outcome list of `a`, when it has no conditional effects.
     pub fn fixed_outcomes(&self, a: usize) -> Option<&[Outcome]> {
-        self.fixed[a].as_deref()
+        self.core.fixed[a].as_deref()
     }
 }

@@ -41,6 +41,18 @@ impl Replanner {
         }
     }
 
+    /// A replanner with this one's heuristic (and its shared cache) and nothing searched yet:
+    /// for a task that differs from this one's in negative conditions alone, whose relaxation
+    /// is the same.
+    pub fn fresh(&self) -> Self {
+        Replanner {
+            heuristic: self.heuristic.clone(),
+            path_actions: HashMap::new(),
+            max_nodes: self.max_nodes,
+            searches: 0,
+        }
+    }
+
     /// The action for `s`: along a known path, or from a new search. None when the goal
     /// holds, no path was found (within the budget), or no action applies.
     pub fn act(&mut self, model: &Model, s: &State, budget: &Budget) -> Option<usize> {

@@ -15,7 +15,7 @@ use crate::abstraction::Progress;
 use crate::discover::Opt;
 use crate::explore::{can_start_set, Experience, InitiationSample, Transition};
 use crate::plan::{spent_seconds, work, Budget, Planner, PlannerConfig, WORK_PER_SECOND};
-use crate::ppddl::task::{Cond, State, Task};
+use crate::ppddl::task::{State, Task};
 use crate::rng::Rng;
 use crate::sim::Env;
 use std::time::{Duration, Instant};
@@ -121,19 +121,6 @@ const MAX_SURPRISES: usize = 64;
 /// Seconds one replan of a rollout may take at most.
 const REPLAN_SECONDS: f64 = 0.5;
 
-/// `task` with each action of `surprises` forbidden in the state where it surprised.
-fn forbid(task: &Task, surprises: &[(State, usize)]) -> Task {
-    // A copy of the task costs about what a planner's build does per action.
-    work::add_weighed(work::weight::BUILD, task.actions.len() as u64);
-    let mut t = task.clone();
-    for (s, a) in surprises {
-        let here = Cond::And(s.atoms().map(Cond::Atom).collect());
-        let pre = std::mem::replace(&mut t.actions[*a].precondition, Cond::True);
-        t.actions[*a].precondition = Cond::And(vec![pre, Cond::Not(Box::new(here))]);
-    }
-    t
-}
-
 /// The most states of a policy graph in dot (as `tsc plan DOMAIN PROBLEM --emit-policy`).
 const DOT_STATES: usize = 2000;
 
@@ -216,10 +203,7 @@ pub fn run_in_world<E: Env>(
     for r in 0..cfg.rollouts {
         let mut rng = crate::abstraction::stream(cfg.seed, 100, r as u64);
         // Replanning around surprises: the task with each surprising action forbidden in
-        // the abstract state where it surprised (one slot per number of surprises).
-        let slots: Vec<std::cell::OnceCell<Task>> = (0..MAX_SURPRISES)
-            .map(|_| std::cell::OnceCell::new())
-            .collect();
+        // the abstract state where it surprised ([`Planner::forbidding`]).
         let mut replanner: Option<(usize, Planner)> = None;
         // The rollout's surprises and, interleaved in the order they happened, the
         // (abstract state, action) pairs the policy chose whose option could not start in the
@@ -241,10 +225,7 @@ pub fn run_in_world<E: Env>(
                         planner.act(s, &budget)
                     } else {
                         if replanner.as_ref().map(|r| r.0) != Some(k) {
-                            let t = slots[k - 1].get_or_init(|| forbid(task, &all[..k]));
-                            let mut p = Planner::new(t, &config);
-                            p.share_heuristic(&cache);
-                            replanner = Some((k, p));
+                            replanner = Some((k, planner.forbidding(&all[..k])));
                         }
                         let p = &mut replanner.as_mut().expect("just set").1;
                         p.act(s, &budget)
