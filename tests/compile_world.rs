@@ -381,15 +381,6 @@ fn a_state_variable_that_is_not_finite_is_a_located_error() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// Goal transitions in an experience directory (`transitions.csv`'s `goal` column).
-fn goal_runs(dir: &std::path::Path) -> usize {
-    let text = std::fs::read_to_string(dir.join("transitions.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let g = header.iter().position(|h| *h == "goal").unwrap();
-    lines.filter(|l| l.split(',').nth(g) == Some("1")).count()
-}
-
 /// Where uniform exploration's budget never reaches the goal, `auto` (the compile's default)
 /// explores novelty-seeking instead and gets there; `uniform` alone does not.
 #[test]
@@ -412,9 +403,10 @@ fn exploration_falls_back_to_novelty_when_uniform_choice_never_reaches_the_goal(
         args.extend(["--strategy", strategy]);
         let r = tsc(&args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let e = tsc::explore::read_dir(&out).unwrap();
         runs.push((
-            goal_runs(&out),
-            std::fs::read(out.join("transitions.csv")).unwrap(),
+            e.transitions.iter().filter(|t| t.goal).count(),
+            e.transitions,
         ));
     }
     assert_eq!(

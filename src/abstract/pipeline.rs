@@ -236,17 +236,14 @@ pub fn explore_by<E: Env>(
             &mut crate::rng::seeded(seed),
         )
     };
-    match strategy {
-        Strategy::Novelty => novelty(env),
-        Strategy::Uniform | Strategy::Auto => {
-            let exp = crate::explore::explore_until_goal(env, opts, config, batches, seed);
-            if strategy == Strategy::Uniform || exp.transitions.iter().any(|t| t.goal) {
-                exp
-            } else {
-                novelty(env)
-            }
-        }
+    if strategy == Strategy::Novelty {
+        return novelty(env);
     }
+    let exp = crate::explore::explore_until_goal(env, opts, config, batches, seed);
+    if strategy == Strategy::Auto && !exp.transitions.iter().any(|t| t.goal) {
+        return novelty(env);
+    }
+    exp
 }
 
 /// Compiles `env`; `experience` given: skip discovery and exploration and learn from it.

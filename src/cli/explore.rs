@@ -134,10 +134,9 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
     extra.insert("step_cap".into(), args.step_cap.into());
     extra.insert("batches".into(), args.batches.max(1).into());
     extra.insert("change_tolerance".into(), args.change_tolerance.into());
-    extra.insert(
-        "strategy".into(),
-        format!("{:?}", args.strategy).to_lowercase().into(),
-    );
+    if let Some(v) = clap::ValueEnum::to_possible_value(&args.strategy) {
+        extra.insert("strategy".into(), v.get_name().into());
+    }
     extra.insert(
         "reward".into(),
         "-1 per primitive step of the option execution".into(),
