@@ -25,9 +25,16 @@
 //!   a tenth of the positives. Balanced accuracy cannot see a small class lose its
 //!   separation: nine gold pickups in one cell of a row, the row's few negatives a fraction
 //!   of a percent of the score, the column was dropped and the operator needed only the row.
-//!   A variable the check keeps needs no fit. The check draws its own sample of 1000 points
-//!   (the selection's 300 can miss the row's few negatives: seed 6). In the forward step a variable comes back on
-//!   a gain of more than 0.02, or of more than 0.001 that also separates more positives.
+//!   A variable the check keeps needs no fit. The check draws its own sample: up to 300
+//!   positives, and every group of negatives at the positives' rate (up to 2700 negatives in
+//!   all, [`subsample_at_rate`]), so that a sibling partition's density beside the positives
+//!   is the data's; equal shares over 40 groups had kept a dozen of a 1,331-run sibling
+//!   against 500 positives, and the check saw the positives clean. In the forward step a
+//!   variable comes back on a gain of more than 0.02, or of more than 0.001 that also
+//!   separates more positives.
+//! - **Sequential backward selection**: each variable is tried without those already
+//!   dropped (against the scores on all candidates), not each alone: two variables that say
+//!   the same (a pair of coupled levers) were both dropped, each because the other was there.
 //! - **Samples**: the selection runs on 300 points, the final fit on 500 (a rare class keeps
 //!   up to half of them, every negative group its share); the kernel's rows are computed as
 //!   the solver asks for them ([`svm::LazyKernel`]); the selection's fits stop at a KKT
@@ -61,7 +68,10 @@ pub struct ClassifierParams {
     pub neighbours: usize,
     /// Positives (at most) whose neighbours the check examines.
     pub max_neighbour_points: usize,
-    /// Samples kept for the nearest-neighbour check (class ratio as in [`subsample`]).
+    /// Positives kept for the nearest-neighbour check.
+    pub max_neighbour_positives: usize,
+    /// Negatives kept for the nearest-neighbour check, every group at the positives' rate
+    /// while they fit ([`subsample_at_rate`]).
     pub max_neighbour_samples: usize,
     /// A variable is kept when dropping it puts a negative among the nearest neighbours of
     /// more than this share of the positives.
@@ -88,7 +98,8 @@ impl Default for ClassifierParams {
             add_threshold: 0.001,
             neighbours: 5,
             max_neighbour_points: 100,
-            max_neighbour_samples: 1000,
+            max_neighbour_positives: 300,
+            max_neighbour_samples: 2700,
             separation_drop: 0.1,
             max_conflict_samples: 3000,
             coincide: 0.02,
@@ -218,6 +229,60 @@ fn subsample(groups: &[&[&[f64]]], max: usize, rng: &mut Rng) -> (Vec<Vec<f64>>,
             }
             open = next;
         }
+    }
+    let mut pts = Vec::new();
+    let mut grp = Vec::new();
+    for (g, set) in groups.iter().enumerate() {
+        for i in choose(set.len(), take[g], rng) {
+            pts.push(set[i].to_vec());
+            grp.push(g);
+        }
+    }
+    (pts, grp)
+}
+
+/// Keeps up to `max_positives` of the positives (`groups[0]`) and draws every group of
+/// negatives at the same rate as the positives, so that the sample's density of each group
+/// near a positive is the data's: a sibling partition of 1,331 runs beside one of 2,495 keeps
+/// its ratio, where [`subsample`]'s equal shares over 40 groups kept 12 of its runs against
+/// 500 positives, and a nearest-neighbour test then saw the positives clean. At most
+/// `budget` negatives in all: when the groups at that rate hold more, the budget is
+/// water-filled (small groups whole, the large ones, at a lower rate, the rest).
+fn subsample_at_rate(
+    groups: &[&[&[f64]]],
+    max_positives: usize,
+    budget: usize,
+    rng: &mut Rng,
+) -> (Vec<Vec<f64>>, Vec<usize>) {
+    let npos = groups[0].len();
+    let mut take: Vec<usize> = vec![0; groups.len()];
+    take[0] = npos.min(max_positives);
+    let rate = if npos == 0 {
+        1.0
+    } else {
+        take[0] as f64 / npos as f64
+    };
+    let want: Vec<usize> = groups
+        .iter()
+        .map(|g| ((g.len() as f64 * rate).ceil() as usize).min(g.len()))
+        .collect();
+    let mut left = budget;
+    let mut open: Vec<usize> = (1..groups.len()).filter(|&g| want[g] > 0).collect();
+    while left > 0 && !open.is_empty() {
+        let each = (left / open.len()).max(1);
+        let mut next = Vec::new();
+        for &g in &open {
+            if left == 0 {
+                break;
+            }
+            let add = (want[g] - take[g]).min(each).min(left);
+            take[g] += add;
+            left -= add;
+            if take[g] < want[g] {
+                next.push(g);
+            }
+        }
+        open = next;
     }
     let mut pts = Vec::new();
     let mut grp = Vec::new();
@@ -759,7 +824,12 @@ pub fn learn_grouped(
     let mut kept: Vec<usize> = Vec::new();
     // The neighbours' check on a sample of its own, larger: a row's few negatives near a
     // handful of positives are thinned away from the selection's.
-    let (npts, ngrp) = subsample(&groups, params.max_neighbour_samples, rng);
+    let (npts, ngrp) = subsample_at_rate(
+        &groups,
+        params.max_neighbour_positives,
+        params.max_neighbour_samples,
+        rng,
+    );
     let nsample = Sample::new(npts, ngrp, params.folds, params.select_eps, rng);
     let near = Neighbours::new(
         &nsample,
@@ -770,18 +840,43 @@ pub fn learn_grouped(
     if candidates.len() == 1 {
         kept = candidates.clone();
     } else {
+        // Sequential: a variable is tried without the ones dropped before it, and each
+        // test is against all the candidates, so that two variables that say the same (a
+        // coupled pair of levers) are not both dropped, each because the other is there,
+        // and the losses of several drops do not add up past the thresholds.
         let base = near.separated(None);
-        for (at, &v) in candidates.iter().enumerate() {
-            let lost = base - near.separated(Some(at));
+        let mut current = vec![true; candidates.len()];
+        for at in 0..candidates.len() {
+            let mut without = current.clone();
+            without[at] = false;
+            if !without.contains(&true) {
+                break;
+            }
+            let lost = base - near.separated_on(&without);
             if lost > params.separation_drop {
-                kept.push(v);
                 continue;
             }
-            let without: Vec<usize> = candidates.iter().copied().filter(|&u| u != v).collect();
-            let s = score_of(&without);
+            let vars: Vec<usize> = candidates
+                .iter()
+                .zip(&without)
+                .filter(|(_, &u)| u)
+                .map(|(&u, _)| u)
+                .collect();
+            let s = score_of(&vars);
             if full - s > params.drop_threshold {
-                kept.push(v);
+                continue;
             }
+            current = without;
+        }
+        let left: Vec<usize> = candidates
+            .iter()
+            .zip(&current)
+            .filter(|(_, &u)| u)
+            .map(|(&u, _)| u)
+            .collect();
+        // All but the last dropped, and the last never tried: no variable was needed.
+        if !(left.len() == 1 && Some(&left[0]) == candidates.last()) {
+            kept = left;
         }
     }
     let mut score;
@@ -1271,6 +1366,80 @@ mod tests {
         assert_eq!(pre.variables, vec![0, 1]);
         assert!(pre.probability(&[0.885, 0.9]) > 0.5);
         assert!(pre.probability(&[0.3, 0.9]) < 0.5);
+    }
+
+    /// The stock map's first door (seed 7): going right along the top floor ends past the
+    /// door (the positives) from the right of it, or from its left when the lever is down
+    /// (variable 2; variable 3, the second lever, is coupled to it: always its opposite);
+    /// from the left with the lever up it ends at the door (a sibling partition of 1,300
+    /// runs). The option has 38 other partitions on other floors (variable 1), each a group of
+    /// negatives as heavy as the sibling, and cannot start against the wall at the end of
+    /// each floor (a large group, little of it on this floor). Found on that map: the selection kept the floor
+    /// alone. Each lever dropped for the other being there, and the column for a loss the
+    /// neighbours' check, its sample sharing the negatives equally over 40 groups (a dozen
+    /// of the sibling's runs against 500 positives), saw as 7 % of the positives.
+    #[test]
+    fn a_sibling_among_many_groups_keeps_the_column_and_one_of_two_coupled_levers() {
+        let mut r = rng::seeded(11);
+        let lever = |r: &mut Rng| {
+            let up = rng::chance(r, 0.5);
+            let a = if up { 0.95 } else { 0.05 } + rng::uniform(r, -0.03, 0.03);
+            (a, 1.0 - a + rng::uniform(r, -0.03, 0.03))
+        };
+        let (mut pos, mut sibling, mut cannot) = (Vec::new(), Vec::new(), Vec::new());
+        while pos.len() < 2500 || sibling.len() < 1300 {
+            let (h0, h1) = lever(&mut r);
+            let left = rng::chance(&mut r, 0.6);
+            let x = if left {
+                rng::uniform(&mut r, 0.05, 0.3)
+            } else {
+                rng::uniform(&mut r, 0.7, 0.75)
+            };
+            let p = vec![x, 0.08, h0, h1];
+            if !left || h0 < 0.5 {
+                pos.push(p);
+            } else {
+                sibling.push(p);
+            }
+        }
+        // Against the walls at the end of every floor: few of them on this one.
+        for g in 0..=38 {
+            for _ in 0..1500 {
+                let (h0, h1) = lever(&mut r);
+                let y = if g == 38 {
+                    0.08
+                } else {
+                    0.15 + 0.02 * g as f64
+                };
+                cannot.push(vec![rng::uniform(&mut r, 0.76, 0.78), y, h0, h1]);
+            }
+        }
+        let far: Vec<Vec<Vec<f64>>> = (0..38)
+            .map(|g| {
+                (0..200)
+                    .map(|_| {
+                        let (h0, h1) = lever(&mut r);
+                        let y = 0.15 + 0.02 * g as f64;
+                        vec![rng::uniform(&mut r, 0.0, 0.8), y, h0, h1]
+                    })
+                    .collect()
+            })
+            .collect();
+        fn refs(v: &[Vec<f64>]) -> Vec<&[f64]> {
+            v.iter().map(|p| p.as_slice()).collect()
+        }
+        let (p, s, c) = (refs(&pos), refs(&sibling), refs(&cannot));
+        let f: Vec<Vec<&[f64]>> = far.iter().map(|g| refs(g)).collect();
+        let mut neg: Vec<&[&[f64]]> = vec![&c, &s];
+        neg.extend(f.iter().map(|g| g.as_slice()));
+        let pre = learn_grouped(&p, &neg, &ClassifierParams::default(), &mut rng::seeded(4));
+        let v = &pre.variables;
+        assert!(v.contains(&0) && v.contains(&1), "{v:?}");
+        assert!(v.contains(&2) || v.contains(&3), "{v:?}");
+        // From the left of the door: past it with the lever down, not with it up.
+        assert!(pre.accepts(&[0.2, 0.08, 0.05, 0.95]));
+        assert!(!pre.accepts(&[0.2, 0.08, 0.95, 0.05]));
+        assert!(pre.accepts(&[0.72, 0.08, 0.95, 0.05]));
     }
 
     #[test]
