@@ -420,3 +420,41 @@ fn exploration_falls_back_to_novelty_when_uniform_choice_never_reaches_the_goal(
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The observation leaves out what decides an outcome (a jump's counter: rising or falling
+/// from the same observed place): the compile names the variable; the Treasure Game, whose
+/// observation tells everything but chance, gets no such warning.
+#[test]
+fn an_outcome_that_depends_on_unobserved_state_is_named() {
+    let out = temp("hidden-jump");
+    let r = tsc(&[
+        "compile",
+        "tests/fixtures/worlds/hidden-jump.tw",
+        "-o",
+        out.join("d.ppddl").to_str().unwrap(),
+        "--emit",
+        "report",
+    ]);
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("warning: the options' outcomes depend on `agent.jump`"),
+        "{err}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("d.ppddl.report.json")).unwrap())
+            .unwrap();
+    let hidden = report["hidden"].as_array().unwrap();
+    assert_eq!(hidden.len(), 1, "{report}");
+    assert_eq!(hidden[0]["variable"], "agent.jump");
+    let r = tsc(&["compile", "examples/treasure.tw", "-o", "/dev/null"]);
+    assert_eq!(r.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!err.contains("warning"), "{err}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -81,6 +81,9 @@ fn every_world_yields_options_that_explore_and_read_back() {
             path.file_stem().unwrap().to_string_lossy()
         ));
         explore::write_dir(&e, &dir).unwrap();
+        // The full states are diagnostics, never written: all else reads back as it was.
+        let mut e = e;
+        e.hidden = Default::default();
         assert_eq!(explore::read_dir(&dir).unwrap(), e, "{name}");
         let _ = std::fs::remove_dir_all(&dir);
 

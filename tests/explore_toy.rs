@@ -162,6 +162,7 @@ fn awkward() -> Experience {
             })
             .collect(),
         starts: vec![state(0), state(4)],
+        hidden: Default::default(),
     }
 }
 

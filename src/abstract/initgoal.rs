@@ -307,6 +307,7 @@ mod tests {
             transitions: vec![],
             initiation: vec![],
             starts: vec![vec![0.5, 0.3, 0.0]],
+            hidden: Default::default(),
         };
         (exp, factors, symbols)
     }

@@ -1048,6 +1048,7 @@ pub(crate) mod tests {
             transitions,
             initiation: vec![],
             starts: vec![],
+            hidden: Default::default(),
         }
     }
 
@@ -1093,6 +1094,7 @@ pub(crate) mod tests {
             transitions,
             initiation: Vec::new(),
             starts: vec![vec![0.1, 0.0]],
+            hidden: Default::default(),
         }
     }
 

@@ -170,6 +170,7 @@ mod tests {
                 .collect(),
             initiation: Vec::new(),
             starts: vec![rows[0].0.clone()],
+            hidden: Default::default(),
         }
     }
 

@@ -255,6 +255,14 @@ pub fn report_json(c: &Compiled, world: &str, seed: u64) -> Value {
         "stages": c.timings.iter().map(|t| json!({"stage": t.stage, "seconds": t.seconds})).collect::<Vec<_>>(),
         "total_s": total,
         "scale": m.variables.iter().zip(&c.scale.divisor).map(|(v, d)| json!({"variable": v, "divisor": d})).collect::<Vec<_>>(),
+        "hidden": crate::explore::hidden_causes(&c.experience).iter().map(|h| json!({
+            "variable": h.variable,
+            "states": h.states,
+            "pairs": h.pairs,
+            "share": h.share,
+            "chance": h.chance,
+            "options": h.options,
+        })).collect::<Vec<_>>(),
         "init": m.init.iter().map(|&s| c.names.symbols[s].clone()).collect::<Vec<_>>(),
         "goal": m.goal.as_ref().map(|g| json!({
             "symbols": g.symbols.iter().map(|&s| c.names.symbols[s].clone()).collect::<Vec<_>>(),
@@ -349,6 +357,32 @@ pub fn print_summary(c: &Compiled, world: &str) {
         .map(|t| format!("{} {:.2}", t.stage, t.seconds))
         .collect();
     eprintln!("  seconds: {} (total {total:.2})", stages.join(", "));
+    for w in hidden_warnings(&crate::explore::hidden_causes(&c.experience)) {
+        eprintln!("{w}");
+    }
+}
+
+/// One warning per variable the observation leaves out and the outcomes depend on
+/// ([`crate::explore::hidden_causes`]).
+pub fn hidden_warnings(causes: &[crate::explore::HiddenCause]) -> Vec<String> {
+    causes
+        .iter()
+        .map(|h| {
+            let mut opts: Vec<&str> = h.options.iter().take(3).map(|s| s.as_str()).collect();
+            if h.options.len() > 3 {
+                opts.push("…");
+            }
+            format!(
+                "warning: the options' outcomes depend on `{}`, which the observation does not determine: runs of one option from one observed state ended differently in {:.0} % of the pairs with it different, against {:.0} % with it the same ({} pairs, from {} observed states; {}). A model of these observations cannot predict those runs; `observe` it if the agent should see it.",
+                h.variable,
+                100.0 * h.share,
+                100.0 * h.chance,
+                h.pairs,
+                h.states,
+                opts.join(", ")
+            )
+        })
+        .collect()
 }
 
 /// The refinement rounds, one line each, on stderr.

@@ -91,6 +91,10 @@ pub(crate) fn empty<E: Env>(env: &E, options: &[Opt], config: &ExploreConfig) ->
         transitions: Vec::with_capacity(config.episodes * config.options_per_episode),
         initiation: Vec::with_capacity(config.episodes * config.options_per_episode),
         starts: Vec::with_capacity(config.episodes),
+        hidden: super::Hidden {
+            names: env.full_state_names(),
+            starts: Vec::new(),
+        },
     }
 }
 
@@ -118,6 +122,13 @@ pub(crate) fn step_uniform<E: Env>(
         return false;
     }
     let o = pick(*can, rng);
+    if !exp.hidden.names.is_empty() && exp.hidden.starts.len() == exp.transitions.len() {
+        let mut full = Vec::new();
+        env.full_state(s, &mut full);
+        exp.hidden
+            .starts
+            .push(full.iter().map(|&v| v as f32).collect());
+    }
     let t = run_option(
         env,
         options,
@@ -163,6 +174,9 @@ pub fn explore_until_goal<E: Env>(
 fn append(exp: &mut Experience, more: Experience) {
     let offset = u32::try_from(exp.starts.len()).unwrap_or(u32::MAX);
     exp.starts.extend(more.starts);
+    if exp.hidden.starts.len() == exp.transitions.len() {
+        exp.hidden.starts.extend(more.hidden.starts);
+    }
     exp.transitions
         .extend(more.transitions.into_iter().map(|mut t| {
             t.episode = t.episode.saturating_add(offset);

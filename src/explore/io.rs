@@ -789,6 +789,7 @@ pub fn read_dir(dir: &Path) -> Result<Experience, ReadError> {
         transitions,
         initiation,
         starts,
+        hidden: Default::default(),
     })
 }
 

@@ -21,6 +21,7 @@
 //! **Reward**: −1 per primitive step the option took (the Treasure Game counts time).
 
 mod collect;
+mod hidden;
 mod io;
 mod novelty;
 
@@ -28,6 +29,7 @@ pub use collect::{
     can_start_set, change_masks, explore, explore_until_goal, options_of, pick, run_option,
     ExploreConfig, MAX_OPTIONS,
 };
+pub use hidden::{hidden_causes, HiddenCause};
 pub use io::{read_dir, write_dir, write_dir_described, ReadError, RUN};
 pub use novelty::{explore_novelty, explore_novelty_until_goal, NoveltyConfig};
 
@@ -75,6 +77,20 @@ pub struct Experience {
     pub initiation: Vec<InitiationSample>,
     /// The first observed state of each episode (the start distribution's samples).
     pub starts: Vec<Vec<f64>>,
+    /// The simulator's full state before each run exploration made, for [`hidden_causes`]
+    /// only: no learner reads it, and it is not written to disk (an experience read back has
+    /// none).
+    pub hidden: Hidden,
+}
+
+/// The full states (every variable of the simulator, observed or not) before the runs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Hidden {
+    /// The full state's variable names ([`crate::sim::Env::full_state_names`]).
+    pub names: Vec<String>,
+    /// Per transition, in order, for the first `starts.len()` of them (those exploration
+    /// ran; refinement's are not recorded).
+    pub starts: Vec<Vec<f32>>,
 }
 
 impl Experience {

@@ -45,4 +45,14 @@ pub trait Env {
     /// the goal depends on something the vector does not show. The abstraction pass uses it
     /// to find the goal symbols from the world's own goal.
     fn goal_of_observation(&self, obs: &[f64]) -> Option<bool>;
+    /// Names of the full state's variables ([`Env::full_state`]), for diagnostics of what the
+    /// observation leaves out; empty (the default) when the world does not name them.
+    fn full_state_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Writes the full state's variables of `s` into `out` (cleared first), in the order of
+    /// [`Env::full_state_names`]. Never read by a learner: only to say what it could not see.
+    fn full_state(&self, _s: &Self::State, out: &mut Vec<f64>) {
+        out.clear();
+    }
 }

@@ -768,6 +768,19 @@ impl Env for Simulator {
         self.eval(s, self.world.goal, &mut Run::pure()) != 0.0
     }
 
+    fn full_state_names(&self) -> Vec<String> {
+        let mut names = vec!["agent.x".to_string(), "agent.y".to_string()];
+        names.extend(self.world.slot_names.iter().cloned());
+        names
+    }
+
+    fn full_state(&self, s: &State, out: &mut Vec<f64>) {
+        out.clear();
+        out.push(f64::from(s.x));
+        out.push(f64::from(s.y));
+        out.extend_from_slice(&s.slots);
+    }
+
     fn goal_of_observation(&self, obs: &[f64]) -> Option<bool> {
         let w = &self.world;
         let mut p = Partial {
