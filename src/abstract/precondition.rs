@@ -204,32 +204,40 @@ fn subsample(groups: &[&[&[f64]]], max: usize, rng: &mut Rng) -> (Vec<Vec<f64>>,
             .min(npos)
             .min(max.saturating_sub(negs.min(max / 2)));
         take[0] = np;
-        // Water-filling of the negatives' budget.
-        let mut budget = max - np;
-        let mut open: Vec<usize> = (1..groups.len())
-            .filter(|&g| !groups[g].is_empty())
-            .collect();
+        let cap: Vec<usize> = groups.iter().map(|g| g.len()).collect();
         for t in take.iter_mut().skip(1) {
             *t = 0;
         }
-        while budget > 0 && !open.is_empty() {
-            let each = (budget / open.len()).max(1);
-            let mut next = Vec::new();
-            for &g in &open {
-                if budget == 0 {
-                    break;
-                }
-                let room = groups[g].len() - take[g];
-                let add = room.min(each).min(budget);
-                take[g] += add;
-                budget -= add;
-                if take[g] < groups[g].len() {
-                    next.push(g);
-                }
-            }
-            open = next;
-        }
+        water_fill(&mut take, &cap, max - np);
     }
+    draw(groups, &take, rng)
+}
+
+/// Shares `budget` among the negative groups (1..): each open group in turn gets an equal
+/// share, up to its `cap`, until the budget or the groups run out (small groups whole, the
+/// large ones the rest).
+fn water_fill(take: &mut [usize], cap: &[usize], mut budget: usize) {
+    let mut open: Vec<usize> = (1..cap.len()).filter(|&g| cap[g] > 0).collect();
+    while budget > 0 && !open.is_empty() {
+        let each = (budget / open.len()).max(1);
+        let mut next = Vec::new();
+        for &g in &open {
+            if budget == 0 {
+                break;
+            }
+            let add = (cap[g] - take[g]).min(each).min(budget);
+            take[g] += add;
+            budget -= add;
+            if take[g] < cap[g] {
+                next.push(g);
+            }
+        }
+        open = next;
+    }
+}
+
+/// `take[g]` points of each group, drawn with [`choose`], and each point's group.
+fn draw(groups: &[&[&[f64]]], take: &[usize], rng: &mut Rng) -> (Vec<Vec<f64>>, Vec<usize>) {
     let mut pts = Vec::new();
     let mut grp = Vec::new();
     for (g, set) in groups.iter().enumerate() {
@@ -266,33 +274,8 @@ fn subsample_at_rate(
         .iter()
         .map(|g| ((g.len() as f64 * rate).ceil() as usize).min(g.len()))
         .collect();
-    let mut left = budget;
-    let mut open: Vec<usize> = (1..groups.len()).filter(|&g| want[g] > 0).collect();
-    while left > 0 && !open.is_empty() {
-        let each = (left / open.len()).max(1);
-        let mut next = Vec::new();
-        for &g in &open {
-            if left == 0 {
-                break;
-            }
-            let add = (want[g] - take[g]).min(each).min(left);
-            take[g] += add;
-            left -= add;
-            if take[g] < want[g] {
-                next.push(g);
-            }
-        }
-        open = next;
-    }
-    let mut pts = Vec::new();
-    let mut grp = Vec::new();
-    for (g, set) in groups.iter().enumerate() {
-        for i in choose(set.len(), take[g], rng) {
-            pts.push(set[i].to_vec());
-            grp.push(g);
-        }
-    }
-    (pts, grp)
+    water_fill(&mut take, &want, budget);
+    draw(groups, &take, rng)
 }
 
 /// `k` distinct indices of 0..n in increasing order (a partial Fisher–Yates shuffle).
