@@ -730,6 +730,16 @@ pub fn balanced_accuracy(dec: &[f64], labels: &[bool]) -> f64 {
     (a + b) / 2.0
 }
 
+/// The candidates where `mask` is true, in order.
+fn selected(candidates: &[usize], mask: &[bool]) -> Vec<usize> {
+    candidates
+        .iter()
+        .zip(mask)
+        .filter(|(_, &u)| u)
+        .map(|(&u, _)| u)
+        .collect()
+}
+
 /// Learns a precondition from positive and negative states.
 pub fn learn(
     pos: &[&[f64]],
@@ -839,24 +849,13 @@ pub fn learn_grouped(
             if lost > params.separation_drop {
                 continue;
             }
-            let vars: Vec<usize> = candidates
-                .iter()
-                .zip(&without)
-                .filter(|(_, &u)| u)
-                .map(|(&u, _)| u)
-                .collect();
-            let s = score_of(&vars);
+            let s = score_of(&selected(&candidates, &without));
             if full - s > params.drop_threshold {
                 continue;
             }
             current = without;
         }
-        let left: Vec<usize> = candidates
-            .iter()
-            .zip(&current)
-            .filter(|(_, &u)| u)
-            .map(|(&u, _)| u)
-            .collect();
+        let left = selected(&candidates, &current);
         // All but the last dropped, and the last never tried: no variable was needed.
         if !(left.len() == 1 && Some(&left[0]) == candidates.last()) {
             kept = left;
