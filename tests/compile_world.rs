@@ -456,5 +456,11 @@ fn an_outcome_that_depends_on_unobserved_state_is_named() {
     assert_eq!(r.status.code(), Some(0));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(!err.contains("warning"), "{err}");
+    // The device is written in place, never replaced by a file (which, as root, broke every
+    // later reader of /dev/null), and nothing is derived beside it.
+    use std::os::unix::fs::FileTypeExt as _;
+    let null = std::fs::metadata("/dev/null").unwrap();
+    assert!(null.file_type().is_char_device());
+    assert!(!std::path::Path::new("/dev/null.problem.ppddl").exists());
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -433,9 +433,13 @@ struct Paths {
 
 impl Paths {
     fn of(args: &Args) -> Paths {
+        // A device or pipe as `-o` (`/dev/null`, `/dev/stdout`) takes the problem after the
+        // domain, as standard output does, and the `--emit` files go where they go without
+        // `-o`: nothing is derived beside it (`/dev/null.problem.ppddl` would land in /dev).
+        let special = args.out.as_deref().is_some_and(super::output::is_special);
         let base: PathBuf = match &args.out {
-            Some(p) => p.clone(),
-            None => PathBuf::from(
+            Some(p) if !special => p.clone(),
+            _ => PathBuf::from(
                 args.world
                     .file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
@@ -454,10 +458,11 @@ impl Paths {
         emits.dedup();
         Paths {
             domain: args.out.clone(),
-            problem: args
-                .problem
-                .clone()
-                .or_else(|| args.out.as_deref().map(problem_path)),
+            problem: args.problem.clone().or_else(|| match &args.out {
+                Some(p) if special => Some(p.clone()),
+                Some(p) => Some(problem_path(p)),
+                None => None,
+            }),
             emits: emits
                 .into_iter()
                 .map(|e| {

@@ -1,6 +1,11 @@
 //! The files the CLI writes: checked before any work starts ([`check`]), written to a
 //! temporary file beside the target and renamed over it only once complete ([`Outputs`]), so
 //! that a run that fails leaves whatever was there before byte for byte.
+//!
+//! A target that is not a regular file (a device such as `/dev/null`, a FIFO, a socket) is
+//! written in place: renaming over it would replace the device with a plain file, which, run
+//! as root, breaks every later program that reads `/dev/null`. A symbolic link to a file is
+//! followed, so the link stays and the file it names is replaced.
 
 use std::fs;
 use std::io::Write as _;
@@ -37,6 +42,23 @@ fn temp_beside(path: &Path, tag: &str) -> PathBuf {
     parent_of(path).join(format!(".{name}.tsc-{}-{n}.{tag}", std::process::id()))
 }
 
+/// Whether `path` (symbolic links followed) exists and is neither a regular file nor a
+/// directory: a device, FIFO or socket, written in place rather than replaced.
+pub fn is_special(path: &Path) -> bool {
+    fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
+/// The entry a file output replaces: `path`, or, when `path` is a symbolic link, the file it
+/// leads to (so that the link survives the rename).
+fn real_target(path: &Path) -> PathBuf {
+    match fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => {
+            fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+        }
+        _ => path.to_path_buf(),
+    }
+}
+
 /// Checks that `path` can be written as `kind`, before any work: it names an entry, its
 /// directory exists and takes new files, and it is not a directory where a file is to go (nor
 /// a file, or a foreign non-empty directory, where a directory is to go).
@@ -45,6 +67,20 @@ pub fn check(path: &Path, kind: Kind) -> Result<(), String> {
     if kind == Kind::File && path.is_dir() {
         return Err(format!("cannot write `{shown}`: it is a directory"));
     }
+    if kind == Kind::File && is_special(path) {
+        return match fs::OpenOptions::new().write(true).open(path) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(format!("cannot write `{shown}`: {e}")),
+        };
+    }
+    if let Kind::Dir { .. } = kind {
+        if is_special(path) {
+            return Err(format!(
+                "cannot write the directory `{shown}`: a file of that name exists"
+            ));
+        }
+    }
+    let path = &real_target(path);
     if path.file_name().is_none() {
         return Err(format!("cannot write `{shown}`: the path names no file"));
     }
@@ -125,7 +161,13 @@ pub fn check_all(inputs: &[&Path], outputs: &[(&Path, Kind)]) -> Result<(), (u8,
         .collect();
     let mut seen: Vec<(PathBuf, &Path)> = Vec::new();
     for (p, _) in outputs {
-        let Some(id) = identity(p) else { continue };
+        // A device or pipe takes any number of writes, one after another.
+        if is_special(p) {
+            continue;
+        }
+        let Some(id) = identity(&real_target(p)) else {
+            continue;
+        };
         if let Some((_, q)) = seen.iter().find(|(s, _)| *s == id) {
             return Err((
                 2,
@@ -177,9 +219,16 @@ impl Outputs {
     }
 
     /// Opens a temporary file for `path`, to be written (streamed) by the caller; it becomes
-    /// `path` on commit.
+    /// `path` on commit. A device, FIFO or socket is opened and written in place.
     pub fn create(&mut self, path: &Path) -> Result<fs::File, String> {
-        let temp = temp_beside(path, "tmp");
+        if is_special(path) {
+            return fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| cannot_write(path, e));
+        }
+        let real = real_target(path);
+        let temp = temp_beside(&real, "tmp");
         let file = fs::OpenOptions::new()
             .write(true)
             .create_new(true)
@@ -187,7 +236,7 @@ impl Outputs {
             .map_err(|e| cannot_write(path, e))?;
         self.staged.push(Staged {
             temp,
-            target: path.to_path_buf(),
+            target: real,
             dir: false,
         });
         Ok(file)
@@ -280,7 +329,8 @@ fn replace_dir(temp: &Path, target: &Path) -> std::io::Result<()> {
     }
 }
 
-/// Writes one file whole: a temporary beside it, renamed over it once written.
+/// Writes one file whole: a temporary beside it, renamed over it once written (a device or
+/// pipe is written in place).
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
     let mut o = Outputs::new();
     o.file(path, bytes)?;
@@ -337,6 +387,70 @@ mod tests {
         fs::remove_file(t.join("run.json")).unwrap();
         fs::write(t.join("mine.txt"), "x").unwrap();
         assert!(check(&t, kind).unwrap_err().contains("not written by tsc"));
+        fs::remove_dir_all(&d).ok();
+    }
+
+    #[test]
+    fn a_device_stays_a_device() {
+        use std::os::unix::fs::FileTypeExt as _;
+        let null = Path::new("/dev/null");
+        if !fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()) {
+            return; // nothing to test on a machine without the device
+        }
+        assert_eq!(check(null, Kind::File), Ok(()));
+        assert_eq!(
+            check_all(&[], &[(null, Kind::File), (null, Kind::File)]),
+            Ok(())
+        );
+        write_file(null, b"discarded").unwrap();
+        let mut o = Outputs::new();
+        o.file(null, b"discarded").unwrap();
+        o.commit().unwrap();
+        assert!(fs::metadata(null).unwrap().file_type().is_char_device());
+        let litter = fs::read_dir("/dev")
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name().to_string_lossy().starts_with(".null.tsc-"));
+        assert!(!litter, "a temporary was left in /dev");
+    }
+
+    #[test]
+    fn a_fifo_is_written_in_place() {
+        use std::os::unix::fs::FileTypeExt as _;
+        let d = scratch("fifo");
+        let f = d.join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&f).status();
+        if !made.is_ok_and(|s| s.success()) {
+            return; // no mkfifo here
+        }
+        let reader = {
+            let f = f.clone();
+            std::thread::spawn(move || fs::read(&f).unwrap())
+        };
+        write_file(&f, b"through the pipe").unwrap();
+        assert_eq!(reader.join().unwrap(), b"through the pipe");
+        assert!(fs::metadata(&f).unwrap().file_type().is_fifo());
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 1);
+        fs::remove_dir_all(&d).ok();
+    }
+
+    #[test]
+    fn a_symlink_survives_and_its_file_is_replaced() {
+        let d = scratch("link");
+        let real = d.join("real.ppddl");
+        let link = d.join("link.ppddl");
+        fs::write(&real, "old").unwrap();
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        assert_eq!(check(&link, Kind::File), Ok(()));
+        write_file(&link, b"new").unwrap();
+        assert!(fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(fs::read_to_string(&real).unwrap(), "new");
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 2);
+        let clash = check_all(&[], &[(&link, Kind::File), (&real, Kind::File)]);
+        assert_eq!(clash.unwrap_err().0, 2);
         fs::remove_dir_all(&d).ok();
     }
 
