@@ -945,26 +945,53 @@ fn consistent(
     // A sample that keeps small groups whole and up to half of it positives (a region's
     // handful of positives among many thousands can be thinned away: the check then misses
     // it; taking every positive was tried and made the Treasure Game's models worse).
-    let (pts, grp) = subsample(groups, params.max_conflict_samples, rng);
-    if pts.is_empty() || kept.is_empty() {
+    let (drawn, drawn_grp) = subsample(groups, params.max_conflict_samples, rng);
+    if drawn.is_empty() || kept.is_empty() {
         return kept;
     }
-    let dim = pts[0].len();
+    let dim = drawn[0].len();
     let mut range = vec![0.0f64; dim];
     for v in 0..dim {
-        let (lo, hi) = pts
+        let (lo, hi) = drawn
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
                 (l.min(p[v]), h.max(p[v]))
             });
         range[v] = (hi - lo).max(0.0);
     }
+    let tol: Vec<f64> = range.iter().map(|r| r * params.coincide).collect();
+    // The drawn positives, and as negatives every negative of the data that coincides with
+    // one of them on the kept variables: only those can join a region (a pair coincides on
+    // the kept variables, and a variable that joins makes the test stricter), and a draw
+    // thins them away where they are few among many (the bolt locked at a door where the
+    // option cannot start: some 20 states among the 100,000 of its `cannot start` group).
+    let (pts, grp) = {
+        let positives: Vec<&[f64]> = drawn
+            .iter()
+            .zip(&drawn_grp)
+            .filter(|(_, &g)| g == 0)
+            .map(|(p, _)| p.as_slice())
+            .collect();
+        let near = Coincide::new(&positives, &kept, &tol);
+        let mut hard: Vec<(&[f64], usize)> = Vec::new();
+        for (g, group) in groups.iter().enumerate().skip(1) {
+            hard.extend(group.iter().filter(|x| near.any(x)).map(|&x| (x, g)));
+        }
+        if hard.len() > params.max_conflict_samples {
+            let pick = choose(hard.len(), params.max_conflict_samples, rng);
+            hard = pick.iter().map(|&k| hard[k]).collect();
+        }
+        let mut pts: Vec<Vec<f64>> = positives.iter().map(|p| p.to_vec()).collect();
+        let mut grp = vec![0; pts.len()];
+        pts.extend(hard.iter().map(|(x, _)| x.to_vec()));
+        grp.extend(hard.iter().map(|&(_, g)| g));
+        (pts, grp)
+    };
     let pos: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] == 0).collect();
     let neg: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] != 0).collect();
     loop {
         // Positives sorted on the first kept variable; each negative scans its window.
         let key = kept[0];
-        let tol: Vec<f64> = range.iter().map(|r| r * params.coincide).collect();
         let mut sorted = pos.clone();
         sorted.sort_by(|&a, &b| pts[a][key].total_cmp(&pts[b][key]));
         let mut parent: Vec<usize> = (0..pts.len()).collect();
@@ -1083,6 +1110,44 @@ fn consistent(
             }
             None => return kept,
         }
+    }
+}
+
+/// The positives of [`consistent`], sorted on the first kept variable, to ask whether a
+/// point coincides with any of them on every kept variable (within `tol`).
+struct Coincide<'a> {
+    sorted: Vec<&'a [f64]>,
+    keys: Vec<f64>,
+    kept: &'a [usize],
+    tol: &'a [f64],
+}
+
+impl<'a> Coincide<'a> {
+    fn new(points: &[&'a [f64]], kept: &'a [usize], tol: &'a [f64]) -> Coincide<'a> {
+        let key = kept[0];
+        let mut sorted = points.to_vec();
+        sorted.sort_by(|a, b| a[key].total_cmp(&b[key]));
+        let keys = sorted.iter().map(|p| p[key]).collect();
+        Coincide {
+            sorted,
+            keys,
+            kept,
+            tol,
+        }
+    }
+
+    fn any(&self, x: &[f64]) -> bool {
+        let key = self.kept[0];
+        let from = self.keys.partition_point(|&y| y < x[key] - self.tol[key]);
+        self.sorted[from..]
+            .iter()
+            .zip(&self.keys[from..])
+            .take_while(|(_, &y)| y <= x[key] + self.tol[key])
+            .any(|(p, _)| {
+                self.kept
+                    .iter()
+                    .all(|&v| (p[v] - x[v]).abs() <= self.tol[v])
+            })
     }
 }
 
@@ -1348,6 +1413,64 @@ mod tests {
         assert_eq!(pre.variables, vec![0, 1]);
         assert!(pre.probability(&[0.885, 0.9]) > 0.5);
         assert!(pre.probability(&[0.3, 0.9]) < 0.5);
+    }
+
+    /// A partition of 613 runs on two floors (variable 1): 600 on one, left of where a
+    /// sibling partition's 600 runs start, a third variable (a bolt) either way; and 13 on
+    /// the other, all with the bolt open, where the option cannot start with it locked (20
+    /// states at the same place) nor anywhere else on that floor (100,000 states, the bolt
+    /// either way). The bolt matters to 2 % of the positives: the cross-validation and the
+    /// neighbours' check miss it, and a draw of the 100,020 keeps about one of the 20. The
+    /// conflict check sees every negative that coincides with a positive and keeps the bolt
+    /// (the stock map, seed 7: the runs on the gold's floor, through a door the bolt opens,
+    /// kept only the agent's place, and plans went to the door without the key).
+    #[test]
+    fn a_few_local_negatives_among_many_keep_their_variable() {
+        let mut r = rng::seeded(23);
+        let j = |r: &mut Rng| rng::uniform(r, -0.003, 0.003);
+        let bolt = |r: &mut Rng| if rng::chance(r, 0.5) { 1.0 } else { 0.0 };
+        let mut pos: Vec<Vec<f64>> = (0..600)
+            .map(|_| {
+                vec![
+                    rng::uniform(&mut r, 0.05, 0.45),
+                    0.2 + j(&mut r),
+                    bolt(&mut r),
+                ]
+            })
+            .collect();
+        for _ in 0..13 {
+            pos.push(vec![rng::uniform(&mut r, 0.6, 0.9), 0.8 + j(&mut r), 0.0]);
+        }
+        let sibling: Vec<Vec<f64>> = (0..600)
+            .map(|_| {
+                vec![
+                    rng::uniform(&mut r, 0.55, 0.95),
+                    0.2 + j(&mut r),
+                    bolt(&mut r),
+                ]
+            })
+            .collect();
+        let mut cannot: Vec<Vec<f64>> = (0..20)
+            .map(|_| vec![rng::uniform(&mut r, 0.6, 0.9), 0.8 + j(&mut r), 1.0])
+            .collect();
+        while cannot.len() < 100_020 {
+            let x = rng::uniform(&mut r, 0.05, 0.5);
+            cannot.push(vec![x, 0.8 + j(&mut r), bolt(&mut r)]);
+        }
+        fn refs(v: &[Vec<f64>]) -> Vec<&[f64]> {
+            v.iter().map(|p| p.as_slice()).collect()
+        }
+        let (p, s, c) = (refs(&pos), refs(&sibling), refs(&cannot));
+        let pre = learn_grouped(
+            &p,
+            &[&c, &s],
+            &ClassifierParams::default(),
+            &mut rng::seeded(5),
+        );
+        assert_eq!(pre.variables, vec![0, 1, 2]);
+        assert!(pre.accepts(&[0.75, 0.8, 0.0]));
+        assert!(!pre.accepts(&[0.75, 0.8, 1.0]));
+        assert!(pre.accepts(&[0.3, 0.2, 1.0]));
     }
 
     /// The stock map's first door (seed 7): going right along the top floor ends past the
