@@ -226,6 +226,37 @@ fn a_goal_on_a_false_boolean_compiles_and_plans() {
     assert!(v["model_goal_probability"].as_f64().unwrap() >= 0.95, "{v}");
 }
 
+/// Uniform exploration of the stock map, seed 12, picks up the gold once in 40,000 option
+/// runs: too few transitions for a partition, so no learned symbol holds the gold and the
+/// goal. The compile then explores again, novelty-seeking, and learns from that.
+#[test]
+fn a_goal_reached_too_seldom_to_learn_gets_novelty_seeking_exploration() {
+    let out = temp("seldom");
+    let d = out.join("d.ppddl");
+    let r = tsc(&[
+        "compile",
+        "examples/treasure-stock.tw",
+        "--seed",
+        "12",
+        "-o",
+        d.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(0), "{err}");
+    let domain = std::fs::read_to_string(&d).unwrap();
+    let header = domain.lines().next().unwrap();
+    let n: usize = header
+        .split(" transitions")
+        .next()
+        .and_then(|h| h.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{header}"));
+    assert!(n > 40_000, "{header}");
+    let problem = std::fs::read_to_string(out.join("d.problem.ppddl")).unwrap();
+    assert!(problem.contains(":goal"), "{problem}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// A goal that reads state the learner does not observe: the compile says so, with the
 /// evidence, instead of "try another seed".
 #[test]

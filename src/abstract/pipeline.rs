@@ -257,7 +257,11 @@ pub fn compile<E: Env + Sync>(
     progress: Progress,
 ) -> Result<Compiled, CompileError> {
     let mut timings = Vec::new();
-    let (options, experience) = match experience {
+    // Whether the experience is uniform exploration's that `Strategy::Auto` kept because
+    // it reached the goal: if no learned symbols hold the goal, novelty-seeking exploration
+    // gets its turn (below).
+    let mut may_retry = false;
+    let (options, mut experience) = match experience {
         Some(exp) => {
             let opts = crate::explore::options_of(&exp, env.primitives())
                 .map_err(|e| CompileError::Options(e.to_string()))?;
@@ -303,6 +307,7 @@ pub fn compile<E: Env + Sync>(
                 stage: "explore",
                 seconds: t.elapsed().as_secs_f64(),
             });
+            may_retry = config.strategy == Strategy::Auto && exp.transitions.iter().any(|t| t.goal);
             (opts, exp)
         }
     };
@@ -310,12 +315,52 @@ pub fn compile<E: Env + Sync>(
         return Err(e);
     }
     let goal_of = |obs: &[f64]| env.goal_of_observation(obs);
-    // The abstraction learns in its own units; the goal test reads the world's.
-    let scale = Scale::of(&experience);
-    let scaled = scale.experience_to_model(&experience);
-    let goal_of_model = |x: &[f64]| goal_of(&scale.vector_to_world(x));
-    let model = super::abstract_experience(&scaled, &goal_of_model, &config.params, seed, progress);
-    drop(scaled);
+    let learn = |experience: &Experience| {
+        // The abstraction learns in its own units; the goal test reads the world's.
+        let scale = Scale::of(experience);
+        let scaled = scale.experience_to_model(experience);
+        let goal_of_model = |x: &[f64]| goal_of(&scale.vector_to_world(x));
+        let model =
+            super::abstract_experience(&scaled, &goal_of_model, &config.params, seed, progress);
+        (scale, model)
+    };
+    let (mut scale, mut model) = learn(&experience);
+    // Uniform exploration can reach the goal too seldom to learn the way there: on the stock
+    // map (seed 12) it picked up the gold once in 40,000 option runs, one transition, too
+    // few for a partition, so no learned symbol holds the gold. Novelty-seeking exploration
+    // returns to such rare places; its experience replaces the uniform one, as when uniform
+    // exploration never reaches the goal.
+    if model.goal.is_none() && may_retry {
+        let t = Instant::now();
+        progress("explore", 0, 1);
+        let mut exp = crate::explore::explore_novelty_until_goal(
+            env,
+            &options,
+            &config.explore,
+            &crate::explore::NoveltyConfig::default(),
+            NOVELTY_BATCHES,
+            &mut crate::rng::seeded(seed),
+        );
+        exp.world = world.to_string();
+        exp.seed = seed;
+        if let Some(e) = non_finite(&exp) {
+            return Err(e);
+        }
+        if let Some(st) = timings.iter_mut().find(|st| st.stage == "explore") {
+            st.seconds += t.elapsed().as_secs_f64();
+        }
+        experience = exp;
+        let first = std::mem::take(&mut model.timings);
+        (scale, model) = learn(&experience);
+        // The stages' seconds count both abstractions.
+        for st in &mut model.timings {
+            st.seconds += first
+                .iter()
+                .filter(|f| f.stage == st.stage)
+                .map(|f| f.seconds)
+                .sum::<f64>();
+        }
+    }
     timings.extend(model.timings.iter().cloned());
     if model.goal.is_none() {
         return Err(CompileError::NoGoal(GoalEvidence::of(
