@@ -607,7 +607,14 @@ pub fn split_by_start(
                     .zip(&total)
                     .map(|(&l, &t)| (l / fl - (t - l) / fr).abs())
                     .sum::<f64>();
-            if tv >= params.split_distance {
+            // An outcome seen often on one side and never on the other differs in kind,
+            // whatever the distance: two levers whose flips look alike (one partition), each
+            // with its own failed pull (an outcome of one side only), 150 runs of 1,400.
+            let one_sided = left.iter().zip(&total).any(|(&l, &t)| {
+                let min = params.split_min_side as f64;
+                (l >= min && t - l == 0.0) || (t - l >= min && l == 0.0)
+            });
+            if tv >= params.split_distance || one_sided {
                 cands.push((g, b - a, 0.5 * (a + b)));
             }
         }
@@ -1252,6 +1259,55 @@ pub(crate) mod tests {
                 .map(|o| o.probability)
                 .sum();
             assert!((other - 0.8).abs() < 0.05, "{other}");
+        }
+    }
+
+    /// Two coupled levers (always opposite) at two places (variable 0): a pull at either
+    /// flips both with probability 0.85, so the flips look alike from both places and their
+    /// partitions merge; a failed pull redraws only the pulled lever's angle, an outcome of
+    /// one place only. The outcome distributions differ by 0.15 in total variation, under
+    /// the split distance, but each place has an outcome the other never has, so the
+    /// partitions split by place (the stock map, seed 10: the planner pulled the right-hand
+    /// lever again and again for the left-hand lever's failed pull, 0 of 50 rollouts).
+    #[test]
+    fn an_outcome_of_one_place_only_splits_the_partition() {
+        let mut r = rng::seeded(5);
+        let side = |up: bool, r: &mut Rng| {
+            if up {
+                rng::uniform(r, 0.85, 1.0)
+            } else {
+                rng::uniform(r, 0.0, 0.15)
+            }
+        };
+        let mut ts = Vec::new();
+        for _ in 0..2000 {
+            let right = rng::chance(&mut r, 0.5);
+            let x = if right { 0.9 } else { 0.1 };
+            let up0 = rng::chance(&mut r, 0.5);
+            let (a0, a1) = (side(up0, &mut r), side(!up0, &mut r));
+            let next = if rng::chance(&mut r, 0.85) {
+                vec![x, side(!up0, &mut r), side(up0, &mut r)]
+            } else if right {
+                vec![x, a0, side(!up0, &mut r)]
+            } else {
+                vec![x, side(up0, &mut r), a1]
+            };
+            ts.push(transition(vec![x, a0, a1], next, -1.0));
+        }
+        let exp = experience(&["x", "lever0", "lever1"], "pull", ts);
+        let p = partition(&exp, &PartitionParams::default(), &mut rng::seeded(2));
+        for q in &p.partitions {
+            let x = exp.transitions[q.transitions()[0]].state[0];
+            assert!(
+                q.transitions()
+                    .iter()
+                    .all(|&t| exp.transitions[t].state[0] == x),
+                "a partition of both places: {:?}",
+                q.outcomes
+                    .iter()
+                    .map(|o| (o.mask.clone(), o.transitions.len()))
+                    .collect::<Vec<_>>()
+            );
         }
     }
 
