@@ -333,13 +333,13 @@ pub fn compile<E: Env + Sync>(
     if model.goal.is_none() && may_retry {
         let t = Instant::now();
         progress("explore", 0, 1);
-        let mut exp = crate::explore::explore_novelty_until_goal(
+        let mut exp = explore_by(
             env,
             &options,
             &config.explore,
-            &crate::explore::NoveltyConfig::default(),
-            NOVELTY_BATCHES,
-            &mut crate::rng::seeded(seed),
+            config.explore_batches,
+            Strategy::Novelty,
+            seed,
         );
         exp.world = world.to_string();
         exp.seed = seed;

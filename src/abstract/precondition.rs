@@ -942,9 +942,10 @@ fn consistent(
     params: &ClassifierParams,
     rng: &mut Rng,
 ) -> Vec<usize> {
-    // A sample that keeps small groups whole and up to half of it positives (a region's
-    // handful of positives among many thousands can be thinned away: the check then misses
-    // it; taking every positive was tried and made the Treasure Game's models worse).
+    // The positives of a sample that keeps small groups whole and up to half of it positives
+    // (a region's handful of positives among many thousands can be thinned away: the check
+    // then misses it; taking every positive was tried and made the Treasure Game's models
+    // worse); the sample also sets the variables' ranges.
     let (drawn, drawn_grp) = subsample(groups, params.max_conflict_samples, rng);
     if drawn.is_empty() || kept.is_empty() {
         return kept;
