@@ -510,7 +510,9 @@ impl Sample {
 /// cross-validation misses for a small class: a handful of positives in one cell of a row,
 /// the row's few negatives near them a fraction of a percent of a balanced accuracy, but
 /// among every positive's neighbours once the column is dropped. Per-variable squared
-/// differences are computed once, so that the score without one variable is a subtraction.
+/// differences are computed once, and the distances over the variables the selection still
+/// holds are kept, so that the score without one more variable is a subtraction (exact, the
+/// squared differences rounded to multiples of 2^-40) rather than a sum over the others.
 ///
 /// A variable takes few distinct values in a sample (a floor, a lever's two positions): the
 /// squared differences from a positive are kept per distinct value, each point reading its
@@ -569,7 +571,7 @@ impl Neighbours {
                 for u in offset[vp]..end {
                     t[u] = if w > 0.0 {
                         let d = (values[u] - x) / w;
-                        d * d
+                        quantize(d * d)
                     } else {
                         0.0
                     };
@@ -598,17 +600,38 @@ impl Neighbours {
         }
     }
 
-    /// The score over the variables except the one at position `skip` of `vars` (none: all).
-    fn separated(&self, skip: Option<usize>) -> f64 {
+    /// The score over all the variables.
+    fn separated(&self) -> f64 {
+        let n = self.n;
+        self.score(|a, j| self.full[a * n + j])
+    }
+
+    /// The distances over all the variables, per evaluated positive, per point: the start of
+    /// [`Neighbours::drop_from`].
+    fn distances(&self) -> Vec<f64> {
+        self.full.clone()
+    }
+
+    /// The score over the variables that `dist` (from [`Neighbours::distances`], some
+    /// dropped) covers, less the one at position `v`. Exact: every entry of a table is a
+    /// multiple of 2^-40 (see [`quantize`]), so a sum less a term is the sum of the others.
+    fn separated_without(&self, dist: &[f64], v: usize) -> f64 {
         let (n, w) = (self.n, self.width);
-        match skip {
-            None => self.score(|a, j| self.full[a * n + j]),
-            Some(v) => {
-                let col = &self.at[v][..n];
-                self.score(|a, j| {
-                    let t = &self.tab[a * w..(a + 1) * w];
-                    (self.full[a * n + j] - t[col[j]]).max(0.0)
-                })
+        let col = &self.at[v][..n];
+        self.score(|a, j| {
+            let t = &self.tab[a * w..(a + 1) * w];
+            dist[a * n + j] - t[col[j]]
+        })
+    }
+
+    /// Takes the variable at position `v` out of `dist`.
+    fn drop_from(&self, dist: &mut [f64], v: usize) {
+        let (n, w) = (self.n, self.width);
+        let col = &self.at[v][..n];
+        for (a, d) in dist.chunks_mut(n).enumerate() {
+            let t = &self.tab[a * w..(a + 1) * w];
+            for (x, &u) in d.iter_mut().zip(col) {
+                *x -= t[u];
             }
         }
     }
@@ -683,6 +706,13 @@ impl Neighbours {
         }
         total / self.from.len() as f64
     }
+}
+
+/// `x` (in 0..=1) to the nearest multiple of 2^-40: sums of up to 2^13 of them, and such
+/// sums less some of their terms, are exact in an `f64`, whatever the order.
+fn quantize(x: f64) -> f64 {
+    const SCALE: f64 = (1u64 << 40) as f64;
+    (x * SCALE).round() / SCALE
 }
 
 /// The accuracy of the sign of `dec` with the weights of [`group_weights`]: the mean of
@@ -837,15 +867,16 @@ pub fn learn_grouped(
         // test is against all the candidates, so that two variables that say the same (a
         // coupled pair of levers) are not both dropped, each because the other is there,
         // and the losses of several drops do not add up past the thresholds.
-        let base = near.separated(None);
+        let base = near.separated();
         let mut current = vec![true; candidates.len()];
+        let mut dist = near.distances();
         for at in 0..candidates.len() {
             let mut without = current.clone();
             without[at] = false;
             if !without.contains(&true) {
                 break;
             }
-            let lost = base - near.separated_on(&without);
+            let lost = base - near.separated_without(&dist, at);
             if lost > params.separation_drop {
                 continue;
             }
@@ -853,6 +884,7 @@ pub fn learn_grouped(
             if full - s > params.drop_threshold {
                 continue;
             }
+            near.drop_from(&mut dist, at);
             current = without;
         }
         let left = selected(&candidates, &current);
