@@ -520,7 +520,7 @@ impl Sample {
 struct Neighbours {
     /// Per variable (position in `vars`), per point: the offset of the point's value in a
     /// positive's table (`tab`).
-    at: Vec<Vec<usize>>,
+    at: Vec<Vec<u32>>,
     /// Entries of one positive's table: the distinct values of every variable, in turn.
     width: usize,
     /// Per evaluated positive, `width` entries: per variable, per distinct value, the scaled
@@ -549,7 +549,7 @@ impl Neighbours {
         let negatives = (0..n).filter(|&i| !sample.labels[i]).count();
         let from: Vec<usize> = (negatives..n).take(max_points).collect();
         // Per variable: its distinct values (by bits) and each point's.
-        let mut at: Vec<Vec<usize>> = Vec::with_capacity(vars.len());
+        let mut at: Vec<Vec<u32>> = Vec::with_capacity(vars.len());
         let mut values: Vec<f64> = Vec::new();
         let mut offset: Vec<usize> = Vec::with_capacity(vars.len());
         for &v in vars {
@@ -558,7 +558,7 @@ impl Neighbours {
             let base = values.len();
             offset.push(base);
             values.extend(rep.iter().map(|&r| col[r]));
-            at.push(class.iter().map(|&c| base + c).collect());
+            at.push(class.iter().map(|&c| (base + c) as u32).collect());
         }
         let width = values.len();
         let mut tab = vec![0.0; from.len() * width];
@@ -584,7 +584,7 @@ impl Neighbours {
             let d = &mut full[a * n..(a + 1) * n];
             for col in &at {
                 for (x, &u) in d.iter_mut().zip(col) {
-                    *x += t[u];
+                    *x += t[u as usize];
                 }
             }
         }
@@ -606,10 +606,11 @@ impl Neighbours {
         self.score(|a, j| self.full[a * n + j])
     }
 
-    /// The distances over all the variables, per evaluated positive, per point: the start of
+    /// The distances over all the variables, per evaluated positive, per point, taken out
+    /// (after [`Neighbours::separated`], the only reader): the start of
     /// [`Neighbours::drop_from`].
-    fn distances(&self) -> Vec<f64> {
-        self.full.clone()
+    fn take_distances(&mut self) -> Vec<f64> {
+        std::mem::take(&mut self.full)
     }
 
     /// The score over the variables that `dist` (from [`Neighbours::distances`], some
@@ -620,7 +621,7 @@ impl Neighbours {
         let col = &self.at[v][..n];
         self.score(|a, j| {
             let t = &self.tab[a * w..(a + 1) * w];
-            dist[a * n + j] - t[col[j]]
+            dist[a * n + j] - t[col[j] as usize]
         })
     }
 
@@ -631,7 +632,7 @@ impl Neighbours {
         for (a, d) in dist.chunks_mut(n).enumerate() {
             let t = &self.tab[a * w..(a + 1) * w];
             for (x, &u) in d.iter_mut().zip(col) {
-                *x -= t[u];
+                *x -= t[u as usize];
             }
         }
     }
@@ -639,7 +640,7 @@ impl Neighbours {
     /// The score over the variables at the positions of `vars` where `used` is true.
     fn separated_on(&self, used: &[bool]) -> f64 {
         let (n, w) = (self.n, self.width);
-        let cols: Vec<&[usize]> = self
+        let cols: Vec<&[u32]> = self
             .at
             .iter()
             .zip(used)
@@ -650,7 +651,7 @@ impl Neighbours {
             let t = &self.tab[a * w..(a + 1) * w];
             let mut d = 0.0;
             for col in &cols {
-                d += t[col[j]];
+                d += t[col[j] as usize];
             }
             d
         })
@@ -854,7 +855,7 @@ pub fn learn_grouped(
         rng,
     );
     let nsample = Sample::new(npts, ngrp, params.folds, params.select_eps, rng);
-    let near = Neighbours::new(
+    let mut near = Neighbours::new(
         &nsample,
         &candidates,
         params.neighbours,
@@ -869,7 +870,7 @@ pub fn learn_grouped(
         // and the losses of several drops do not add up past the thresholds.
         let base = near.separated();
         let mut current = vec![true; candidates.len()];
-        let mut dist = near.distances();
+        let mut dist = near.take_distances();
         for at in 0..candidates.len() {
             let mut without = current.clone();
             without[at] = false;
@@ -1005,7 +1006,7 @@ fn consistent(
             .filter(|(_, &g)| g == 0)
             .map(|(p, _)| p.as_slice())
             .collect();
-        let near = Coincide::new(&positives, &kept, &tol);
+        let near = Coincide::new(&positives, &kept, &tol, scan_key(&positives, &kept));
         let mut hard: Vec<(&[f64], usize)> = Vec::new();
         for (g, group) in groups.iter().enumerate().skip(1) {
             hard.extend(group.iter().filter(|x| near.any(x)).map(|&x| (x, g)));
@@ -1023,8 +1024,11 @@ fn consistent(
     let pos: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] == 0).collect();
     let neg: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] != 0).collect();
     loop {
-        // Positives sorted on the first kept variable; each negative scans its window.
-        let key = kept[0];
+        // Positives sorted on one kept variable; each negative scans its window.
+        let key = {
+            let positives: Vec<&[f64]> = pos.iter().map(|&i| pts[i].as_slice()).collect();
+            scan_key(&positives, &kept)
+        };
         let mut sorted = pos.clone();
         sorted.sort_by(|&a, &b| pts[a][key].total_cmp(&pts[b][key]));
         let mut parent: Vec<usize> = (0..pts.len()).collect();
@@ -1146,40 +1150,68 @@ fn consistent(
     }
 }
 
-/// The positives of [`consistent`], sorted on the first kept variable, to ask whether a
-/// point coincides with any of them on every kept variable (within `tol`).
+/// The kept variable to sort the points on for the window scans of [`consistent`]: the one
+/// with the most distinct values among `points` (the first of those), so that a window
+/// holds few points (a floor's index puts a whole floor in one). Which variable it is does
+/// not change what a scan finds, only how long it takes.
+fn scan_key(points: &[&[f64]], kept: &[usize]) -> usize {
+    let mut best = (0usize, kept[0]);
+    for &v in kept {
+        let mut xs: Vec<u64> = points.iter().map(|p| p[v].to_bits()).collect();
+        xs.sort_unstable();
+        xs.dedup();
+        if xs.len() > best.0 {
+            best = (xs.len(), v);
+        }
+    }
+    best.1
+}
+
+/// The positives of [`consistent`], sorted on the variable `key` (one of the kept), to ask
+/// whether a point coincides with any of them on every kept variable (within `tol`).
 struct Coincide<'a> {
-    sorted: Vec<&'a [f64]>,
+    /// The positives' kept variables, row-major, in the sorted order.
+    values: Vec<f64>,
     keys: Vec<f64>,
+    key: usize,
     kept: &'a [usize],
-    tol: &'a [f64],
+    tol: Vec<f64>,
+    key_tol: f64,
 }
 
 impl<'a> Coincide<'a> {
-    fn new(points: &[&'a [f64]], kept: &'a [usize], tol: &'a [f64]) -> Coincide<'a> {
-        let key = kept[0];
+    fn new(points: &[&[f64]], kept: &'a [usize], tol: &[f64], key: usize) -> Coincide<'a> {
         let mut sorted = points.to_vec();
         sorted.sort_by(|a, b| a[key].total_cmp(&b[key]));
         let keys = sorted.iter().map(|p| p[key]).collect();
+        let values = sorted
+            .iter()
+            .flat_map(|p| kept.iter().map(move |&v| p[v]))
+            .collect();
         Coincide {
-            sorted,
+            values,
             keys,
+            key,
             kept,
-            tol,
+            tol: kept.iter().map(|&v| tol[v]).collect(),
+            key_tol: tol[key],
         }
     }
 
     fn any(&self, x: &[f64]) -> bool {
-        let key = self.kept[0];
-        let from = self.keys.partition_point(|&y| y < x[key] - self.tol[key]);
-        self.sorted[from..]
+        let at = x[self.key];
+        let from = self.keys.partition_point(|&y| y < at - self.key_tol);
+        let nk = self.kept.len();
+        self.keys[from..]
             .iter()
-            .zip(&self.keys[from..])
-            .take_while(|(_, &y)| y <= x[key] + self.tol[key])
-            .any(|(p, _)| {
-                self.kept
-                    .iter()
-                    .all(|&v| (p[v] - x[v]).abs() <= self.tol[v])
+            .take_while(|&&y| y <= at + self.key_tol)
+            .enumerate()
+            .any(|(k, _)| {
+                let p = &self.values[(from + k) * nk..(from + k + 1) * nk];
+                p.iter()
+                    .zip(self.kept)
+                    .zip(&self.tol)
+                    .all(|((a, &v), t)| (a - x[v]).abs() <= *t)
             })
     }
 }
