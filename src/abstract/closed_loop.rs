@@ -187,67 +187,72 @@ pub struct Step<'a, S> {
     pub surprise: bool,
 }
 
-/// Runs of one action from one abstract state with the same result beyond which the policy
-/// counts as going round a cycle the model does not see (the option's cannot-start cases
-/// sent back by a fallback, say).
+/// Runs of one action from one abstract state, not counting immediate retries, beyond which
+/// the policy counts as going round a cycle the model does not see (the option's cannot-start
+/// cases sent back by a fallback, say, or the stock map's ledges: the agent went round a jump,
+/// a walk and a fall, landing a few pixels apart each time, for the rest of its 200 options).
 const MAX_REPEATS: u32 = 5;
 
-/// The chance, over runs of one action from one abstract state all with the same result, below
-/// which the model's chance of that (the product of its probabilities) counts as refuted. A
-/// refutation forbids the action there for the rest of the rollout, so a false one can cost
-/// the goal: at 0.05, two failed pulls of a lever (q = 0.18 in the model, 0.2 in the world)
-/// refuted the pull, and 3 of 50 Treasure Game rollouts (seed 8) then walked back and forth
-/// before a closed door until no option was left. At 10⁻³ that takes four failures in a row
-/// (0.2⁴ = 0.0016 in the world), and a result the model calls unlikely (q = 0.1) is still
-/// refuted on its third repeat.
+/// The chance, over runs of one action from one abstract state, below which the model's chance
+/// of what they did counts as refuted. A refutation forbids the action there for the rest of
+/// the rollout, so a false one can cost the goal: at 0.05, two failed pulls of a lever (q = 0.18
+/// in the model, 0.2 in the world) refuted the pull, and 3 of 50 Treasure Game rollouts (seed 8)
+/// then walked back and forth before a closed door until no option was left. At 10⁻³ that takes
+/// four failures in a row (0.2⁴ = 0.0016 in the world), and a result the model calls unlikely
+/// (q = 0.1) is still refuted on its third repeat.
 const REFUTED: f64 = 1e-3;
 
-/// Whether `runs` runs all with the same result, which the model gives probability `q` each,
-/// refute the model (see [`REFUTED`], [`MAX_REPEATS`]).
-fn refuted(q: f64, runs: u32) -> bool {
-    q > 0.0 && (q.powi(runs as i32) < REFUTED || runs > MAX_REPEATS)
+/// Whether `runs` runs of one action from one abstract state, whose results were all among
+/// outcomes the model gives probability `q` together, and of which `cycle_runs` came back to
+/// the state by other options (not an immediate retry), refute the model: `q` to the number of
+/// runs is below [`REFUTED`], or the policy went round a cycle more than [`MAX_REPEATS`] times.
+///
+/// Retries in place are judged by the chance alone. A lever that flips with probability 0.3
+/// fails six pulls in a row with chance 0.7⁶ = 0.12; a cap of five repeats forbade the pull
+/// then, and a rollout that failed six pulls at each of the two places it could pull from never
+/// opened its door (4 of 50 rollouts of a world with such a lever; at 10⁻³ the pull is refuted
+/// after 20 failures).
+fn refuted(q: f64, runs: u32, cycle_runs: u32) -> bool {
+    cycle_runs > MAX_REPEATS || (q > 0.0 && q.powi(runs as i32) < REFUTED)
 }
 
-/// Whether `runs` runs of one action from one abstract state in one rollout, with results that
-/// differ, refute the model all the same: the policy came back to that state and chose the
-/// same action more than [`MAX_REPEATS`] times, a cycle through states the model tells apart
-/// (the stock map's ledges: the agent went round a jump, a walk and a fall, landing a few
-/// pixels apart each time, for the rest of its 200 options).
-fn cycled(runs: u32) -> bool {
-    runs > MAX_REPEATS
+/// What the runs of one (abstract state, action) pair in a rollout did: the runs, those that
+/// came back to the state by other options, and the distinct states they led to.
+#[derive(Default)]
+struct Repeats {
+    runs: u32,
+    cycle_runs: u32,
+    results: Vec<State>,
 }
 
 /// Whether the run of action `a` from `state` to `next`, with the earlier runs of the same
-/// action from the same state in `repeats`, refutes the model: every run led to the same
-/// state, which the model gives probability q < 1, and q to the number of runs is below
-/// [`REFUTED`]. A rare outcome the model foresees as likely-to-be-escaped but that happens
-/// every time (a door the exploration saw open and rarely closed) would otherwise have the
-/// policy loop through it forever; counted as a surprise, the caller plans around it. Runs
-/// with different results refute it once they are a cycle ([`cycled`]).
+/// action from the same state in `repeats`, refutes the model ([`refuted`]): q is the model's
+/// probability of the outcomes that led to the states the runs led to, so that runs that all
+/// did what the model calls unlikely (a door the exploration saw open and rarely closed, which
+/// the policy would otherwise walk into forever) are counted as a surprise, and the caller
+/// plans around it. `retry`: the rollout's previous option run was the same option (ending
+/// where this one starts).
 fn repeated_unlikely(
     task: &Task,
     state: &State,
     a: usize,
     next: &State,
-    repeats: &mut HashMap<(State, usize), (u32, Option<State>)>,
+    retry: bool,
+    repeats: &mut HashMap<(State, usize), Repeats>,
 ) -> bool {
-    let e = repeats
-        .entry((state.clone(), a))
-        .or_insert((0, Some(next.clone())));
-    if e.1.as_ref() != Some(next) {
-        e.1 = None;
-    }
-    e.0 += 1;
-    if e.1.is_none() {
-        return cycled(e.0);
+    let e = repeats.entry((state.clone(), a)).or_default();
+    e.runs += 1;
+    e.cycle_runs += (!retry) as u32;
+    if !e.results.contains(next) {
+        e.results.push(next.clone());
     }
     let q: f64 = task.actions[a]
         .outcomes(state)
         .iter()
-        .filter(|o| &o.apply(state) == next)
+        .filter(|o| e.results.contains(&o.apply(state)))
         .map(|o| o.prob)
         .sum();
-    refuted(q, e.0)
+    refuted(q.min(1.0), e.runs, e.cycle_runs)
 }
 
 /// Runs one episode: reset, then options chosen by `act` until the world's goal holds, `act`
@@ -276,9 +281,10 @@ pub fn rollout<E: Env>(
     let mut symbols = c.model.init.clone();
     // (abstract state, action) pairs whose run the model did not foresee.
     let mut surprises: Vec<(State, usize)> = Vec::new();
-    // Per (abstract state, action) run: the times it was run, the abstract state it led to
-    // each time (None once two runs led to different states).
-    let mut repeats: HashMap<(State, usize), (u32, Option<State>)> = HashMap::new();
+    // Per (abstract state, action): what its runs did.
+    let mut repeats: HashMap<(State, usize), Repeats> = HashMap::new();
+    // The option of the rollout's previous run.
+    let mut previous: Option<usize> = None;
     let mut r = Rollout {
         reached_goal: false,
         options: 0,
@@ -311,6 +317,8 @@ pub fn rollout<E: Env>(
         let opt = c.options[part.option];
         let start = s.clone();
         let run = crate::discover::execute(env, opt, &mut s, rng, step_cap);
+        let retry = previous == Some(part.option);
+        previous = Some(part.option);
         r.options += 1;
         r.primitive_steps += run.steps;
         env.observe(&s, &mut obs);
@@ -330,6 +338,7 @@ pub fn rollout<E: Env>(
                 a,
                 &symbols,
                 &obs,
+                retry,
                 &mut repeats,
                 &mut surprises,
                 &mut r,
@@ -364,7 +373,8 @@ fn advance(
     a: usize,
     symbols: &[usize],
     obs: &[f64],
-    repeats: &mut HashMap<(State, usize), (u32, Option<State>)>,
+    retry: bool,
+    repeats: &mut HashMap<(State, usize), Repeats>,
     surprises: &mut Vec<(State, usize)>,
     r: &mut Rollout,
 ) -> Vec<usize> {
@@ -373,7 +383,7 @@ fn advance(
     match next_symbols(c, symbols, op, obs, 4.0) {
         Some(n) => {
             let next = binding.state(task, &n);
-            if repeated_unlikely(task, state, a, &next, repeats) {
+            if repeated_unlikely(task, state, a, &next, retry, repeats) {
                 surprises.push((state.clone(), a));
             }
             n
@@ -399,27 +409,37 @@ fn advance(
 
 #[cfg(test)]
 mod tests {
-    use super::{cycled, refuted};
+    use super::{refuted, MAX_REPEATS};
 
-    /// Coming back to a state and choosing the same action, whatever the results, is a
-    /// cycle past [`super::MAX_REPEATS`] runs.
+    /// Coming back to a state by other options and choosing the same action, whatever the
+    /// results, is a cycle past [`MAX_REPEATS`] runs.
     #[test]
     fn a_state_left_the_same_way_too_often_is_a_cycle() {
-        assert!(!cycled(1));
-        assert!(!cycled(super::MAX_REPEATS));
-        assert!(cycled(super::MAX_REPEATS + 1));
+        assert!(!refuted(1.0, 1, 1));
+        assert!(!refuted(1.0, MAX_REPEATS, MAX_REPEATS));
+        assert!(refuted(1.0, MAX_REPEATS + 1, MAX_REPEATS + 1));
     }
 
     /// Two failed lever pulls in a row (the model: 0.18 each; the world: 0.2) are no
-    /// refutation; four of an outcome the model calls rare (0.1) are, and so is any result
-    /// repeated more than [`super::MAX_REPEATS`] times.
+    /// refutation; four of an outcome the model calls rare (0.1) are.
     #[test]
     fn a_likely_failure_repeated_is_not_a_refutation() {
-        assert!(!refuted(0.18, 2));
-        assert!(!refuted(0.18, 3));
-        assert!(refuted(0.1, 4));
-        assert!(refuted(0.9, 6));
-        assert!(!refuted(0.0, 10));
-        assert!(!refuted(1.0, 5));
+        assert!(!refuted(0.18, 2, 0));
+        assert!(!refuted(0.18, 3, 0));
+        assert!(refuted(0.1, 4, 0));
+        assert!(!refuted(0.0, 10, 0));
+        assert!(!refuted(1.0, 5, 0));
+    }
+
+    /// A lever that flips with probability 0.3 pulled in place: twelve failures (chance
+    /// 0.7^12 = 0.014) are no refutation, however many repeats the cap allows a cycle; twenty
+    /// (0.0008) are.
+    #[test]
+    fn retries_in_place_are_judged_by_their_chance_alone() {
+        assert!(!refuted(0.7, 12, 1));
+        assert!(!refuted(0.7, 19, 1));
+        assert!(refuted(0.7, 20, 1));
+        // The same twelve runs, each back by other options, are a cycle.
+        assert!(refuted(0.7, 12, 12));
     }
 }
