@@ -6,7 +6,8 @@
 //! symbols on one factor whose distributions match are merged (Skills to Symbols, JAIR 2018,
 //! §4.3). "Match" here: on every variable, the means are within
 //! [`SymbolParams::mean_tolerance`] (the reference's 0.1) and the supports (the centres' range
-//! widened by two bandwidths) overlap by at least [`SymbolParams::min_overlap`] of their union.
+//! widened by two of the coarser of the two bandwidths) overlap by at least
+//! [`SymbolParams::min_overlap`] of their union.
 //! The reference asks only that ranges overlap, which lets a broad symbol swallow a narrow
 //! one at its edge ("anywhere on the floor" and "at the lever"), losing what the narrow one knew.
 
@@ -66,8 +67,13 @@ pub fn matches(a: &Density, b: &Density, params: &SymbolParams) -> bool {
         if (ma - mb).abs() > params.mean_tolerance {
             return false;
         }
-        let (la, ha) = (la - 2.0 * a.bandwidth, ha + 2.0 * a.bandwidth);
-        let (lb, hb) = (lb - 2.0 * b.bandwidth, hb + 2.0 * b.bandwidth);
+        // Both widened alike, by the coarser bandwidth: how far apart two samples are must
+        // not depend on which of them the bandwidth selection gave the finer kernel (two
+        // samples of one value, a door's 1.0, widened by 0.0025 and 0.001, overlapped by
+        // 0.4 of their union and made two symbols of one state).
+        let w = 2.0 * a.bandwidth.max(b.bandwidth);
+        let (la, ha) = (la - w, ha + w);
+        let (lb, hb) = (lb - w, hb + w);
         let inter = (ha.min(hb) - la.max(lb)).max(0.0);
         let union = ha.max(hb) - la.min(lb);
         union <= 0.0 || inter / union >= params.min_overlap
@@ -228,5 +234,32 @@ mod tests {
         let near = dens(vec![0], &[0.451], 0.004, 3);
         assert!(!matches(&broad, &narrow, &p));
         assert!(matches(&near, &narrow, &p));
+    }
+
+    /// Two samples of one value (a door closed: 1.0) are one symbol, whatever bandwidths
+    /// their fits chose: a start sample and an effect's, 0.001 and 0.0025, overlapped by 0.4
+    /// of their union when each was widened by its own, and the goal that named the start's
+    /// symbol could not be reached again once the door had been opened and closed.
+    #[test]
+    fn one_value_sampled_twice_is_one_symbol() {
+        let p = SymbolParams::default();
+        let mut r = rng::seeded(1);
+        let rows = vec![vec![1.0]; 40];
+        let mut fine = Density::fit(vec![0], &rows, &DensityParams::default(), &mut r);
+        let mut coarse = fine.clone();
+        fine.bandwidth = 0.001;
+        coarse.bandwidth = 0.0025;
+        assert!(matches(&fine, &coarse, &p));
+        assert!(matches(&coarse, &fine, &p));
+        // Two values a coarse kernel apart are still two.
+        let other = Density::fit(
+            vec![0],
+            &vec![vec![0.99]; 40],
+            &DensityParams::default(),
+            &mut r,
+        );
+        let mut other = other;
+        other.bandwidth = 0.001;
+        assert!(!matches(&fine, &other, &p));
     }
 }
