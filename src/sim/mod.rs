@@ -805,21 +805,48 @@ impl Env for Simulator {
         }
         for (o, ob) in w.objects.iter().enumerate() {
             let b = ob.base as usize;
-            if let (Some(c), Some(r)) = (cols[o], rows[o]) {
-                p.slots[b + slot::COL as usize] = Some(c);
-                p.slots[b + slot::ROW as usize] = Some(r);
-                // Objects move only from their home cell to the bag, and from there out of play.
-                let l = if c < 0.0 {
-                    loc::GONE
-                } else if (c as i32, r as i32) == ob.home {
-                    loc::MAP
-                } else {
-                    loc::BAG
-                };
-                p.slots[b + slot::LOC as usize] = Some(l);
-            }
+            p.slots[b + slot::COL as usize] = cols[o];
+            p.slots[b + slot::ROW as usize] = rows[o];
+            p.slots[b + slot::LOC as usize] = location_of(w, ob.home, cols[o], rows[o]);
         }
         self.eval_partial(&p, w.goal).map(|v| v != 0.0)
+    }
+}
+
+/// Where an object is (map, bag, out of play) from its observed column and row, either of which
+/// may be unknown: `None` when the known ones fit more than one place. Objects move only from
+/// their home cell to the bag, cell (cols − 1 − items in the bag, rows − 1), so some column in
+/// cols − objects ..= cols − 1 of the bottom row, and from there out of play, cell (−1, −1).
+/// One coordinate decides it where the places differ in it: the row, when the home is not on
+/// the bottom row; the column, when it is not one a bag could put the object at.
+fn location_of(w: &World, home: (i32, i32), col: Option<f64>, row: Option<f64>) -> Option<f64> {
+    let fits =
+        |c: i32, r: i32| col.is_none_or(|x| x == c as f64) && row.is_none_or(|y| y == r as f64);
+    let n = w.objects.len() as i32;
+    let in_bag = (w.cols - n).max(0)..w.cols;
+    let places = [
+        (loc::MAP, fits(home.0, home.1)),
+        (
+            loc::BAG,
+            row.is_none_or(|y| y == (w.rows - 1) as f64)
+                && col.is_none_or(|x| in_bag.clone().any(|c| x == c as f64)),
+        ),
+        (loc::GONE, fits(-1, -1)),
+    ];
+    if col.is_none() && row.is_none() {
+        return None;
+    }
+    let mut fitting = places.iter().filter(|(_, f)| *f);
+    match (fitting.next(), fitting.next()) {
+        (Some(&(l, _)), None) => Some(l),
+        // A position no place fits (a mis-read observation): the map's rule before this one,
+        // anything but home and the bag is out of play.
+        (None, _) => Some(if col.is_some_and(|c| c < 0.0) {
+            loc::GONE
+        } else {
+            loc::BAG
+        }),
+        _ => None,
     }
 }
 

@@ -464,3 +464,43 @@ fn start_noise_matches_the_stock_game() {
     // E|N(0, 1.33)| = 1.06; the floor takes about 0.5 off
     assert!((sy / n as f64 - 0.6).abs() < 0.15, "{}", sy / n as f64);
 }
+
+/// One observed coordinate of an object decides where it is when the places it can be differ in
+/// it: a row that is not the bottom one is home, never the bag; a column a bag could also put it
+/// at (one of the last `objects` columns) is not enough.
+#[test]
+fn goal_of_observation_reads_an_object_from_one_coordinate_where_it_decides() {
+    let src = |observe: &str| {
+        format!(
+            "use platform\nuse objects\nmap {{\n    cell 48\n    legend {{ '/' = wall 'L' = ladder ' ' = open }}\n    rows {{\n        \"///L//////\"\n        \"/        /\"\n        \"//////////\"\n    }}\n}}\nplace near: treasure at (7, 1)\nplace far: treasure at (2, 1)\nstart {{ agent.x = 3 * cell + cell / 2 agent.y = 0 }}\ngoal has(far) && agent.row == 0\nobserve {{ x = agent.x / width y = agent.y / height {observe} }}\n"
+        )
+    };
+    let load = |observe: &str| match crate::world::load_str("t.tw", &src(observe)) {
+        Ok((w, _)) => Simulator::new(w),
+        Err((m, d)) => panic!("{}", crate::diag::render_plain(&m, &d)),
+    };
+    let home = [3.5 * 48.0 / 480.0, 0.0];
+    // The row alone: home on row 1, the bag on row 2.
+    let sim = load("far_row = far.y / cell");
+    assert_eq!(
+        sim.goal_of_observation(&[home[0], home[1], 1.0]),
+        Some(false)
+    );
+    assert_eq!(
+        sim.goal_of_observation(&[home[0], home[1], 2.0]),
+        Some(true)
+    );
+    // The column alone, home at 2: the bag's columns are 8 and 9 (two objects).
+    let sim = load("far_col = far.x / cell");
+    assert_eq!(
+        sim.goal_of_observation(&[home[0], home[1], 2.0]),
+        Some(false)
+    );
+    assert_eq!(
+        sim.goal_of_observation(&[home[0], home[1], 9.0]),
+        Some(true)
+    );
+    // The other treasure's column alone does not decide the goal, which reads `far`.
+    let sim = load("near_col = near.x / cell");
+    assert_eq!(sim.goal_of_observation(&[home[0], home[1], 7.0]), None);
+}
