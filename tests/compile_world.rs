@@ -270,6 +270,10 @@ fn an_unobservable_goal_is_named_as_such() {
     assert_eq!(r.status.code(), Some(1));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("the goal is not observable"), "{err}");
+    assert!(
+        err.contains("it reads `d.closed`, which `observe` does not show"),
+        "{err}"
+    );
     assert!(err.contains("exploration reached the goal in"), "{err}");
     assert!(!err.contains("another `--seed`"), "{err}");
 }

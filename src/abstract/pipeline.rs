@@ -93,6 +93,8 @@ pub struct GoalEvidence {
     pub undecided: usize,
     /// Of the runs that reached the goal, those whose observed state cannot decide it.
     pub reached_undecided: usize,
+    /// What the goal reads that `observe` does not give back ([`Env::goal_unobserved`]).
+    pub unobserved: Vec<String>,
 }
 
 impl GoalEvidence {
@@ -108,6 +110,7 @@ impl GoalEvidence {
                 .iter()
                 .filter(|t| t.goal && goal_of(&t.next_state).is_none())
                 .count(),
+            unobserved: Vec::new(),
         };
         let states = exp
             .starts
@@ -161,9 +164,16 @@ impl std::fmt::Display for CompileError {
                     "no combination of the learned symbols satisfies the world's goal"
                 )?;
                 if e.undecided == e.states || (e.reached > 0 && e.reached_undecided == e.reached) {
+                    let what = if e.unobserved.is_empty() {
+                        "state that `observe` does not show".to_string()
+                    } else {
+                        let names: Vec<String> =
+                            e.unobserved.iter().map(|n| if n.starts_with("where") { n.clone() } else { format!("`{n}`") }).collect();
+                        format!("{}, which `observe` does not show", names.join(", "))
+                    };
                     write!(
                         f,
-                        "\n  note: the goal is not observable: it reads state that `observe` does not show (exploration reached the goal in {} of {} option runs, and on every one of those states the observed vector cannot decide it)\n  help: add the state the goal reads to the world's `observe` block",
+                        "\n  note: the goal is not observable: it reads {what} (exploration reached the goal in {} of {} option runs, and on every one of those states the observed vector cannot decide it)\n  help: add the state the goal reads to the world's `observe` block",
                         e.reached, e.transitions
                     )?;
                     return Ok(());
@@ -363,10 +373,10 @@ pub fn compile<E: Env + Sync>(
     }
     timings.extend(model.timings.iter().cloned());
     if model.goal.is_none() {
-        return Err(CompileError::NoGoal(GoalEvidence::of(
-            &experience,
-            &goal_of,
-        )));
+        return Err(CompileError::NoGoal(GoalEvidence {
+            unobserved: env.goal_unobserved(),
+            ..GoalEvidence::of(&experience, &goal_of)
+        }));
     }
     let t = Instant::now();
     let describe = super::scale::Described {

@@ -781,6 +781,58 @@ impl Env for Simulator {
         out.extend_from_slice(&s.slots);
     }
 
+    fn goal_unobserved(&self) -> Vec<String> {
+        let w = &self.world;
+        let seen = |t: &dyn Fn(&Target) -> bool| self.inverse.iter().flatten().any(|(x, _)| t(x));
+        let agent = |name: &str, t: fn(&Target) -> bool| (!seen(&t)).then(|| name.to_string());
+        let mut out: Vec<String> = Vec::new();
+        let mut stack = vec![w.goal];
+        while let Some(id) = stack.pop() {
+            let e = &w.exprs[id as usize];
+            stack.extend(children(e));
+            let ax = || agent("agent.x", |t| matches!(t, Target::AgentX));
+            let ay = || agent("agent.y", |t| matches!(t, Target::AgentY));
+            let missing: Vec<String> = match e {
+                E::AgentX | E::AgentCol => ax().into_iter().collect(),
+                E::AgentY | E::AgentRow => ay().into_iter().collect(),
+                E::At { .. }
+                | E::AnyAt { .. }
+                | E::Solid { .. }
+                | E::Empty { .. }
+                | E::AllEmpty { .. }
+                | E::Interactable => ax().into_iter().chain(ay()).collect(),
+                E::Var(sl) => (!seen(&|t| matches!(t, Target::Slot(x) if x == sl)))
+                    .then(|| w.slot_names[*sl as usize].clone())
+                    .into_iter()
+                    .collect(),
+                E::ObjX(o) => (!seen(&|t| matches!(t, Target::ObjCol(x) if x == o)))
+                    .then(|| format!("{}.x", w.objects[*o as usize].name))
+                    .into_iter()
+                    .collect(),
+                E::ObjY(o) => (!seen(&|t| matches!(t, Target::ObjRow(x) if x == o)))
+                    .then(|| format!("{}.y", w.objects[*o as usize].name))
+                    .into_iter()
+                    .collect(),
+                E::Has(o) | E::OnMap(o) | E::Gone(o) => {
+                    let placed =
+                        seen(&|t| matches!(t, Target::ObjCol(x) | Target::ObjRow(x) if x == o));
+                    (!placed)
+                        .then(|| format!("where `{}` is", w.objects[*o as usize].name))
+                        .into_iter()
+                        .collect()
+                }
+                _ => Vec::new(),
+            };
+            for m in missing {
+                if !out.contains(&m) {
+                    out.push(m);
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+
     fn goal_of_observation(&self, obs: &[f64]) -> Option<bool> {
         let w = &self.world;
         let mut p = Partial {

@@ -504,3 +504,36 @@ fn goal_of_observation_reads_an_object_from_one_coordinate_where_it_decides() {
     let sim = load("near_col = near.x / cell");
     assert_eq!(sim.goal_of_observation(&[home[0], home[1], 7.0]), None);
 }
+
+/// What a goal reads that the observed vector does not give back, by name: a lever's `up` seen
+/// only through its angle, an object's place with neither coordinate, the agent's row without
+/// its y.
+#[test]
+fn the_goal_names_what_observe_leaves_out() {
+    let load = |goal: &str, observe: &str| {
+        let src = format!(
+            "use platform\nuse objects\nmap {{\n    cell 48\n    legend {{ '/' = wall 'L' = ladder ' ' = open }}\n    rows {{\n        \"///L//////\"\n        \"/        /\"\n        \"//////////\"\n    }}\n}}\nplace h: lever at (1, 1)\nplace gold: treasure at (6, 1)\nstart {{ agent.x = 3 * cell + cell / 2 agent.y = 0 }}\ngoal {goal}\nobserve {{ {observe} }}\n"
+        );
+        match crate::world::load_str("t.tw", &src) {
+            Ok((w, _)) => Simulator::new(w),
+            Err((m, d)) => panic!("{}", crate::diag::render_plain(&m, &d)),
+        }
+    };
+    let sim = load(
+        "!h.up && has(gold) && agent.row == 0",
+        "x = agent.x / width a = h.angle",
+    );
+    assert_eq!(
+        sim.goal_unobserved(),
+        vec![
+            "agent.y".to_string(),
+            "h.up".to_string(),
+            "where `gold` is".to_string()
+        ]
+    );
+    let sim = load(
+        "!h.up && has(gold) && agent.row == 0",
+        "x = agent.x / width y = agent.y / height up = h.up gold_row = gold.y / cell",
+    );
+    assert!(sim.goal_unobserved().is_empty());
+}
