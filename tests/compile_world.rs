@@ -499,3 +499,22 @@ fn an_outcome_that_depends_on_unobserved_state_is_named() {
     assert!(!std::path::Path::new("/dev/null.problem.ppddl").exists());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A goal on state the observed vector does not give back but that what it shows tells apart
+/// (the door, through the angle of the lever coupled to it): learned from the experience,
+/// planned, and reached in the world.
+#[test]
+fn a_goal_the_observation_tells_apart_is_learned_from_the_experience() {
+    let r = tsc(&[
+        "plan",
+        "tests/fixtures/worlds/door-by-lever.tw",
+        "--rollouts",
+        "20",
+        "--refine",
+        "0",
+    ]);
+    let out = String::from_utf8_lossy(&r.stdout);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(0), "{out}\n{err}");
+    assert!(out.contains("20 of 20 rollouts reached the goal"), "{out}");
+}

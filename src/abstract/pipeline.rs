@@ -128,6 +128,46 @@ impl GoalEvidence {
     }
 }
 
+/// The least cross-validated accuracy at which [`goal_from_data`] trusts its classifier.
+const GOAL_FROM_DATA_ACCURACY: f64 = 0.99;
+
+/// The goal as the observation shows it, learned from the experience, for a goal that reads
+/// state the observed vector does not give back by itself but that the observation still
+/// tells apart: a lever's `up` where `observe` has its angle (high when up). Only when the
+/// world's goal, read back from the vector (`goal_of`), is undecided on some state where
+/// exploration reached it; then a precondition classifier (its variable selection, SVM and
+/// cross-validation) is fitted on the observed states after every run, the goal's and the
+/// others, and kept if its cross-validated accuracy (balanced) is at least
+/// [`GOAL_FROM_DATA_ACCURACY`]: the goal is then a function of what the agent sees, and the
+/// goal test asks the classifier where the vector alone does not decide it. Otherwise, and
+/// for every world whose goal the vector decides, `None`: nothing changes.
+pub fn goal_from_data(
+    exp: &Experience,
+    goal_of: &dyn Fn(&[f64]) -> Option<bool>,
+    seed: u64,
+) -> Option<super::precondition::Precondition> {
+    let undecided = exp
+        .transitions
+        .iter()
+        .any(|t| t.goal && goal_of(&t.next_state).is_none());
+    if !undecided {
+        return None;
+    }
+    let (pos, neg): (Vec<_>, Vec<_>) = exp.transitions.iter().partition(|t| t.goal);
+    let pos: Vec<&[f64]> = pos.iter().map(|t| t.next_state.as_slice()).collect();
+    let neg: Vec<&[f64]> = neg.iter().map(|t| t.next_state.as_slice()).collect();
+    if neg.is_empty() {
+        return None;
+    }
+    let c = super::precondition::learn(
+        &pos,
+        &neg,
+        &super::precondition::ClassifierParams::default(),
+        &mut super::stream(seed, 7, 0),
+    );
+    (c.cv_score >= GOAL_FROM_DATA_ACCURACY && !c.variables.is_empty()).then_some(c)
+}
+
 #[derive(Debug, Clone)]
 pub enum CompileError {
     NoOptions,
@@ -329,7 +369,15 @@ pub fn compile<E: Env + Sync>(
         // The abstraction learns in its own units; the goal test reads the world's.
         let scale = Scale::of(experience);
         let scaled = scale.experience_to_model(experience);
-        let goal_of_model = |x: &[f64]| goal_of(&scale.vector_to_world(x));
+        let from_data = goal_from_data(
+            &scaled,
+            &|x: &[f64]| goal_of(&scale.vector_to_world(x)),
+            seed,
+        );
+        let goal_of_model = |x: &[f64]| {
+            goal_of(&scale.vector_to_world(x))
+                .or_else(|| from_data.as_ref().map(|c| c.probability(x) > 0.5))
+        };
         let model =
             super::abstract_experience(&scaled, &goal_of_model, &config.params, seed, progress);
         (scale, model)
