@@ -479,30 +479,23 @@ fn goal_of_observation_reads_an_object_from_one_coordinate_where_it_decides() {
         Ok((w, _)) => Simulator::new(w),
         Err((m, d)) => panic!("{}", crate::diag::render_plain(&m, &d)),
     };
-    let home = [3.5 * 48.0 / 480.0, 0.0];
+    // The agent home, and the one observed coordinate of a treasure.
+    let goal = |sim: &Simulator, v: f64| sim.goal_of_observation(&[3.5 * 48.0 / 480.0, 0.0, v]);
     // The row alone: home on row 1, the bag on row 2.
     let sim = load("far_row = far.y / cell");
     assert_eq!(
-        sim.goal_of_observation(&[home[0], home[1], 1.0]),
-        Some(false)
-    );
-    assert_eq!(
-        sim.goal_of_observation(&[home[0], home[1], 2.0]),
-        Some(true)
+        (goal(&sim, 1.0), goal(&sim, 2.0)),
+        (Some(false), Some(true))
     );
     // The column alone, home at 2: the bag's columns are 8 and 9 (two objects).
     let sim = load("far_col = far.x / cell");
     assert_eq!(
-        sim.goal_of_observation(&[home[0], home[1], 2.0]),
-        Some(false)
-    );
-    assert_eq!(
-        sim.goal_of_observation(&[home[0], home[1], 9.0]),
-        Some(true)
+        (goal(&sim, 2.0), goal(&sim, 9.0)),
+        (Some(false), Some(true))
     );
     // The other treasure's column alone does not decide the goal, which reads `far`.
     let sim = load("near_col = near.x / cell");
-    assert_eq!(sim.goal_of_observation(&[home[0], home[1], 7.0]), None);
+    assert_eq!(goal(&sim, 7.0), None);
 }
 
 /// What a goal reads that the observed vector does not give back, by name: a lever's `up` seen
