@@ -517,4 +517,27 @@ fn a_goal_the_observation_tells_apart_is_learned_from_the_experience() {
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(0), "{out}\n{err}");
     assert!(out.contains("20 of 20 rollouts reached the goal"), "{out}");
+    // `--explain` says where the goal came from, and what the classifier reads.
+    let r = tsc(&[
+        "compile",
+        "tests/fixtures/worlds/door-by-lever.tw",
+        "-o",
+        "/dev/null",
+        "--explain",
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(0), "{err}");
+    let line = err
+        .lines()
+        .find(|l| {
+            l.contains(
+                "the goal read from the experience where the observed vector does not decide it",
+            )
+        })
+        .unwrap_or_else(|| panic!("{err}"));
+    // The door is seen through the lever's angle: the classifier reads it.
+    assert!(
+        line.contains("a classifier on") && line.contains("lever"),
+        "{line}"
+    );
 }

@@ -98,6 +98,14 @@ pub fn explain(m: &Model, p: &Params) -> String {
             g.goal_states
         );
     }
+    if let Some((vars, score)) = &m.goal_from_data {
+        let _ = writeln!(
+            s,
+            "    the goal read from the experience where the observed vector does not decide it: a classifier on {}, cross-validated accuracy {:.3}",
+            names(m, vars),
+            score
+        );
+    }
     let _ = writeln!(s, "per partition (learned from this world's data):");
     for (i, (part, pre)) in m
         .partitioning

@@ -70,6 +70,10 @@ pub struct Model {
     pub operators: Vec<Operator>,
     pub init: Vec<usize>,
     pub goal: Option<Goal>,
+    /// Where the goal test asked a classifier learned from the experience
+    /// ([`pipeline::goal_from_data`]): the variables it reads and its cross-validated
+    /// accuracy.
+    pub goal_from_data: Option<(Vec<usize>, f64)>,
     pub timings: Vec<StageTime>,
 }
 
@@ -362,6 +366,7 @@ pub fn abstract_experience(
         operators,
         init,
         goal,
+        goal_from_data: None,
         timings,
     }
 }

@@ -378,8 +378,11 @@ pub fn compile<E: Env + Sync>(
             goal_of(&scale.vector_to_world(x))
                 .or_else(|| from_data.as_ref().map(|c| c.probability(x) > 0.5))
         };
-        let model =
+        let mut model =
             super::abstract_experience(&scaled, &goal_of_model, &config.params, seed, progress);
+        model.goal_from_data = from_data
+            .as_ref()
+            .map(|c| (c.variables.clone(), c.cv_score));
         (scale, model)
     };
     let (mut scale, mut model) = learn(&experience);
