@@ -870,7 +870,8 @@ impl Env for Simulator {
 /// their home cell to the bag, cell (cols − 1 − items in the bag, rows − 1), so some column in
 /// cols − objects ..= cols − 1 of the bottom row, and from there out of play, cell (−1, −1).
 /// One coordinate decides it where the places differ in it: the row, when the home is not on
-/// the bottom row; the column, when it is not one a bag could put the object at.
+/// the bottom row; the column, when it is not one a bag could put the object at. A position
+/// that fits no place is undecided too.
 fn location_of(w: &World, home: (i32, i32), col: Option<f64>, row: Option<f64>) -> Option<f64> {
     let fits =
         |c: i32, r: i32| col.is_none_or(|x| x == c as f64) && row.is_none_or(|y| y == r as f64);
@@ -888,16 +889,14 @@ fn location_of(w: &World, home: (i32, i32), col: Option<f64>, row: Option<f64>) 
     if col.is_none() && row.is_none() {
         return None;
     }
+    // A position no place fits (a column of the bag on the object's home row: a vector put
+    // together from symbols of separate factors, which no state of the world is) decides
+    // nothing; counted as the bag, it made such vectors goal states, and a goal of holding one
+    // of two treasures was reduced to the agent's row alone (tests/fixtures/worlds/either.tw,
+    // seed 6: a plan of no options, 0 of 50).
     let mut fitting = places.iter().filter(|(_, f)| *f);
     match (fitting.next(), fitting.next()) {
         (Some(&(l, _)), None) => Some(l),
-        // A position no place fits (a mis-read observation): the map's rule before this one,
-        // anything but home and the bag is out of play.
-        (None, _) => Some(if col.is_some_and(|c| c < 0.0) {
-            loc::GONE
-        } else {
-            loc::BAG
-        }),
         _ => None,
     }
 }

@@ -496,6 +496,14 @@ fn goal_of_observation_reads_an_object_from_one_coordinate_where_it_decides() {
     // The other treasure's column alone does not decide the goal, which reads `far`.
     let sim = load("near_col = near.x / cell");
     assert_eq!(goal(&sim, 7.0), None);
+    // Both coordinates, at a cell no place of `far` is (a bag column on its home row, as
+    // symbols of two factors put together can give): undecided, not the bag.
+    let sim = load("far_col = far.x / cell far_row = far.y / cell");
+    let at = |c: f64, r: f64| sim.goal_of_observation(&[3.5 * 48.0 / 480.0, 0.0, c, r]);
+    assert_eq!(
+        (at(9.0, 2.0), at(2.0, 1.0), at(9.0, 1.0)),
+        (Some(true), Some(false), None)
+    );
 }
 
 /// What a goal reads that the observed vector does not give back, by name: a lever's `up` seen
