@@ -207,9 +207,7 @@ impl std::fmt::Display for CompileError {
                     let what = if e.unobserved.is_empty() {
                         "state that `observe` does not show".to_string()
                     } else {
-                        let names: Vec<String> =
-                            e.unobserved.iter().map(|n| if n.starts_with("where") { n.clone() } else { format!("`{n}`") }).collect();
-                        format!("{}, which `observe` does not show", names.join(", "))
+                        format!("{}, which `observe` does not show", e.unobserved.join(", "))
                     };
                     write!(
                         f,

@@ -613,8 +613,8 @@ impl Neighbours {
         std::mem::take(&mut self.full)
     }
 
-    /// The score over the variables that `dist` (from [`Neighbours::distances`], some
-    /// dropped) covers, less the one at position `v`. Exact: every entry of a table is a
+    /// The score over the variables that `dist` (from [`Neighbours::take_distances`],
+    /// some dropped) covers, less the one at position `v`. Exact: every entry of a table is a
     /// multiple of 2^-40 (see [`quantize`]), so a sum less a term is the sum of the others.
     fn separated_without(&self, dist: &[f64], v: usize) -> f64 {
         let (n, w) = (self.n, self.width);

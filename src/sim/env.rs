@@ -45,9 +45,9 @@ pub trait Env {
     /// the goal depends on something the vector does not show. The abstraction pass uses it
     /// to find the goal symbols from the world's own goal.
     fn goal_of_observation(&self, obs: &[f64]) -> Option<bool>;
-    /// What the goal reads that no entry of the observed vector gives back (`h.up`, `the place
-    /// of gold`), for the diagnostic of a goal that cannot be observed; empty (the default)
-    /// when the world does not say.
+    /// What the goal reads that no entry of the observed vector gives back, each as the
+    /// diagnostic prints it (`` `h.up` ``, ``where `gold` is``), for the message of a goal that
+    /// cannot be observed; empty (the default) when the world does not say.
     fn goal_unobserved(&self) -> Vec<String> {
         Vec::new()
     }

@@ -784,7 +784,7 @@ impl Env for Simulator {
     fn goal_unobserved(&self) -> Vec<String> {
         let w = &self.world;
         let seen = |t: &dyn Fn(&Target) -> bool| self.inverse.iter().flatten().any(|(x, _)| t(x));
-        let agent = |name: &str, t: fn(&Target) -> bool| (!seen(&t)).then(|| name.to_string());
+        let agent = |name: &str, t: fn(&Target) -> bool| (!seen(&t)).then(|| format!("`{name}`"));
         let mut out: Vec<String> = Vec::new();
         let mut stack = vec![w.goal];
         while let Some(id) = stack.pop() {
@@ -802,15 +802,15 @@ impl Env for Simulator {
                 | E::AllEmpty { .. }
                 | E::Interactable => ax().into_iter().chain(ay()).collect(),
                 E::Var(sl) => (!seen(&|t| matches!(t, Target::Slot(x) if x == sl)))
-                    .then(|| w.slot_names[*sl as usize].clone())
+                    .then(|| format!("`{}`", w.slot_names[*sl as usize]))
                     .into_iter()
                     .collect(),
                 E::ObjX(o) => (!seen(&|t| matches!(t, Target::ObjCol(x) if x == o)))
-                    .then(|| format!("{}.x", w.objects[*o as usize].name))
+                    .then(|| format!("`{}.x`", w.objects[*o as usize].name))
                     .into_iter()
                     .collect(),
                 E::ObjY(o) => (!seen(&|t| matches!(t, Target::ObjRow(x) if x == o)))
-                    .then(|| format!("{}.y", w.objects[*o as usize].name))
+                    .then(|| format!("`{}.y`", w.objects[*o as usize].name))
                     .into_iter()
                     .collect(),
                 E::Has(o) | E::OnMap(o) | E::Gone(o) => {

@@ -527,8 +527,8 @@ fn the_goal_names_what_observe_leaves_out() {
     assert_eq!(
         sim.goal_unobserved(),
         vec![
-            "agent.y".to_string(),
-            "h.up".to_string(),
+            "`agent.y`".to_string(),
+            "`h.up`".to_string(),
             "where `gold` is".to_string()
         ]
     );
