@@ -225,22 +225,46 @@ struct Repeats {
     results: Vec<State>,
 }
 
+/// A rollout's runs so far: what each (abstract state, action) pair's runs did, and where the
+/// previous run started and with which option.
+#[derive(Default)]
+struct History {
+    repeats: HashMap<(State, usize), Repeats>,
+    previous: Option<(State, usize)>,
+}
+
+impl History {
+    /// Notes a run of `option` from `state`; whether it is a retry in place: the same option
+    /// again from the state its previous run started from (and so came back to). The same
+    /// option from another state is none: a lever pulled up in one state and down in the
+    /// next is a cycle of two states (the stock map, seed 10: 40 pulls in a row, each
+    /// counted as a retry by a rule that looked at the option alone).
+    fn start(&mut self, state: &State, option: usize) -> bool {
+        let retry = self
+            .previous
+            .as_ref()
+            .is_some_and(|(s, o)| *o == option && s == state);
+        self.previous = Some((state.clone(), option));
+        retry
+    }
+}
+
 /// Whether the run of action `a` from `state` to `next`, with the earlier runs of the same
-/// action from the same state in `repeats`, refutes the model ([`refuted`]): q is the model's
+/// action from the same state in `history`, refutes the model ([`refuted`]): q is the model's
 /// probability of the outcomes that led to the states the runs led to, so that runs that all
 /// did what the model calls unlikely (a door the exploration saw open and rarely closed, which
 /// the policy would otherwise walk into forever) are counted as a surprise, and the caller
-/// plans around it. `retry`: the rollout's previous option run was the same option (ending
-/// where this one starts).
+/// plans around it. `retry`: the rollout's previous option run was the same option from the
+/// same state (and ended where this one starts).
 fn repeated_unlikely(
     task: &Task,
     state: &State,
     a: usize,
     next: &State,
     retry: bool,
-    repeats: &mut HashMap<(State, usize), Repeats>,
+    history: &mut History,
 ) -> bool {
-    let e = repeats.entry((state.clone(), a)).or_default();
+    let e = history.repeats.entry((state.clone(), a)).or_default();
     e.runs += 1;
     e.cycle_runs += (!retry) as u32;
     if !e.results.contains(next) {
@@ -281,10 +305,8 @@ pub fn rollout<E: Env>(
     let mut symbols = c.model.init.clone();
     // (abstract state, action) pairs whose run the model did not foresee.
     let mut surprises: Vec<(State, usize)> = Vec::new();
-    // Per (abstract state, action): what its runs did.
-    let mut repeats: HashMap<(State, usize), Repeats> = HashMap::new();
-    // The option of the rollout's previous run.
-    let mut previous: Option<usize> = None;
+    // What the runs so far did.
+    let mut history = History::default();
     let mut r = Rollout {
         reached_goal: false,
         options: 0,
@@ -317,8 +339,7 @@ pub fn rollout<E: Env>(
         let opt = c.options[part.option];
         let start = s.clone();
         let run = crate::discover::execute(env, opt, &mut s, rng, step_cap);
-        let retry = previous == Some(part.option);
-        previous = Some(part.option);
+        let retry = history.start(&state, part.option);
         r.options += 1;
         r.primitive_steps += run.steps;
         env.observe(&s, &mut obs);
@@ -339,7 +360,7 @@ pub fn rollout<E: Env>(
                 &symbols,
                 &obs,
                 retry,
-                &mut repeats,
+                &mut history,
                 &mut surprises,
                 &mut r,
             );
@@ -374,7 +395,7 @@ fn advance(
     symbols: &[usize],
     obs: &[f64],
     retry: bool,
-    repeats: &mut HashMap<(State, usize), Repeats>,
+    history: &mut History,
     surprises: &mut Vec<(State, usize)>,
     r: &mut Rollout,
 ) -> Vec<usize> {
@@ -383,7 +404,7 @@ fn advance(
     match next_symbols(c, symbols, op, obs, 4.0) {
         Some(n) => {
             let next = binding.state(task, &n);
-            if repeated_unlikely(task, state, a, &next, retry, repeats) {
+            if repeated_unlikely(task, state, a, &next, retry, history) {
                 surprises.push((state.clone(), a));
             }
             n
@@ -409,7 +430,75 @@ fn advance(
 
 #[cfg(test)]
 mod tests {
-    use super::{refuted, MAX_REPEATS};
+    use super::{refuted, repeated_unlikely, History, MAX_REPEATS};
+    use crate::ppddl::task::{Action, Cond, Effect, Metric, State, Task};
+
+    /// One lever: atom 0 holds when it is up; `pull up` (when down) and `pull down` (when up)
+    /// flip it with probability 0.8 and leave it otherwise.
+    fn lever() -> Task {
+        let pull = |name: &str, pre: Cond, e: Effect| Action {
+            name: format!("({name})"),
+            precondition: pre,
+            effect: Effect::Prob(vec![(0.8, e)]),
+            static_outcomes: None,
+        };
+        Task {
+            domain: "lever".into(),
+            problem: "lever".into(),
+            atoms: vec!["(up)".into()],
+            actions: vec![
+                pull(
+                    "pull up",
+                    Cond::Not(Box::new(Cond::Atom(0))),
+                    Effect::Add(0),
+                ),
+                pull("pull down", Cond::Atom(0), Effect::Del(0)),
+            ],
+            init: vec![(1.0, State::from_atoms(1, &[]))],
+            goal: Cond::Atom(0),
+            goal_reward: 0.0,
+            metric: Metric::MaximizeGoalProbability,
+        }
+    }
+
+    /// The lever pulled up and down by one option, round and round, every pull doing what the
+    /// model says: no run is a retry in place, and the pull up is refuted on its return past
+    /// [`MAX_REPEATS`]. Counted as retries (the previous run's option alone), 0.8 to the
+    /// number of runs falls below 10⁻³ only at the 31st pull up.
+    #[test]
+    fn one_option_from_two_states_in_turn_is_a_cycle_not_a_retry() {
+        let task = lever();
+        let (down, up) = (State::from_atoms(1, &[]), State::from_atoms(1, &[0]));
+        let mut h = History::default();
+        let mut refuted_at = None;
+        for i in 0..40 {
+            let (s, a, next) = if i % 2 == 0 {
+                (&down, 0, &up)
+            } else {
+                (&up, 1, &down)
+            };
+            let retry = h.start(s, 7);
+            assert!(!retry, "run {i} came from the other state");
+            if repeated_unlikely(&task, s, a, next, retry, &mut h) {
+                refuted_at = Some(i);
+                break;
+            }
+        }
+        assert_eq!(refuted_at, Some(2 * MAX_REPEATS as usize));
+    }
+
+    /// Failed pulls in place are retries: the same option from the state it left and came
+    /// back to. Another option in between ends the run of retries.
+    #[test]
+    fn the_same_option_again_from_where_it_started_is_a_retry() {
+        let down = State::from_atoms(1, &[]);
+        let mut h = History::default();
+        assert!(!h.start(&down, 7));
+        assert!(h.start(&down, 7));
+        assert!(h.start(&down, 7));
+        assert!(!h.start(&down, 3));
+        assert!(!h.start(&down, 7));
+    }
 
     /// Coming back to a state by other options and choosing the same action, whatever the
     /// results, is a cycle past [`MAX_REPEATS`] runs.

@@ -20,6 +20,9 @@ pub struct Replanner {
     heuristic: Relaxed,
     /// The action to take in each state on a path found so far.
     pub path_actions: HashMap<State, usize>,
+    /// The cost to the goal along the path behind each state's action, in the
+    /// determinisation's costs ([`Replanner::keep`]).
+    to_go: HashMap<State, f64>,
     /// The most states one search may generate.
     pub max_nodes: usize,
     pub searches: usize,
@@ -36,6 +39,7 @@ impl Replanner {
         Replanner {
             heuristic,
             path_actions: HashMap::new(),
+            to_go: HashMap::new(),
             max_nodes: 1_000_000,
             searches: 0,
         }
@@ -48,6 +52,7 @@ impl Replanner {
         Replanner {
             heuristic: self.heuristic.clone(),
             path_actions: HashMap::new(),
+            to_go: HashMap::new(),
             max_nodes: self.max_nodes,
             searches: 0,
         }
@@ -63,10 +68,23 @@ impl Replanner {
             return Some(a);
         }
         let path = self.search(model, s, budget)?;
-        for (state, a) in path {
-            self.path_actions.insert(state, a);
-        }
+        self.keep(path);
         self.path_actions.get(s).copied()
+    }
+
+    /// Keeps a path's actions, each with its cost to the goal along the path: a state takes
+    /// the action only when no cheaper path through it is known. A search from wherever a
+    /// surprise left the agent is greedy, and its path can pass a state of an earlier path
+    /// on a detour; taking the latest path's action there traded a known short way for it.
+    /// The actions kept still lead, outcome as expected, to states ever closer to the goal
+    /// (a state's cost only falls), so they never go round a cycle.
+    pub fn keep(&mut self, path: Vec<(State, usize, f64)>) {
+        for (state, a, to_go) in path {
+            if self.to_go.get(&state).is_none_or(|&kept| to_go < kept) {
+                self.to_go.insert(state.clone(), to_go);
+                self.path_actions.insert(state, a);
+            }
+        }
     }
 
     /// Greedy best-first search in the all-outcomes determinisation, with deferred
@@ -74,12 +92,13 @@ impl Replanner {
     /// queued under its value) and two open lists taken in turn: every successor, and those
     /// reached by helpful actions (the first steps of the relaxed plan), as FF and Fast
     /// Downward do. Ties go to the cheaper path (an outcome of probability p costs c / p).
+    /// Gives the path's states, each with its action and its cost to the goal along the path.
     pub fn search(
         &mut self,
         model: &Model,
         start: &State,
         budget: &Budget,
-    ) -> Option<Vec<(State, usize)>> {
+    ) -> Option<Vec<(State, usize, f64)>> {
         if budget.expired() {
             return None;
         }
@@ -119,9 +138,10 @@ impl Replanner {
             if model.is_goal(&s) {
                 let mut path = Vec::new();
                 let mut cur = i;
+                let total = g[i as usize];
                 while parent[cur as usize].0 != u32::MAX {
                     let (p, a) = parent[cur as usize];
-                    path.push((states[p as usize].clone(), a));
+                    path.push((states[p as usize].clone(), a, total - g[p as usize]));
                     cur = p;
                 }
                 path.reverse();
@@ -181,4 +201,42 @@ type OpenList = BinaryHeap<Reverse<(u64, u64, u64, u32)>>;
 
 fn key(f: f64) -> u64 {
     f.max(0.0).to_bits()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A path s1 → m → g (m at cost 1 from the goal), then a search from s2 whose path passes
+    /// m on a detour (cost 5 from there): m keeps its short way, s2 takes the new path.
+    #[test]
+    fn a_state_keeps_the_cheapest_known_way_to_the_goal() {
+        let st = |a: u32| State::from_atoms(5, &[a]);
+        let (s1, m, x, s2) = (st(0), st(1), st(2), st(3));
+        let task = crate::ppddl::task::Task {
+            domain: "d".into(),
+            problem: "p".into(),
+            atoms: (0..5).map(|i| format!("(a{i})")).collect(),
+            actions: Vec::new(),
+            init: vec![(1.0, s1.clone())],
+            goal: crate::ppddl::task::Cond::Atom(4),
+            goal_reward: 0.0,
+            metric: crate::ppddl::task::Metric::MaximizeGoalProbability,
+        };
+        let model = Model::new(&task);
+        let mut r = Replanner::new(&model, None);
+        r.keep(vec![(s1.clone(), 0, 2.0), (m.clone(), 1, 1.0)]);
+        r.keep(vec![
+            (s2.clone(), 2, 7.0),
+            (m.clone(), 3, 5.0),
+            (x.clone(), 4, 1.0),
+        ]);
+        assert_eq!(r.path_actions[&m], 1);
+        assert_eq!(r.path_actions[&s1], 0);
+        assert_eq!(r.path_actions[&s2], 2);
+        assert_eq!(r.path_actions[&x], 4);
+        // A cheaper way through m replaces the kept one.
+        r.keep(vec![(m.clone(), 5, 0.5)]);
+        assert_eq!(r.path_actions[&m], 5);
+    }
 }
