@@ -311,6 +311,47 @@ fn refinement_rounds_add_experience_and_keep_a_model_that_plans() {
     assert!(v["world_success_rate"].as_f64().unwrap() >= 0.9, "{v}");
 }
 
+/// A refinement probe judges its model by the rollouts that had planning time or reached the
+/// goal: those that missed it having started after the probe's share of the time limit was
+/// spent are counted apart (the smallest limits here starve every probe rollout).
+#[test]
+fn a_probe_out_of_planning_time_judges_only_the_rollouts_that_had_it() {
+    let mut starved_some = false;
+    for limit in ["0.02", "0.04", "0.12"] {
+        let r = tsc(&[
+            "plan",
+            "examples/treasure.tw",
+            "--refine",
+            "1",
+            "--rollouts",
+            "3",
+            "--time-limit",
+            limit,
+            "--format",
+            "json",
+        ]);
+        // A limit this small can leave the final run without a plan (exit 1); the report
+        // is printed all the same.
+        assert!(r.status.code().is_some_and(|c| c <= 1), "{r:?}");
+        let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        for round in v["refine"].as_array().unwrap() {
+            let n = |k: &str| round[k].as_u64().unwrap() as f64;
+            let (rollouts, successes) = (n("rollouts"), n("successes"));
+            let starved = n("starved_rollouts");
+            assert!(starved + successes <= rollouts, "{limit}: {round}");
+            let judged = if starved < rollouts {
+                successes / (rollouts - starved)
+            } else {
+                0.0
+            };
+            let rate = round["world_success_rate"].as_f64().unwrap();
+            assert!((rate - judged).abs() < 1e-9, "{limit}: {round}");
+            starved_some |= starved > 0.0;
+        }
+    }
+    assert!(starved_some, "no limit starved a probe");
+}
+
 /// `--explain` says what each stage chose: its settings, and per partition the precondition's
 /// variables and (C, γ) and each outcome's bandwidth, one line per partition.
 #[test]

@@ -388,8 +388,17 @@ pub fn hidden_warnings(causes: &[crate::explore::HiddenCause]) -> Vec<String> {
 /// The refinement rounds, one line each, on stderr.
 pub fn print_rounds(rounds: &[crate::refine::Round]) {
     for r in rounds {
+        let starved = if r.starved == 0 {
+            String::new()
+        } else {
+            format!(
+                " (of {} rollouts; {} more missed the goal, having started after the round's planning time was spent)",
+                r.rollouts - r.starved,
+                r.starved
+            )
+        };
         eprintln!(
-            "  refine round {}: +{} transitions ({} in all), {} operators, model goal probability {:.3}, world {:.3}, {} surprises, compile {:.2} s",
+            "  refine round {}: +{} transitions ({} in all), {} operators, model goal probability {:.3}, world {:.3}{starved}, {} surprises, compile {:.2} s",
             r.round,
             r.new_transitions,
             r.transitions,
@@ -415,6 +424,9 @@ pub fn rounds_json(rounds: &[crate::refine::Round]) -> Value {
                     "operators": r.operators,
                     "model_goal_probability": r.goal_probability,
                     "world_success_rate": r.world_success,
+                    "rollouts": r.rollouts,
+                    "successes": r.successes,
+                    "starved_rollouts": r.starved,
                     "surprises": r.surprises,
                     "compile_s": r.compile_s,
                 })

@@ -184,6 +184,7 @@ pub fn run(a: &WorldArgs) -> u8 {
                 "model_goal_probability_exact": run.exact,
                 "rollouts": a.rollouts,
                 "world_success_rate": rate,
+                "starved_rollouts": run.starved,
                 "mean_options": mean_options,
                 "observations_read_afresh": rereads,
                 "compile_s": r3(compile_s),
@@ -220,6 +221,12 @@ pub fn run(a: &WorldArgs) -> u8 {
                 "time: compile {compile_s:.2} s, plan {plan_s:.2} s, rollouts {run_s:.2} s; the final run's planning {} units of work",
                 run.work
             );
+            if run.starved > 0 {
+                println!(
+                    "note: {} rollouts missed the goal having started after the planning time was spent, on the policy planned by then; a larger --time-limit gives them time to replan",
+                    run.starved
+                );
+            }
             if capped {
                 println!("note: the time limit stopped a search before its work was done, so this run depends on the machine's speed; a larger --time-limit makes it the same everywhere");
             }

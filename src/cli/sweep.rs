@@ -138,6 +138,9 @@ pub struct Ran {
     /// A search stopped on its time cap before its work was done: the row depends on the
     /// machine's speed and load ([`crate::refine::WorldRun::time_capped`]).
     pub time_capped: bool,
+    /// Rollouts of the final run that started after its planning time was spent
+    /// ([`crate::refine::WorldRun::starved`]).
+    pub starved: usize,
 }
 
 impl Ran {
@@ -235,6 +238,7 @@ fn run_job(j: &Job) -> Outcome {
         plan_s: run.plan_s,
         run_s: run.run_s,
         time_capped: capped || run.time_capped,
+        starved: run.starved,
     })
 }
 
@@ -333,6 +337,18 @@ fn summary_line(label: &str, s: &Summary) -> String {
         s.seeds,
         s.failures
     )
+}
+
+/// A row's notes after its columns: time-capped, rollouts starved of planning time.
+fn notes(r: &Ran) -> String {
+    let mut n = String::new();
+    if r.time_capped {
+        n.push_str("  time-capped");
+    }
+    if r.starved > 0 {
+        n.push_str(&format!("  {} starved", r.starved));
+    }
+    n
 }
 
 /// The rounds' world success, `0.800>1.000` (each round's probe).
@@ -489,6 +505,7 @@ pub fn run(args: Args) -> u8 {
                             "plan_s": r3(r.plan_s),
                             "rollouts_s": r3(r.run_s),
                             "time_capped": r.time_capped,
+                            "starved_rollouts": r.starved,
                         }),
                     }
                 })
@@ -547,7 +564,7 @@ pub fn run(args: Args) -> u8 {
                         rounds_cell(&r.rounds),
                         r.compile_s,
                         r.plan_s,
-                        if r.time_capped { "  time-capped" } else { "" }
+                        notes(r)
                     ),
                 }
             }

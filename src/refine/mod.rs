@@ -68,6 +68,10 @@ pub struct WorldRun<S> {
     pub exact: bool,
     pub rollouts: usize,
     pub successes: usize,
+    /// Rollouts that started after the run's planning budget was spent and missed the goal:
+    /// they acted on what had been planned by then, so that their failure says how long the
+    /// search ran, not what the model knows (a success says what it says).
+    pub starved: usize,
     /// Options run over all rollouts.
     pub options: usize,
     /// Times an observation was read afresh.
@@ -94,6 +98,17 @@ impl<S> WorldRun<S> {
             0.0
         } else {
             self.successes as f64 / self.rollouts as f64
+        }
+    }
+
+    /// The success rate over the rollouts that were not [`WorldRun::starved`]: what a
+    /// refinement round judges its model by (0 when every one was).
+    pub fn judged_success_rate(&self) -> f64 {
+        let judged = self.rollouts - self.starved;
+        if judged == 0 {
+            0.0
+        } else {
+            self.successes as f64 / judged as f64
         }
     }
     pub fn mean_options(&self) -> f64 {
@@ -189,6 +204,7 @@ pub fn run_in_world<E: Env>(
         exact: result.exact,
         rollouts: cfg.rollouts,
         successes: 0,
+        starved: 0,
         options: 0,
         rereads: 0,
         plan_s,
@@ -202,6 +218,7 @@ pub fn run_in_world<E: Env>(
     let step_cap = crate::discover::DEFAULT_STEP_CAP;
     for r in 0..cfg.rollouts {
         let mut rng = crate::abstraction::stream(cfg.seed, 100, r as u64);
+        let starved = total.expired();
         // Replanning around surprises: the task with each surprising action forbidden in
         // the abstract state where it surprised ([`Planner::forbidding`]).
         let mut replanner: Option<(usize, Planner)> = None;
@@ -288,6 +305,7 @@ pub fn run_in_world<E: Env>(
         );
         finished(r, &out);
         run.successes += out.reached_goal as usize;
+        run.starved += (starved && !out.reached_goal) as usize;
         run.options += out.options;
         run.rereads += out.reread;
     }
@@ -355,7 +373,14 @@ pub struct Round {
     pub transitions: usize,
     pub operators: usize,
     pub goal_probability: f64,
+    /// The probe's success rate over the rollouts not starved of planning time
+    /// ([`WorldRun::judged_success_rate`]).
     pub world_success: f64,
+    /// The probe's rollouts, those that reached the goal, and those that missed it having
+    /// started after the probe's planning time was spent ([`WorldRun::starved`]).
+    pub rollouts: usize,
+    pub successes: usize,
+    pub starved: usize,
     pub surprises: usize,
     pub compile_s: f64,
 }
@@ -506,7 +531,11 @@ pub fn refine<E: Env + Sync>(
         );
         planning_s += r.budget_s;
         time_capped |= r.time_capped;
-        let success = r.success_rate();
+        // Judged on the rollouts that had planning time: on the stock map a probe's share of
+        // the limit ran out after 17 of its 59 rollouts, and the 42 after them, acting on the
+        // policy as it was, failed; every round then read 0.000, and the model kept was the
+        // one with the fewest surprises.
+        let success = r.judged_success_rate();
         let gap = (r.goal_probability - success).abs();
         rounds.push(Round {
             round,
@@ -515,6 +544,9 @@ pub fn refine<E: Env + Sync>(
             operators: compiled.model.operators.len(),
             goal_probability: r.goal_probability,
             world_success: success,
+            rollouts: r.rollouts,
+            successes: r.successes,
+            starved: r.starved,
             surprises: r.surprises.len(),
             compile_s,
         });
@@ -583,5 +615,37 @@ mod tests {
         assert!(0.95f64.powi(n as i32 - 1) > 0.05);
         assert_eq!(RefineConfig::default().rollouts, n);
         assert_eq!(rollouts_to_see(0.0, 0.05), 1);
+    }
+
+    /// A run whose planning time ran out after 17 rollouts (1 reached the goal), and of whose
+    /// 42 rollouts after that 5 reached it: judged by the 22 that had the time or reached the
+    /// goal without it, 6/22.
+    #[test]
+    fn rollouts_starved_of_planning_time_are_not_judged() {
+        let mut run: WorldRun<()> = WorldRun {
+            plan: Vec::new(),
+            plan_actions: Vec::new(),
+            policy_dot: None,
+            solved: true,
+            goal_probability: 1.0,
+            exact: true,
+            rollouts: 59,
+            successes: 6,
+            starved: 37,
+            options: 0,
+            rereads: 0,
+            plan_s: 0.0,
+            replan_s: 0.0,
+            budget_s: 0.0,
+            work: 0,
+            time_capped: false,
+            run_s: 0.0,
+            surprises: Vec::new(),
+        };
+        assert!((run.judged_success_rate() - 6.0 / 22.0).abs() < 1e-12);
+        assert!((run.success_rate() - 6.0 / 59.0).abs() < 1e-12);
+        run.starved = 59;
+        run.successes = 0;
+        assert_eq!(run.judged_success_rate(), 0.0);
     }
 }
