@@ -42,7 +42,9 @@ pub struct Goal {
     /// [`GoalParams::drop_tolerance`] of the best), each reduced like `symbols` and in
     /// increasing order; `symbols` first. Two symbols of one factor can both satisfy the
     /// world's goal (a treasure held in the bag's first or second place), and a goal of
-    /// only one of them halves the model's goal probability.
+    /// only one of them halves the model's goal probability. Besides the combinations of the
+    /// experience's goal states, each alternative with one symbol swapped for another of its
+    /// factor that reaches the goal as well (at most [`MAX_ALTERNATIVES`] in all).
     pub alternatives: Vec<Vec<usize>>,
     /// P(goal) of a state drawn from the symbols (the other factors drawn freely).
     pub probability: f64,
@@ -109,6 +111,9 @@ fn goal_probability(
     }
     hits as f64 / samples.max(1) as f64
 }
+
+/// Alternatives a goal lists at most (a disjunct each in the problem's goal).
+pub const MAX_ALTERNATIVES: usize = 64;
 
 /// Finds the goal symbols; `None` when no combination of symbols reaches the goal.
 pub fn goal(
@@ -218,6 +223,42 @@ pub fn goal(
         {
             alternatives.retain(|(a, _)| !syms.iter().all(|s| a.contains(s)));
             alternatives.push((syms, p));
+        }
+    }
+    // A goal region may be several symbols of one factor, and the experience's goal states
+    // may all be best explained by one of them (basement seed 15: the floor's east end is
+    // two symbols of the agent's column, the goal states all in the first, while the last
+    // walk ends in the second with probability 0.38, so the model said 0.62 for a world at
+    // 1.00). An alternative with one symbol swapped for another of its factor is an
+    // alternative too when it reaches the goal about as often as the best.
+    let mut k = 0;
+    while k < alternatives.len() {
+        let (alt, _) = alternatives[k].clone();
+        k += 1;
+        for (i, &s) in alt.iter().enumerate() {
+            let f = symbols.symbols[s].factor;
+            for &t in &symbols.by_factor[f] {
+                if t == s {
+                    continue;
+                }
+                let mut swapped = alt.clone();
+                swapped[i] = t;
+                swapped.sort_unstable();
+                if alternatives
+                    .iter()
+                    .any(|(a, _)| a.iter().all(|x| swapped.contains(x)))
+                {
+                    continue;
+                }
+                let mut fixed: Vec<Option<usize>> = vec![None; factors.len()];
+                for &x in &swapped {
+                    fixed[symbols.symbols[x].factor] = Some(x);
+                }
+                let p = goal_probability(symbols, nvars, &fixed, goal_of, params.samples, rng);
+                if p >= best.0 - params.drop_tolerance && alternatives.len() < MAX_ALTERNATIVES {
+                    alternatives.push((swapped, p));
+                }
+            }
         }
     }
     let (first, probability) = alternatives[0].clone();
@@ -373,20 +414,18 @@ mod tests {
         assert!(g.probability > 0.95);
     }
 
-    /// Two symbols of the gold factor both mean "held" (0.9 and 0.95, the bag's two places):
-    /// the goal is either, not the one a few more goal states happened to show.
-    #[test]
-    fn every_symbol_combination_that_reaches_the_goal_is_an_alternative() {
+    /// The goal of [`setup`] with one more symbol, 7, on factor `f` at `x`, and `starts` as
+    /// the experience's further start states.
+    fn goal_with_symbol(f: usize, x: f64, starts: &[Vec<f64>]) -> Goal {
         let (mut exp, factors, mut symbols) = setup();
         symbols.symbols.push(Symbol {
-            factor: 1,
-            density: point(1, 0.95),
+            factor: f,
+            density: point(f, x),
             origins: vec![Origin::Start],
         });
-        symbols.by_factor[1].push(7);
-        exp.starts.push(vec![0.1, 0.9, 1.0]);
-        exp.starts.push(vec![0.1, 0.95, 0.0]);
-        let g = goal(
+        symbols.by_factor[f].push(7);
+        exp.starts.extend(starts.iter().cloned());
+        goal(
             &exp,
             &factors,
             &symbols,
@@ -394,7 +433,14 @@ mod tests {
             &GoalParams::default(),
             &mut rng::seeded(1),
         )
-        .unwrap();
+        .expect("a goal")
+    }
+
+    /// Two symbols of the gold factor both mean "held" (0.9 and 0.95, the bag's two places):
+    /// the goal is either, not the one a few more goal states happened to show.
+    #[test]
+    fn every_symbol_combination_that_reaches_the_goal_is_an_alternative() {
+        let g = goal_with_symbol(1, 0.95, &[vec![0.1, 0.9, 1.0], vec![0.1, 0.95, 0.0]]);
         let mut alts = g.alternatives.clone();
         alts.sort();
         assert_eq!(alts, vec![vec![0, 4], vec![0, 7]]);
@@ -414,5 +460,17 @@ mod tests {
             &mut rng::seeded(1)
         )
         .is_none());
+    }
+
+    /// The goal's position is two symbols (0.1 and 0.15, one floor end learned twice), and
+    /// the experience's one goal state is best explained by the first: the second is an
+    /// alternative too, though no goal state named it.
+    #[test]
+    fn a_sibling_symbol_of_a_goal_symbol_that_holds_the_goal_is_an_alternative() {
+        let g = goal_with_symbol(0, 0.15, &[vec![0.1, 0.9, 1.0]]);
+        assert_eq!(g.symbols, vec![0, 4]);
+        let mut alts = g.alternatives.clone();
+        alts.sort();
+        assert_eq!(alts, vec![vec![0, 4], vec![4, 7]]);
     }
 }
