@@ -17,6 +17,21 @@ fn check_is_silent_and_exits_0_on_the_shipped_worlds() {
     assert_eq!((code, out.as_str(), err.as_str()), (0, "", ""));
 }
 
+/// A goal on what `observe` does not give back is a warning at `check`, at the goal, naming
+/// what is missing, with the fix; `--deny-warnings` makes it an error.
+#[test]
+fn a_goal_the_observation_does_not_give_back_is_a_warning() {
+    let w = "tests/fixtures/worlds/lever-unobserved.tw";
+    let (code, out, err) = tsc(&["check", w]);
+    assert_eq!((code, out.as_str()), (0, ""), "{err}");
+    assert!(err.contains("W0205"), "{err}");
+    assert!(err.contains("`d.closed`"), "{err}");
+    assert!(err.contains("lever-unobserved.tw:"), "{err}");
+    assert!(err.contains("observe it"), "{err}");
+    let (code, _, _) = tsc(&["check", "--deny-warnings", w]);
+    assert_eq!(code, 1);
+}
+
 #[test]
 fn check_reports_errors_with_file_line_column_and_exits_1() {
     let (code, _, err) = tsc(&["check", "tests/fixtures/tw/many_errors.tw"]);

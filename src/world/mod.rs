@@ -154,11 +154,49 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
         w.name = map.name(file).to_string();
         w
     });
+    if let Some(w) = world.as_ref().filter(|_| !crate::diag::has_errors(&diags)) {
+        diags.extend(goal_unobserved(w, &parsed));
+    }
     if crate::diag::has_errors(&diags) {
         (None, diags, module)
     } else {
         (world, diags, module)
     }
+}
+
+/// W0205: a goal that reads what the `observe` block does not give back (a door's `closed`
+/// with only the lever's angle observed, `has(gold)` with only the treasure's x): a learner
+/// can tell where the goal holds only from what it observes, and where that does not decide
+/// it, `tsc compile` stops with the evidence. Said at `check`, with the fix.
+fn goal_unobserved(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
+    let (file, span) = parsed
+        .iter()
+        .filter(|p| p.is_world)
+        .flat_map(|p| p.ast.items.iter().map(move |it| (p.file, it)))
+        .find_map(|(f, it)| match it {
+            ast::Item::Goal(e) => Some((f, e.span.clone())),
+            _ => None,
+        })?;
+    let missing = crate::sim::Env::goal_unobserved(&crate::sim::Simulator::new(w.clone()));
+    if missing.is_empty() {
+        return None;
+    }
+    let n = missing.len();
+    let list = if n == 1 {
+        missing[0].clone()
+    } else {
+        format!("{} and {}", missing[..n - 1].join(", "), missing[n - 1])
+    };
+    Some(
+        Diagnostic::warning(
+            "W0205",
+            format!("the goal reads {list}, which the `observe` block does not give back"),
+        )
+        .at(file, span, "read here")
+        .with_help(
+            "a learner then tells where the goal holds only from what it does observe (a lever's angle for the door it opens); observe it (e.g. `door = d.closed`; for where an object is, its `x` and `y`) unless that is so",
+        ),
+    )
 }
 
 /// Checks one `.tw` file, a world or a module (loading the stdlib modules it uses into `map`);
