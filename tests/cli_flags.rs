@@ -101,3 +101,51 @@ fn ppddl_only_flags_on_a_world_are_usage_errors() {
     let (code, _, err) = tsc(&["plan", ROADS, "--algorithm", "ilao", "--rounds", "3"]);
     assert_eq!(code, 0, "{err}");
 }
+
+/// A count of 0 where a run needs at least one (episodes, steps, options an episode) is a
+/// usage error naming the flag, not a run that does nothing.
+#[test]
+fn a_count_of_zero_is_a_usage_error() {
+    let d = scratch("zero");
+    let out = d.join("e");
+    for args in [
+        vec!["explore", "examples/lever.tw", "--episodes", "0", "-o"],
+        vec![
+            "explore",
+            "examples/lever.tw",
+            "--options-per-episode",
+            "0",
+            "-o",
+        ],
+        vec!["explore", "examples/lever.tw", "--step-cap", "0", "-o"],
+    ] {
+        let mut a = args.clone();
+        a.push(out.to_str().unwrap());
+        let (code, _, err) = tsc(&a);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(args[2]) && err.contains("at least 1"), "{err}");
+    }
+    assert!(!out.exists());
+    for flag in ["--episodes", "--steps", "--step-cap"] {
+        let (code, _, err) = tsc(&["discover", "examples/lever.tw", flag, "0"]);
+        assert_eq!(code, 2, "{flag}: {err}");
+        assert!(err.contains("at least 1"), "{err}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// `check --format json` on a file it cannot read prints one JSON object, as for any other
+/// diagnostic, naming the file (not a line of text).
+#[test]
+fn check_json_reports_an_unreadable_file_as_json() {
+    let (code, out, err) = tsc(&["check", "--format", "json", "no/such/world.tw"]);
+    assert_eq!(code, 1);
+    assert_eq!(err, "");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    assert_eq!(v["file"], "no/such/world.tw");
+    assert_eq!(v["level"], "error");
+    assert!(
+        v["message"].as_str().unwrap().contains("cannot read"),
+        "{v}"
+    );
+}

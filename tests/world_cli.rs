@@ -203,3 +203,29 @@ fn simulate_on_a_broken_world_gives_its_diagnostics() {
     assert_eq!(code, 1);
     assert!(err.contains("is a module, not a world"), "{err}");
 }
+
+/// A short unknown name gets a suggestion when exactly one name is one edit away and shares a
+/// character with it (`hh` → `h`), and none when several are (`x` among `h` and `d`).
+#[test]
+fn a_short_name_gets_a_suggestion_when_one_name_is_near() {
+    let dir = std::env::temp_dir().join(format!("tsc-short-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let world = |source: &str| {
+        format!(
+            "use platform\nuse objects\nmap {{ cell 48  legend {{ '/' = wall  'L' = ladder  ' ' = open }}  rows {{ \"////L///\" \"/      /\" \"////////\" }} }}\nplace h: lever at (1, 1) {{ up = true }}\nplace d: door at (5, 1)\ncouple {source}.up -> d.closed\nstart {{ agent.x = 216  agent.y = 0 }}\ngoal !d.closed && agent.row == 0\nobserve {{ x = agent.x / width  y = agent.y / height  lever = h.angle  door = d.closed }}\n"
+        )
+    };
+    let near = dir.join("near.tw");
+    std::fs::write(&near, world("hh")).unwrap();
+    let (code, _, err) = tsc(&["check", near.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("unknown object `hh`"), "{err}");
+    assert!(err.contains("did you mean `h`?"), "{err}");
+    let far = dir.join("far.tw");
+    std::fs::write(&far, world("x")).unwrap();
+    let (code, _, err) = tsc(&["check", far.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("unknown object `x`"), "{err}");
+    assert!(!err.contains("did you mean"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

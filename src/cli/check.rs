@@ -40,7 +40,15 @@ pub fn run(args: Args) -> u8 {
         let id = match read_source(&mut map, f) {
             Ok(id) => id,
             Err(e) => {
-                eprintln!("error: {e}");
+                match args.format {
+                    Format::Text => eprintln!("error: {e}"),
+                    // One object like a diagnostic's, its file named and no position.
+                    Format::Json => {
+                        let mut v = diag::to_json(&map, &diag::Diagnostic::error("E0000", e));
+                        v["file"] = f.display().to_string().into();
+                        println!("{v}");
+                    }
+                }
                 unreadable = true;
                 continue;
             }

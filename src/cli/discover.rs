@@ -10,13 +10,13 @@ pub struct Args {
     /// The world to explore
     pub world: PathBuf,
     /// Episodes (the paper's max_eps) [default: 100]
-    #[arg(long)]
+    #[arg(long, value_parser = super::at_least_one)]
     pub episodes: Option<usize>,
     /// Primitive steps per episode (the paper's max_steps) [default: 2000]
-    #[arg(long)]
+    #[arg(long, value_parser = super::at_least_one)]
     pub steps: Option<usize>,
     /// Primitive steps one option run may take before it is cut [default: 1000]
-    #[arg(long)]
+    #[arg(long, value_parser = super::at_least_one)]
     pub step_cap: Option<usize>,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

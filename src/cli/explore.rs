@@ -11,9 +11,11 @@ use std::path::PathBuf;
 pub struct Args {
     /// The world to explore
     pub world: PathBuf,
-    #[arg(long, default_value_t = 40)]
+    /// Episodes of exploration, each from a fresh start
+    #[arg(long, default_value_t = 40, value_parser = super::at_least_one)]
     pub episodes: usize,
-    #[arg(long, default_value_t = 1000)]
+    /// Options run per episode
+    #[arg(long, default_value_t = 1000, value_parser = super::at_least_one)]
     pub options_per_episode: usize,
     /// Seed of discovery (as `tsc discover --seed`) and, in a fresh stream, of exploration
     #[arg(long, default_value_t = 0)]
@@ -25,7 +27,7 @@ pub struct Args {
     #[arg(long)]
     pub options: Option<PathBuf>,
     /// Primitive steps one option execution may take
-    #[arg(long, default_value_t = DEFAULT_STEP_CAP)]
+    #[arg(long, default_value_t = DEFAULT_STEP_CAP, value_parser = super::at_least_one)]
     pub step_cap: usize,
     /// A variable changed when it moved by more than this share of its observed range
     #[arg(long, default_value_t = 0.01)]

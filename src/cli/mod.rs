@@ -110,6 +110,16 @@ pub fn report(map: &crate::diag::SourceMap, diags: &[crate::diag::Diagnostic], f
     }
 }
 
+/// A count that must be at least 1 (`--episodes`, `--steps`, …): 0 is a usage error (exit 2)
+/// rather than a run that does nothing.
+pub fn at_least_one(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("it must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("not a whole number ({e})")),
+    }
+}
+
 /// An error of the command itself (not of an input's content): one line on stderr, exit 1.
 pub fn fail(message: impl std::fmt::Display) -> u8 {
     eprintln!("error: {message}");

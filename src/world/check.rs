@@ -143,7 +143,18 @@ fn dup(file: FileId, what: &str, name: &Ident, prev: Option<(FileId, Span)>) -> 
 /// away. Names of one or two letters get no suggestion (every short name is near them).
 fn suggest<'c>(name: &str, candidates: &[&'c str]) -> Option<&'c str> {
     if name.chars().count() <= 2 {
-        return None;
+        // A short name is one edit from many: suggest only the one candidate one edit away
+        // that shares a character with it (`hh` → `h`; `x` among `h` and `d`: none).
+        let near: Vec<&'c str> = candidates
+            .iter()
+            .copied()
+            .filter(|c| *c != name && crate::diag::edit_distance(name, c) == 1)
+            .filter(|c| c.chars().any(|x| name.contains(x)))
+            .collect();
+        return match near.as_slice() {
+            [one] => Some(one),
+            _ => None,
+        };
     }
     if let Some(c) = candidates.iter().find(|c| {
         let (a, b): (Vec<char>, Vec<char>) = (name.chars().collect(), c.chars().collect());
