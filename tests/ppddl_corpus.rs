@@ -6,17 +6,15 @@ use std::path::{Path, PathBuf};
 use tsc::diag::SourceMap;
 use tsc::ppddl;
 
+mod corpus;
+
+/// The corpus directory, if it exists (any layout: every file under it is walked).
 fn corpus() -> Option<PathBuf> {
-    let dir = std::env::var_os("TSC_PPDDL_CORPUS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ppddl")));
+    let dir = corpus::corpus_dir();
     if dir.is_dir() {
         Some(dir)
     } else {
-        eprintln!(
-            "notice: PPDDL corpus not found at {} (set TSC_PPDDL_CORPUS); skipping",
-            dir.display()
-        );
+        corpus::skipped(&format!("the PPDDL corpus is not at `{}`", dir.display()));
         None
     }
 }
@@ -127,7 +125,7 @@ fn the_broken_elevators_file_gets_a_precise_error() {
     let Some(dir) = corpus() else { return };
     let p = dir.join("ippc2006/elevators/p07.pddl");
     if !p.is_file() {
-        eprintln!("notice: {} not found; skipping", p.display());
+        corpus::skipped(&format!("`{}` is not in the corpus", p.display()));
         return;
     }
     let (map, ids) = load(&[p]);

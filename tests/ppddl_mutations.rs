@@ -3,7 +3,8 @@
 //! replaced at random (seeded), and every result goes through parse, check, print and ground.
 //! Each must give a task or diagnostics; a file that checks must also ground or say why.
 
-use std::path::PathBuf;
+mod corpus;
+
 use tsc::diag::SourceMap;
 use tsc::rng;
 
@@ -94,9 +95,7 @@ fn sources() -> Vec<Vec<String>> {
         std::fs::read_to_string(format!("{ok}/rooms-domain.ppddl")).unwrap(),
         std::fs::read_to_string(format!("{ok}/rooms-problem.ppddl")).unwrap(),
     ]];
-    let corpus = std::env::var_os("TSC_PPDDL_CORPUS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/ppddl")));
+    let corpus = corpus::corpus_dir();
     let picks: [&[&str]; 4] = [
         &[
             "ippc2006/blocksworld/domain.pddl",
@@ -115,7 +114,10 @@ fn sources() -> Vec<Vec<String>> {
             sets.extend(texts);
         }
     } else {
-        eprintln!("notice: PPDDL corpus not found; mutating the fixture only");
+        corpus::skipped(&format!(
+            "the PPDDL corpus is not at `{}`: only the fixture was mutated",
+            corpus.display()
+        ));
     }
     sets
 }
