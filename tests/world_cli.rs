@@ -229,3 +229,25 @@ fn a_short_name_gets_a_suggestion_when_one_name_is_near() {
     assert!(!err.contains("did you mean"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `simulate`'s table names every variable in full, each value right-aligned under its name.
+#[test]
+fn simulate_columns_carry_whole_names_over_their_values() {
+    let (code, out, err) = tsc(&["simulate", "examples/treasure-stock.tw", "--steps", "1"]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    let ends = |l: &str| -> Vec<usize> {
+        let b = l.as_bytes();
+        (0..b.len())
+            .filter(|&i| b[i] != b' ' && (i + 1 == b.len() || b[i + 1] == b' '))
+            .map(|i| i + 1)
+            .collect()
+    };
+    assert!(lines[0].contains(" handle0_angle ") && lines[0].contains(" bolt_locked "));
+    assert!(!lines[0].contains('…'), "{}", lines[0]);
+    // Step 1's row: step, primitive, then one value per variable; the header: "step",
+    // "primitive", then the names. The values end where their names do.
+    let (head, row) = (ends(lines[0]), ends(lines[2]));
+    assert_eq!(head.len(), row.len(), "{out}");
+    assert_eq!(head[2..], row[2..], "{out}");
+}

@@ -136,14 +136,26 @@ fn simulate(sim: &Simulator, args: &Args, script: Option<&[usize]>, out: &mut im
     let names = sim.variables();
     let prims = sim.primitives();
     let steps = script.map_or(args.steps, |sc| sc.len().min(args.steps));
+    // Each column as wide as its name (10 at least), the primitives' as the longest.
+    let widths: Vec<usize> = names.iter().map(|n| n.chars().count().max(10)).collect();
+    let pw = prims
+        .iter()
+        .map(|p| p.name.chars().count() + 2)
+        .max()
+        .unwrap_or(0)
+        .max(12);
     let line = |out: &mut dyn Write, step: usize, p: Option<usize>, obs: &[f64], goal: bool| {
         let pname = p.map_or("", |p| prims[p].name.as_str());
         let _ = match args.format {
             Format::Text => {
-                let vals: Vec<String> = obs.iter().map(|v| format!(" {v:>10.4}")).collect();
+                let vals: Vec<String> = obs
+                    .iter()
+                    .zip(&widths)
+                    .map(|(v, &w)| format!(" {v:>w$.4}"))
+                    .collect();
                 writeln!(
                     out,
-                    "{step:>6}  {pname:<12}{}{}",
+                    "{step:>6}  {pname:<pw$}{}{}",
                     vals.join(""),
                     if goal { "  goal" } else { "" }
                 )
@@ -170,8 +182,12 @@ fn simulate(sim: &Simulator, args: &Args, script: Option<&[usize]>, out: &mut im
         };
     };
     if args.format == Format::Text {
-        let head: Vec<String> = names.iter().map(|n| format!(" {:>10}", short(n))).collect();
-        let _ = writeln!(out, "{:>6}  {:<12}{}", "step", "primitive", head.join(""));
+        let head: Vec<String> = names
+            .iter()
+            .zip(&widths)
+            .map(|(n, &w)| format!(" {n:>w$}"))
+            .collect();
+        let _ = writeln!(out, "{:>6}  {:<pw$}{}", "step", "primitive", head.join(""));
     }
     sim.observe(&s, &mut obs);
     line(out, 0, None, &obs, sim.goal(&s));
@@ -219,14 +235,6 @@ fn nth_bit(mut m: u64, k: u32) -> usize {
         m &= m - 1;
     }
     m.trailing_zeros() as usize
-}
-
-fn short(n: &str) -> String {
-    if n.chars().count() <= 10 {
-        n.to_string()
-    } else {
-        n.chars().take(9).collect::<String>() + "…"
-    }
 }
 
 #[cfg(test)]
