@@ -204,3 +204,37 @@ fn bad_inputs_get_messages_not_panics() {
     assert_eq!(code, 1);
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// Branches that end without the goal, each missing another goal atom, are one warning at the
+/// plan's end (their probabilities summed, the atoms named), not one warning per atom.
+#[test]
+fn branches_that_miss_the_goal_are_one_warning() {
+    let dir = std::env::temp_dir().join(format!("tsc-plan-cli-w-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let d = dir.join("coins.ppddl");
+    std::fs::write(
+        &d,
+        "(define (domain coins) (:requirements :probabilistic-effects)
+           (:predicates (a) (b) (c) (done))
+           (:action toss :parameters () :precondition (not (done))
+             :effect (and (done) (probabilistic 0.25 (and (a) (b)) 0.25 (and (a) (c))
+                                               0.25 (and (b) (c)) 0.25 (and (a) (b) (c))))))
+         (define (problem p) (:domain coins) (:init) (:goal (and (a) (b) (c))))",
+    )
+    .unwrap();
+    let plan = dir.join("toss.plan");
+    std::fs::write(&plan, "(toss)\n").unwrap();
+    let (code, out, err) = tsc(&[
+        "validate",
+        &d.display().to_string(),
+        &plan.display().to_string(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("goal probability: 0.25"), "{out}");
+    assert_eq!(err.matches("W0902").count(), 1, "{err}");
+    assert!(err.contains("with probability 0.75"), "{err}");
+    for atom in ["`(a)`", "`(b)`", "`(c)`"] {
+        assert!(err.contains(atom), "{atom}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

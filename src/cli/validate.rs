@@ -109,40 +109,70 @@ pub fn parse_plan(map: &SourceMap, file: FileId, task: &Task) -> Result<PlanFile
     }
 }
 
-/// One diagnostic per failing branch group, at the plan line where it fails.
+/// One diagnostic per failing branch group, at the plan line where it fails; the branches
+/// that end without the goal are one diagnostic at the plan's end (their probability summed,
+/// the unmet goal atoms named), not one per atom at the same place.
 pub fn failure_diagnostics(task: &Task, plan: &PlanFile, v: &Validation) -> Vec<Diagnostic> {
     let end = plan.spans.last().map(|s| s.end..s.end).unwrap_or(0..0);
-    v.failures
-        .iter()
-        .map(|f| match &f.kind {
-            FailureKind::Precondition { action, unmet } => Diagnostic::warning(
-                "W0901",
-                format!(
-                    "step {} fails with probability {}",
-                    f.step + 1,
-                    fmt_p(f.probability)
-                ),
-            )
-            .at(
-                plan.file,
-                plan.spans[f.step].clone(),
-                format!("`{unmet}` does not hold here"),
-            )
-            .with_note(format!("`{}` needs `{unmet}`", task.actions[*action].name)),
-            FailureKind::GoalNotReached { unmet } => Diagnostic::warning(
+    let mut out = Vec::new();
+    let mut unreached = 0.0;
+    let mut unmet_atoms: Vec<&str> = Vec::new();
+    for f in &v.failures {
+        match &f.kind {
+            FailureKind::Precondition { action, unmet } => out.push(
+                Diagnostic::warning(
+                    "W0901",
+                    format!(
+                        "step {} fails with probability {}",
+                        f.step + 1,
+                        fmt_p(f.probability)
+                    ),
+                )
+                .at(
+                    plan.file,
+                    plan.spans[f.step].clone(),
+                    format!("`{unmet}` does not hold here"),
+                )
+                .with_note(format!("`{}` needs `{unmet}`", task.actions[*action].name)),
+            ),
+            FailureKind::GoalNotReached { unmet } => {
+                unreached += f.probability;
+                if !unmet_atoms.contains(&unmet.as_str()) {
+                    unmet_atoms.push(unmet);
+                }
+            }
+        }
+    }
+    if !unmet_atoms.is_empty() {
+        const SHOWN: usize = 3;
+        let mut named: Vec<String> = unmet_atoms
+            .iter()
+            .take(SHOWN)
+            .map(|a| format!("`{a}`"))
+            .collect();
+        if unmet_atoms.len() > SHOWN {
+            named.push(format!("{} more", unmet_atoms.len() - SHOWN));
+        }
+        let list = match named.as_slice() {
+            [init @ .., last] if !init.is_empty() => format!("{} or {last}", init.join(", ")),
+            _ => named.join(""),
+        };
+        out.push(
+            Diagnostic::warning(
                 "W0902",
                 format!(
                     "the plan ends without the goal with probability {}",
-                    fmt_p(f.probability)
+                    fmt_p(unreached.min(1.0))
                 ),
             )
             .at(
                 plan.file,
-                end.clone(),
-                format!("`{unmet}` does not hold after the last step"),
+                end,
+                format!("{list} does not hold after the last step"),
             ),
-        })
-        .collect()
+        );
+    }
+    out
 }
 
 fn fmt_p(p: f64) -> String {
