@@ -230,7 +230,10 @@ fn branches_that_miss_the_goal_are_one_warning() {
         &plan.display().to_string(),
     ]);
     assert_eq!(code, 0, "{out}{err}");
-    assert!(out.contains("goal probability: 0.25"), "{out}");
+    assert!(
+        out.contains("goal probability: 0.25 over 1 step\n"),
+        "{out}"
+    );
     assert_eq!(err.matches("W0902").count(), 1, "{err}");
     assert!(err.contains("with probability 0.75"), "{err}");
     for atom in ["`(a)`", "`(b)`", "`(c)`"] {

@@ -233,10 +233,11 @@ pub fn run(args: Args) -> u8 {
     match args.format {
         Format::Text => {
             report(&map, &diags, args.format);
+            let n = plan.actions.len();
             let mut s = format!(
-                "goal probability: {} over {} steps\n",
+                "goal probability: {} over {n} step{}\n",
                 fmt_p(v.goal_probability),
-                plan.actions.len()
+                if n == 1 { "" } else { "s" }
             );
             if let Some(m) = v.mean_steps {
                 s.push_str(&format!("steps to the goal: {m:.2} on average\n"));
