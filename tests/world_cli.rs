@@ -251,3 +251,27 @@ fn simulate_columns_carry_whole_names_over_their_values() {
     assert_eq!(head.len(), row.len(), "{out}");
     assert_eq!(head[2..], row[2..], "{out}");
 }
+
+/// A start inside a wall is an error at the `start` block, naming the cell, for `check` and
+/// for `plan` alike (which said only that discovery found no options).
+#[test]
+fn a_start_inside_a_wall_is_an_error_at_the_start() {
+    let dir = std::env::temp_dir().join(format!("tsc-wall-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let w = dir.join("wall.tw");
+    std::fs::write(
+        &w,
+        "use platform\nuse objects\nmap { cell 48  legend { '/' = wall  'L' = ladder  ' ' = open }  rows { \"////L///\" \"/      /\" \"////////\" } }\nplace d: door at (5, 1)\nstart { agent.x = 24  agent.y = 48 + round(normal(0, 2)) }\ngoal agent.row == 0\nobserve { x = agent.x / width  y = agent.y / height }\n",
+    )
+    .unwrap();
+    let wall = w.to_str().unwrap();
+    for cmd in ["check", "plan"] {
+        let (code, _, err) = tsc(&[cmd, wall]);
+        assert_eq!(code, 1, "{cmd}: {err}");
+        assert!(err.contains("E0405"), "{cmd}: {err}");
+        assert!(err.contains("inside a solid cell: (0, 1)"), "{cmd}: {err}");
+        assert!(err.contains("wall.tw:5:7"), "{cmd}: {err}");
+        assert!(!err.contains("no options"), "{cmd}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

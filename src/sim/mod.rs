@@ -263,6 +263,12 @@ impl Simulator {
         )
     }
 
+    /// Whether the agent's centre lies in a solid tile, a solid object or off the map (a
+    /// start inside a wall: no primitive moves it out).
+    pub fn agent_in_solid(&self, s: &State) -> bool {
+        self.solid_at(s, s.x, s.y + self.world.agent_h / 2)
+    }
+
     /// Where object `o` is: 0 on the map, 1 in the bag, 2 used up.
     pub fn object_location(&self, s: &State, o: usize) -> f64 {
         s.slots[(self.world.objects[o].base + slot::LOC) as usize]

@@ -155,6 +155,7 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
         w
     });
     if let Some(w) = world.as_ref().filter(|_| !crate::diag::has_errors(&diags)) {
+        diags.extend(start_in_solid(w, &parsed));
         diags.extend(goal_unobserved(w, &parsed));
     }
     if crate::diag::has_errors(&diags) {
@@ -162,6 +163,42 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
     } else {
         (world, diags, module)
     }
+}
+
+/// Starts drawn to look for one inside a wall ([`start_in_solid`]).
+const START_DRAWS: u64 = 64;
+
+/// E0405: a start that puts the agent inside a solid tile or object (or off the map) in some
+/// of [`START_DRAWS`] draws (seeds 0, 1, …): no primitive is then available, and discovery
+/// finds no option. Said at the `start` block, with the cell and the draw.
+fn start_in_solid(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
+    let (file, span) = parsed
+        .iter()
+        .filter(|p| p.is_world)
+        .flat_map(|p| p.ast.items.iter().map(move |it| (p.file, it)))
+        .find_map(|(f, it)| match it {
+            ast::Item::Start(b) => Some((f, b.span.clone())),
+            _ => None,
+        })?;
+    let sim = crate::sim::Simulator::new(w.clone());
+    let (seed, s) = (0..START_DRAWS).find_map(|seed| {
+        let s = crate::sim::Env::reset(&sim, &mut crate::rng::seeded(seed));
+        sim.agent_in_solid(&s).then_some((seed, s))
+    })?;
+    let (col, row) = sim.agent_cell(&s);
+    Some(
+        Diagnostic::error(
+            "E0405",
+            format!(
+                "the start puts the agent inside a solid cell: ({col}, {row}), at x = {}, y = {} (seed {seed})",
+                s.x, s.y
+            ),
+        )
+        .at(file, span, "this start")
+        .with_help(
+            "start the agent in an open cell: `agent.x` is its centre and `agent.y` its top edge, in pixels (a cell is `cell` pixels; column c spans c × cell to (c + 1) × cell)",
+        ),
+    )
 }
 
 /// W0205: a goal that reads what the `observe` block does not give back (a door's `closed`
