@@ -154,3 +154,27 @@ fn ground_of_a_problem_without_its_domain_is_a_diagnostic() {
     assert_eq!(code, 1);
     assert!(err.contains("domain `rooms`, which is not given"), "{err}");
 }
+
+/// A problem file that carries its own copy of the domain, given with the domain's file (the
+/// IPPC-2006 pitchcatch layout): `ground` and `plan` report the domain defined twice, as
+/// `check` does, rather than what the first copy says of the problem.
+#[test]
+fn a_domain_given_twice_is_the_error_ground_and_plan_report() {
+    let dir = std::env::temp_dir().join(format!("tsc-twice-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let domain = std::fs::read_to_string(ok("rooms-domain.ppddl")).unwrap();
+    let problem = std::fs::read_to_string(ok("rooms-problem.ppddl")).unwrap();
+    let both = dir.join("both.ppddl");
+    std::fs::write(&both, format!("{domain}\n{problem}")).unwrap();
+    let both = both.to_str().unwrap();
+    for cmd in ["ground", "plan", "check"] {
+        let (code, _, err) = tsc(&[cmd, &ok("rooms-domain.ppddl"), both]);
+        assert_eq!(code, 1, "{cmd}: {err}");
+        assert!(err.contains("E0421"), "{cmd}: {err}");
+        assert!(err.contains("is defined twice"), "{cmd}: {err}");
+    }
+    // Alone, the file with both grounds.
+    let (code, _, err) = tsc(&["ground", both]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -90,6 +90,22 @@ fn twice(what: &str, name: &Name, first: Span, verb: &str) -> Diagnostic {
     .also(first.file, first.range(), format!("first {verb} here"))
 }
 
+/// E0421 for every domain defined again under a name given before (case-insensitive): the
+/// grounder would take the first and report the second's problems against it.
+pub fn domains_defined_twice(domains: &[Domain]) -> Vec<Diagnostic> {
+    let mut seen: HashMap<String, &Domain> = HashMap::new();
+    let mut diags = Vec::new();
+    for d in domains {
+        match seen.get(&lc(&d.name.text)) {
+            Some(first) => diags.push(twice("domain", &d.name, first.name.span, "defined")),
+            None => {
+                seen.insert(lc(&d.name.text), d);
+            }
+        }
+    }
+    diags
+}
+
 /// Checks every domain alone, then every problem with the domain it names.
 pub fn check(domains: &[Domain], problems: &[Problem], domains_complete: bool) -> Vec<Diagnostic> {
     let mut diags = Vec::new();

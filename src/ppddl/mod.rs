@@ -66,6 +66,12 @@ pub fn load_task_with_stats(
     if crate::diag::has_errors(&diags) {
         return Err(diags);
     }
+    // A domain given twice (a problem file that also holds its domain, given with the
+    // domain's own file) is the error, not what the first copy says of the problem.
+    let twice = check::domains_defined_twice(&domains);
+    if !twice.is_empty() {
+        return Err(twice);
+    }
     let (domain, problem) = pick(&domains, &problems, map, files)?;
     diags.extend(check::check_domain(domain));
     diags.extend(check::check_problem(domain, problem));
