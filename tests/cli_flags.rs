@@ -149,3 +149,36 @@ fn check_json_reports_an_unreadable_file_as_json() {
         "{v}"
     );
 }
+
+/// Every option of every subcommand says what it is in `--help` (on its line, or the next).
+#[test]
+fn every_option_has_a_description() {
+    let subcommands = [
+        "check", "fmt", "ground", "simulate", "discover", "explore", "compile", "plan", "validate",
+        "sweep",
+    ];
+    for sub in subcommands {
+        let (code, out, err) = tsc(&[sub, "--help"]);
+        assert_eq!(code, 0, "{sub}: {err}");
+        let lines: Vec<&str> = out.lines().collect();
+        for (i, l) in lines.iter().enumerate() {
+            let t = l.trim_start();
+            let is_option =
+                (l.starts_with("  -") || l.starts_with("      --")) && t.starts_with('-');
+            if !is_option {
+                continue;
+            }
+            // The text after the flag and its value name, if on the same line.
+            let rest = t
+                .split_whitespace()
+                .skip_while(|w| w.starts_with('-') || w.starts_with('<'))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let same_line = !rest.is_empty() && !rest.starts_with('[');
+            let next_line = lines
+                .get(i + 1)
+                .is_some_and(|n| n.starts_with("          ") && !n.trim().is_empty());
+            assert!(same_line || next_line, "{sub}: `{}` has no description", t);
+        }
+    }
+}

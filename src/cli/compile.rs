@@ -40,6 +40,8 @@ pub struct Args {
     /// Where to write the problem (default: beside the domain, `domain` → `problem` in its name)
     #[arg(long)]
     pub problem: Option<PathBuf>,
+    /// Seed of discovery, exploration and every learning stage (the same seed gives the same
+    /// domain, byte for byte)
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Also write these, beside the domain (comma-separated)

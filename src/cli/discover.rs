@@ -18,8 +18,10 @@ pub struct Args {
     /// Primitive steps one option run may take before it is cut [default: 1000]
     #[arg(long, value_parser = super::at_least_one)]
     pub step_cap: Option<usize>,
+    /// Seed of the random primitives chosen (the same seed finds the same options)
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Output: a table of the options, or JSON
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }

@@ -13,6 +13,7 @@ pub struct Args {
     /// PPDDL files holding the domain and the problem (one file may hold both)
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
+    /// Output: the counts as text, or JSON (and the diagnostics as JSON, one object each)
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
     /// Also list the ground atoms and actions

@@ -39,6 +39,8 @@ pub struct Args {
     /// The turn limit of a round (for a world: the options one rollout may run)
     #[arg(long, default_value_t = 200)]
     pub turns: usize,
+    /// Seed of the search's tie-breaks and the rounds (for a world: of the whole compile and
+    /// the rollouts too)
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// For a world: episodes to run the policy's options in the world itself [default: 200]
@@ -71,6 +73,7 @@ pub struct Args {
     /// experience`) wrote in this directory instead of discovering and exploring
     #[arg(long, value_name = "DIR")]
     pub from_experience: Option<PathBuf>,
+    /// Output: the report as text, or one JSON object
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }

@@ -49,6 +49,7 @@ pub struct Args {
     /// Options one rollout may run at most
     #[arg(long, default_value_t = 200)]
     pub turns: usize,
+    /// Output: the table and summary lines, or one JSON object (rows and summaries)
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }

@@ -18,6 +18,7 @@ pub struct Args {
     /// PPDDL files (domain and problem), then the plan file, one ground action per line
     #[arg(required = true, num_args = 2..)]
     pub files: Vec<PathBuf>,
+    /// Output of the diagnostics: text, or JSON (one object each)
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
