@@ -165,6 +165,18 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
     }
 }
 
+/// The file and span of the world file's first item that `span_of` picks.
+fn world_item(
+    parsed: &[check::Parsed],
+    span_of: impl Fn(&ast::Item) -> Option<std::ops::Range<usize>>,
+) -> Option<(FileId, std::ops::Range<usize>)> {
+    parsed
+        .iter()
+        .filter(|p| p.is_world)
+        .flat_map(|p| p.ast.items.iter().map(move |it| (p.file, it)))
+        .find_map(|(f, it)| span_of(it).map(|s| (f, s)))
+}
+
 /// Starts drawn to look for one inside a wall ([`start_in_solid`]).
 const START_DRAWS: u64 = 64;
 
@@ -172,14 +184,10 @@ const START_DRAWS: u64 = 64;
 /// of [`START_DRAWS`] draws (seeds 0, 1, …): no primitive is then available, and discovery
 /// finds no option. Said at the `start` block, with the cell and the draw.
 fn start_in_solid(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
-    let (file, span) = parsed
-        .iter()
-        .filter(|p| p.is_world)
-        .flat_map(|p| p.ast.items.iter().map(move |it| (p.file, it)))
-        .find_map(|(f, it)| match it {
-            ast::Item::Start(b) => Some((f, b.span.clone())),
-            _ => None,
-        })?;
+    let (file, span) = world_item(parsed, |it| match it {
+        ast::Item::Start(b) => Some(b.span.clone()),
+        _ => None,
+    })?;
     let sim = crate::sim::Simulator::new(w.clone());
     let (seed, s) = (0..START_DRAWS).find_map(|seed| {
         let s = crate::sim::Env::reset(&sim, &mut crate::rng::seeded(seed));
@@ -206,14 +214,10 @@ fn start_in_solid(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
 /// can tell where the goal holds only from what it observes, and where that does not decide
 /// it, `tsc compile` stops with the evidence. Said at `check`, with the fix.
 fn goal_unobserved(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
-    let (file, span) = parsed
-        .iter()
-        .filter(|p| p.is_world)
-        .flat_map(|p| p.ast.items.iter().map(move |it| (p.file, it)))
-        .find_map(|(f, it)| match it {
-            ast::Item::Goal(e) => Some((f, e.span.clone())),
-            _ => None,
-        })?;
+    let (file, span) = world_item(parsed, |it| match it {
+        ast::Item::Goal(e) => Some(e.span.clone()),
+        _ => None,
+    })?;
     let missing = crate::sim::Env::goal_unobserved(&crate::sim::Simulator::new(w.clone()));
     if missing.is_empty() {
         return None;
