@@ -155,8 +155,10 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
         w
     });
     if let Some(w) = world.as_ref().filter(|_| !crate::diag::has_errors(&diags)) {
-        diags.extend(start_in_solid(w, &parsed));
-        diags.extend(goal_unobserved(w, &parsed));
+        // One simulator for both checks.
+        let sim = crate::sim::Simulator::new(w.clone());
+        diags.extend(start_in_solid(&sim, &parsed));
+        diags.extend(goal_unobserved(&sim, &parsed));
     }
     if crate::diag::has_errors(&diags) {
         (None, diags, module)
@@ -183,14 +185,13 @@ const START_DRAWS: u64 = 64;
 /// E0405: a start that puts the agent inside a solid tile or object (or off the map) in some
 /// of [`START_DRAWS`] draws (seeds 0, 1, …): no primitive is then available, and discovery
 /// finds no option. Said at the `start` block, with the cell and the draw.
-fn start_in_solid(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
+fn start_in_solid(sim: &crate::sim::Simulator, parsed: &[check::Parsed]) -> Option<Diagnostic> {
     let (file, span) = world_item(parsed, |it| match it {
         ast::Item::Start(b) => Some(b.span.clone()),
         _ => None,
     })?;
-    let sim = crate::sim::Simulator::new(w.clone());
     let (seed, s) = (0..START_DRAWS).find_map(|seed| {
-        let s = crate::sim::Env::reset(&sim, &mut crate::rng::seeded(seed));
+        let s = crate::sim::Env::reset(sim, &mut crate::rng::seeded(seed));
         sim.agent_in_solid(&s).then_some((seed, s))
     })?;
     let (col, row) = sim.agent_cell(&s);
@@ -213,12 +214,12 @@ fn start_in_solid(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
 /// with only the lever's angle observed, `has(gold)` with only the treasure's x): a learner
 /// can tell where the goal holds only from what it observes, and where that does not decide
 /// it, `tsc compile` stops with the evidence. Said at `check`, with the fix.
-fn goal_unobserved(w: &World, parsed: &[check::Parsed]) -> Option<Diagnostic> {
+fn goal_unobserved(sim: &crate::sim::Simulator, parsed: &[check::Parsed]) -> Option<Diagnostic> {
     let (file, span) = world_item(parsed, |it| match it {
         ast::Item::Goal(e) => Some(e.span.clone()),
         _ => None,
     })?;
-    let missing = crate::sim::Env::goal_unobserved(&crate::sim::Simulator::new(w.clone()));
+    let missing = crate::sim::Env::goal_unobserved(sim);
     if missing.is_empty() {
         return None;
     }
