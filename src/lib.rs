@@ -7,6 +7,7 @@
 //! Below both, [`diag`]; above both, the CLI ([`cli`]). The library does no I/O of its own
 //! beyond what the CLI asks of it.
 
+pub mod codes;
 pub mod diag;
 pub mod rng;
 

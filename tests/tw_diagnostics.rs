@@ -59,7 +59,7 @@ fn all_errors_of_a_file_come_at_once() {
     .unwrap();
     let (_, diags) = check("many_errors.tw", &text);
     let codes: Vec<&str> = diags.iter().map(|d| d.code.as_str()).collect();
-    for c in ["E0101", "E0401", "E0103", "E0107", "E0200", "E0104"] {
+    for c in ["E0101", "E0351", "E0103", "E0107", "E0200", "E0104"] {
         assert!(codes.contains(&c), "{c} missing from {codes:?}");
     }
 }

@@ -268,7 +268,7 @@ fn a_start_inside_a_wall_is_an_error_at_the_start() {
     for cmd in ["check", "plan"] {
         let (code, _, err) = tsc(&[cmd, wall]);
         assert_eq!(code, 1, "{cmd}: {err}");
-        assert!(err.contains("E0405"), "{cmd}: {err}");
+        assert!(err.contains("E0354"), "{cmd}: {err}");
         assert!(err.contains("inside a solid cell: (0, 1)"), "{cmd}: {err}");
         assert!(err.contains("wall.tw:5:7"), "{cmd}: {err}");
         assert!(!err.contains("no options"), "{cmd}: {err}");

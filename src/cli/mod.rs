@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 pub mod check;
 pub mod compile;
 pub mod discover;
+pub mod explain;
 pub mod explore;
 pub mod fmt;
 pub mod ground;
@@ -47,6 +48,8 @@ pub enum Command {
     Validate(validate::Args),
     /// Compile, plan and run every world × seed in parallel; one table and a summary
     Sweep(sweep::Args),
+    /// Explain a diagnostic code (`tsc explain E0412`), or list them all
+    Explain(explain::Args),
 }
 
 /// Output format of a subcommand.
@@ -69,6 +72,7 @@ pub fn run(cli: Cli) -> u8 {
         Command::Plan(a) => plan::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Explain(a) => explain::run(a),
     }
 }
 

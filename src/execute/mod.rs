@@ -49,7 +49,7 @@ pub fn parse_option_list(
         }
         let Some((p, t)) = discover::split_label(trimmed) else {
             diags.push(
-                Diagnostic::error("E0310", format!("`{trimmed}` is not an option"))
+                Diagnostic::error("E0820", format!("`{trimmed}` is not an option"))
                     .at(
                         file,
                         span,
@@ -67,7 +67,7 @@ pub fn parse_option_list(
         for name in std::iter::once(p).chain(t) {
             if let Err(e) = Opt::from_names(prims, name, None) {
                 ok = false;
-                let mut d = Diagnostic::error("E0311", format!("unknown primitive `{}`", e.name))
+                let mut d = Diagnostic::error("E0821", format!("unknown primitive `{}`", e.name))
                     .at(
                         file,
                         at(name),

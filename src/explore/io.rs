@@ -73,7 +73,7 @@ impl ReadError {
     /// A diagnostic pointing into the file (read again into `map`), or one without a label
     /// when the file cannot be read or the place is unknown.
     pub fn to_diagnostic(&self, map: &mut crate::diag::SourceMap) -> crate::diag::Diagnostic {
-        let mut d = crate::diag::Diagnostic::error("E0301", self.message.clone());
+        let mut d = crate::diag::Diagnostic::error("E0810", self.message.clone());
         match (&self.span, std::fs::read(&self.path)) {
             (Some(span), Ok(bytes)) => {
                 let text = String::from_utf8_lossy(&bytes).into_owned();

@@ -128,7 +128,7 @@ pub fn check(domains: &[Domain], problems: &[Problem], domains_complete: bool) -
             Some(d) => diags.extend(check_problem(d, p)),
             None if domains_complete => {
                 let mut d = err(
-                    "E0435",
+                    "E0412",
                     format!(
                         "problem `{}` names domain `{}`, which is not given",
                         p.name.text, p.domain.text

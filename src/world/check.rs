@@ -600,7 +600,7 @@ impl<'a> Ck<'a> {
                 if *c < 0 || *r < 0 || *c >= self.cols as i64 || *r >= self.rows as i64 {
                     self.err(
                         Diagnostic::error(
-                            "E0401",
+                            "E0351",
                             format!("`{oname}` is placed off the map, at ({c}, {r})"),
                         )
                         .at(*f, sp, "outside the map")
@@ -616,7 +616,7 @@ impl<'a> Ck<'a> {
                         let tn = self.tiles[t as usize].name.clone();
                         self.err(
                             Diagnostic::error(
-                                "E0400",
+                                "E0350",
                                 format!("`{oname}` is placed inside a `{tn}` at ({c}, {r})"),
                             )
                             .at(*f, sp, format!("this cell is `{tn}`, which is solid"))
@@ -817,7 +817,7 @@ impl<'a> Ck<'a> {
                     let here = &self.objects[i].place;
                     self.err(
                         Diagnostic::error(
-                            "E0403",
+                            "E0353",
                             format!(
                                 "`{}` and `{}` are both solid objects in cell ({c}, {r})",
                                 prev.name.name, here.name.name
@@ -1603,7 +1603,7 @@ impl<'a> Ck<'a> {
                 let _ = (uf, use_span);
                 self.err(
                     Diagnostic::error(
-                        "E0402",
+                        "E0352",
                         format!("`{}` needs a value for parameter `{name}`", place.name.name),
                     )
                     .at(

@@ -182,7 +182,7 @@ fn world_item(
 /// Starts drawn to look for one inside a wall ([`start_in_solid`]).
 const START_DRAWS: u64 = 64;
 
-/// E0405: a start that puts the agent inside a solid tile or object (or off the map) in some
+/// E0354: a start that puts the agent inside a solid tile or object (or off the map) in some
 /// of [`START_DRAWS`] draws (seeds 0, 1, …): no primitive is then available, and discovery
 /// finds no option. Said at the `start` block, with the cell and the draw.
 fn start_in_solid(sim: &crate::sim::Simulator, parsed: &[check::Parsed]) -> Option<Diagnostic> {
@@ -197,7 +197,7 @@ fn start_in_solid(sim: &crate::sim::Simulator, parsed: &[check::Parsed]) -> Opti
     let (col, row) = sim.agent_cell(&s);
     Some(
         Diagnostic::error(
-            "E0405",
+            "E0354",
             format!(
                 "the start puts the agent inside a solid cell: ({col}, {row}), at x = {}, y = {} (seed {seed})",
                 s.x, s.y
