@@ -278,6 +278,47 @@ fn an_unobservable_goal_is_named_as_such() {
     assert!(!err.contains("another `--seed`"), "{err}");
 }
 
+/// A goal cell the agent only passes through: its column is a symbol (where options end on
+/// the upper floor) and its row another (the lower floor), so the symbols can be combined
+/// into the goal, but no run ended there. The compile says exploration never reached the
+/// goal rather than emitting a goal that is a guess.
+#[test]
+fn a_goal_never_reached_is_not_made_up_from_symbols() {
+    let world = "tests/fixtures/worlds/goal-passed-through.tw";
+    let d = temp("passed-through");
+    let exp = d.join("exp");
+    let r = tsc(&[
+        "explore",
+        world,
+        "--strategy",
+        "uniform",
+        "--batches",
+        "1",
+        "-o",
+        exp.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = tsc(&[
+        "compile",
+        world,
+        "--from-experience",
+        exp.to_str().unwrap(),
+        "-o",
+        d.join("d.ppddl").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("exploration never reached the goal, so the learned model has none"),
+        "{err}"
+    );
+    assert!(
+        err.contains("0 of 40000 option runs ended in a goal state"),
+        "{err}"
+    );
+    assert!(!d.join("d.ppddl").exists());
+}
+
 /// Refinement: the rounds are reported, each adds the experience it collected, and the model
 /// kept still plans to the goal in the world.
 #[test]

@@ -160,7 +160,7 @@ fn a_compile_error_is_a_row_not_an_abort() {
         .collect();
     assert_eq!(failed.len(), 1, "{out}");
     assert!(
-        failed[0].contains("error: no combination of the learned symbols"),
+        failed[0].contains("error: exploration never reached the goal"),
         "{out}"
     );
     // The evidence under it, and the other world's row.

@@ -7,8 +7,11 @@
 //! factors the goal depends on. The reference trains a classifier on the states where the
 //! goal held and takes its best symbol combination; here the world itself says whether a
 //! state is a goal, so the choice is checked rather than learned. Candidate combinations come
-//! from the goal states met in the experience, or, when exploration never reached the goal,
-//! from every combination of symbols (when there are at most [`GoalParams::max_search`]).
+//! from the goal states met in the experience. An experience without a goal state has no
+//! goal: a combination of symbols never seen together (the agent's column on one floor, its
+//! row on another) may satisfy the world's goal on what the symbols mean while no option
+//! ever ends there, and a model that plans for it is confidently wrong (a random world whose
+//! goal cell lies mid-way along a floor: model goal probability 1.0, 0 of 20 rollouts).
 
 use super::factor::Factor;
 use super::symbol::Symbols;
@@ -18,7 +21,6 @@ use crate::rng::{self, Rng};
 #[derive(Debug, Clone, PartialEq)]
 pub struct GoalParams {
     pub samples: usize,
-    pub max_search: usize,
     /// A factor is left out of the goal when drawing it freely costs at most this much
     /// goal probability.
     pub drop_tolerance: f64,
@@ -28,7 +30,6 @@ impl Default for GoalParams {
     fn default() -> Self {
         GoalParams {
             samples: 50,
-            max_search: 200_000,
             drop_tolerance: 0.05,
         }
     }
@@ -151,37 +152,7 @@ pub fn goal(
     cands.sort();
     cands.dedup();
     if cands.is_empty() {
-        // Search every combination, one draw each.
-        let total = symbols
-            .by_factor
-            .iter()
-            .try_fold(1usize, |a, b| a.checked_mul(b.len()));
-        if total.is_none_or(|t| t > params.max_search) {
-            return None;
-        }
-        let mut idx = vec![0usize; factors.len()];
-        loop {
-            let fixed: Vec<Option<usize>> = idx
-                .iter()
-                .enumerate()
-                .map(|(f, &i)| Some(symbols.by_factor[f][i]))
-                .collect();
-            if goal_probability(symbols, nvars, &fixed, goal_of, 1, rng) > 0.0 {
-                cands.push(fixed.iter().map(|s| s.unwrap_or(0)).collect());
-            }
-            let mut k = 0;
-            while k < idx.len() {
-                idx[k] += 1;
-                if idx[k] < symbols.by_factor[k].len() {
-                    break;
-                }
-                idx[k] = 0;
-                k += 1;
-            }
-            if k == idx.len() {
-                break;
-            }
-        }
+        return None;
     }
     let scored: Vec<(f64, &Vec<usize>)> = cands
         .iter()
@@ -357,8 +328,10 @@ mod tests {
         Some(s[0] < 0.2 && s[1] > 0.6)
     }
 
+    /// No goal state in the experience, no goal: the symbols could be combined into one
+    /// that satisfies the world's goal, but nothing the agent did was seen to reach it.
     #[test]
-    fn goal_by_search_keeps_only_the_factors_that_matter() {
+    fn no_goal_without_a_goal_state_in_the_experience() {
         let (exp, factors, symbols) = setup();
         let g = goal(
             &exp,
@@ -367,11 +340,8 @@ mod tests {
             &world_goal,
             &GoalParams::default(),
             &mut rng::seeded(1),
-        )
-        .unwrap();
-        assert_eq!(g.symbols, vec![0, 4]);
-        assert!(g.probability > 0.95);
-        assert_eq!(g.goal_states, 0);
+        );
+        assert!(g.is_none(), "{g:?}");
         assert_eq!(init(&symbols), vec![1, 3, 5]);
     }
 
@@ -396,10 +366,12 @@ mod tests {
     /// wide: the goal is tested on the states the symbols hold, not on noisy draws.
     #[test]
     fn goal_on_an_exact_value_under_wide_kernels() {
-        let (exp, factors, mut symbols) = setup();
+        let (mut exp, factors, mut symbols) = setup();
         for s in &mut symbols.symbols {
             s.density.bandwidth = 0.05;
         }
+        // One goal state met (the lever exactly down, as an observed boolean is).
+        exp.starts.push(vec![0.1, 0.3, 0.0]);
         let exact = |s: &[f64]| Some(s[0] < 0.2 && s[2] == 0.0);
         let g = goal(
             &exp,

@@ -199,11 +199,22 @@ impl std::fmt::Display for CompileError {
                 write!(f, "the experience's options do not fit the world: {e}")
             }
             CompileError::NoGoal(e) => {
+                let unobservable = e.undecided == e.states
+                    || (e.reached > 0 && e.reached_undecided == e.reached);
+                if e.reached == 0 && !unobservable {
+                    // No goal state met: a goal of symbols never seen together would be a
+                    // guess (see `initgoal`).
+                    return write!(
+                        f,
+                        "exploration never reached the goal, so the learned model has none\n  note: 0 of {} option runs ended in a goal state; a goal made of learned symbols that were never seen together would be a guess\n  note: one cause: an option runs its primitive until another becomes available or it can no longer run, so a goal the agent only passes through (mid-way along a floor, at no ladder, wall, door or object) is never where an option ends\n  help: a larger budget (`tsc explore --episodes`, `--options-per-episode`), or a goal where the agent can stop",
+                        e.transitions
+                    );
+                }
                 write!(
                     f,
                     "no combination of the learned symbols satisfies the world's goal"
                 )?;
-                if e.undecided == e.states || (e.reached > 0 && e.reached_undecided == e.reached) {
+                if unobservable {
                     let what = if e.unobserved.is_empty() {
                         "state that `observe` does not show".to_string()
                     } else {
@@ -215,12 +226,6 @@ impl std::fmt::Display for CompileError {
                         e.reached, e.transitions
                     )?;
                     return Ok(());
-                } else if e.reached == 0 {
-                    write!(
-                        f,
-                        "\n  note: exploration never reached the goal: 0 of {} option runs ended in a goal state\n  help: a larger budget (`tsc explore --episodes`, `--options-per-episode`) or a world where the goal is reachable",
-                        e.transitions
-                    )?;
                 } else {
                     write!(
                         f,
