@@ -345,6 +345,18 @@ pub const CODES: &[Code] = &[
         text: "A coupling repeats another; the second does nothing.",
     },
     Code {
+        code: "W0605",
+        family: World,
+        title: "a one-way trigger on state that `observe` does not give",
+        text: "`couple S => T` sets `T` when `S` changes one way and leaves it when `S` changes \
+               back. When `S` can change back (a lever) and no entry of the `observe` block \
+               gives back `T`, the learner sees the same state whether the trigger has acted or \
+               not (a lever up, its door open or shut), and a model of what it sees plans \
+               through a door that may be shut.\n\nObserve the target (`door_closed = \
+               d.closed`), or make the coupling two-way (`->`) if the target should follow both \
+               changes.",
+    },
+    Code {
         code: "E0700",
         family: World,
         title: "a definition in terms of itself",

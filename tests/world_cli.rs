@@ -32,6 +32,36 @@ fn a_goal_the_observation_does_not_give_back_is_a_warning() {
     assert_eq!(code, 1);
 }
 
+/// A one-way trigger whose target `observe` does not give back, from a source that can change
+/// back (a lever), is a warning at the coupling with the fix; observing the target, or a
+/// source that never changes back (a bolt, `examples/treasure-stock.tw`), is clean.
+#[test]
+fn a_one_way_trigger_on_unobserved_state_is_a_warning() {
+    let w = "tests/fixtures/worlds/oneway-unobserved.tw";
+    let (code, _, err) = tsc(&["check", w]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains(
+            "warning[W0605]: `door0.closed` follows `lever0.up` one way only, and the `observe` block does not give it back"
+        ),
+        "{err}"
+    );
+    assert!(err.contains("oneway-unobserved.tw:32:22"), "{err}");
+    assert!(err.contains("door0_closed = door0.closed"), "{err}");
+    // Only the lever's trigger: the bolt's two-way coupling is not one.
+    assert_eq!(err.matches("W0605").count(), 1, "{err}");
+    let text = std::fs::read_to_string(w).unwrap().replace(
+        "    lever0_angle = lever0.angle\n",
+        "    lever0_angle = lever0.angle\n    door0_closed = door0.closed\n",
+    );
+    let dir = std::env::temp_dir().join(format!("tsc-w0605-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let seen = dir.join("seen.tw");
+    std::fs::write(&seen, text).unwrap();
+    let (code, _, err) = tsc(&["check", seen.to_str().unwrap()]);
+    assert_eq!((code, err.as_str()), (0, ""));
+}
+
 #[test]
 fn check_reports_errors_with_file_line_column_and_exits_1() {
     let (code, _, err) = tsc(&["check", "tests/fixtures/tw/many_errors.tw"]);

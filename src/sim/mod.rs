@@ -705,6 +705,17 @@ impl Run<'_> {
     }
 }
 
+impl Simulator {
+    /// Whether some entry of the `observe` block gives back the slot's value (an affine
+    /// function of it alone).
+    pub fn slot_observed(&self, slot: u32) -> bool {
+        self.inverse
+            .iter()
+            .flatten()
+            .any(|(t, _)| matches!(t, Target::Slot(x) if *x == slot))
+    }
+}
+
 impl Env for Simulator {
     type State = State;
 

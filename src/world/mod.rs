@@ -159,6 +159,7 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
         let sim = crate::sim::Simulator::new(w.clone());
         diags.extend(start_in_solid(&sim, &parsed));
         diags.extend(goal_unobserved(&sim, &parsed));
+        diags.extend(one_way_unobserved(&sim, &parsed));
     }
     if crate::diag::has_errors(&diags) {
         (None, diags, module)
@@ -239,6 +240,93 @@ fn goal_unobserved(sim: &crate::sim::Simulator, parsed: &[check::Parsed]) -> Opt
             "a learner then tells where the goal holds only from what it does observe (a lever's angle for the door it opens); observe it (e.g. `door = d.closed`; for where an object is, its `x` and `y`) unless that is so",
         ),
     )
+}
+
+/// W0605: a one-way trigger's target that the `observe` block does not give back, while the
+/// trigger's source can change back. After a pull down and back up, a lever says nothing of
+/// the door its pull opened for good: the door is state the learner cannot see, and a model
+/// of what it sees plans through a door that may be shut (a random world: model goal
+/// probability 1.0, the world 0.88). Said at the coupling, with the fix.
+fn one_way_unobserved(sim: &crate::sim::Simulator, parsed: &[check::Parsed]) -> Vec<Diagnostic> {
+    let w = sim.world();
+    // The values each slot can be set to after reset: 0, 1, or both (a non-constant value).
+    let mut can = vec![[false; 2]; w.number_of_slots()];
+    let mark =
+        |slot: u32, value: ir::ExprId, can: &mut Vec<[bool; 2]>| match w.exprs[value as usize] {
+            ir::E::Const(c) => can[slot as usize][usize::from(c != 0.0)] = true,
+            _ => can[slot as usize] = [true, true],
+        };
+    let mut stack: Vec<&ir::S> = Vec::new();
+    stack.extend(w.start.iter().chain(&w.every));
+    stack.extend(w.on_change.iter().flatten().flatten());
+    stack.extend(w.primitives.iter().flat_map(|p| &p.effect));
+    stack.extend(
+        w.objects
+            .iter()
+            .flat_map(|o| o.interact.iter().flat_map(|(_, b)| b)),
+    );
+    while let Some(st) = stack.pop() {
+        match st {
+            ir::S::Set { slot, value } => mark(*slot, *value, &mut can),
+            ir::S::If(_, a, b) => stack.extend(a.iter().chain(b)),
+            _ => {}
+        }
+    }
+    for &(t, x) in w.couplings.iter().flatten().flatten() {
+        can[t as usize][usize::from(x != 0.0)] = true;
+    }
+    let read: std::collections::BTreeSet<u32> = w
+        .exprs
+        .iter()
+        .filter_map(|e| match e {
+            ir::E::Var(s) => Some(*s),
+            _ => None,
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (src, lists) in w.couplings.iter().enumerate() {
+        for on in 0..2 {
+            for &(t, x) in &lists[on] {
+                let both_ways = lists[1 - on].contains(&(t, 1.0 - x));
+                if both_ways || !can[src][1 - on] || !read.contains(&t) || sim.slot_observed(t) {
+                    continue;
+                }
+                let (sname, tname) = (&w.slot_names[src], &w.slot_names[t as usize]);
+                let path = |p: &ast::VarPath| format!("{}.{}", p.object.name, p.field.name);
+                let Some((file, span)) = world_item(parsed, |it| match it {
+                    ast::Item::Couple(c)
+                        if c.one_way
+                            && path(&c.source) == *sname
+                            && c.targets.iter().any(|(_, p)| path(p) == *tname) =>
+                    {
+                        let i = c.targets.iter().position(|(_, p)| path(p) == *tname)?;
+                        Some(c.target_span(i))
+                    }
+                    _ => None,
+                }) else {
+                    continue;
+                };
+                let becomes = if on == 1 { "true" } else { "false" };
+                out.push(
+                    Diagnostic::warning(
+                        "W0605",
+                        format!(
+                            "`{tname}` follows `{sname}` one way only, and the `observe` block does not give it back"
+                        ),
+                    )
+                    .at(file, span, "set when the source becomes ".to_string() + becomes)
+                    .with_note(format!(
+                        "`{sname}` can change back, and then says nothing of `{tname}`: a learner sees the same state whether it was set or not"
+                    ))
+                    .with_help(format!(
+                        "observe it (e.g. `{} = {tname}`), or make the coupling two-way (`->`)",
+                        tname.replace('.', "_")
+                    )),
+                );
+            }
+        }
+    }
+    out
 }
 
 /// Checks one `.tw` file, a world or a module (loading the stdlib modules it uses into `map`);
