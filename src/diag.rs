@@ -247,40 +247,198 @@ fn clamp(map: &SourceMap, d: &Diagnostic) -> Diagnostic {
     d
 }
 
+/// Source lines longer than this many bytes are shown cut around their labels: a file of one
+/// 50 MB line would otherwise be echoed whole under each of its diagnostics.
+const MAX_LINE: usize = 240;
+/// Bytes kept either side of the labels on a cut line.
+const CONTEXT: usize = 60;
+
+/// `text` cut to at most `max` characters, `…` marking the cut (a token quoted in a message).
+pub fn shown(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        Some((k, _)) => format!("{}…", &text[..k]),
+        None => text.to_string(),
+    }
+}
+
+/// What one diagnostic is rendered from: the files with each long labelled line cut to a
+/// window around its labels (`…` either side), the labels moved into them, and the header's
+/// location as the cut text gives it and as the file has it (to be put back), when they
+/// differ.
+struct View {
+    map: SourceMap,
+    diag: Diagnostic,
+    location: Option<(String, String)>,
+}
+
+fn floor_char(text: &str, mut o: usize) -> usize {
+    o = o.min(text.len());
+    while !text.is_char_boundary(o) {
+        o -= 1;
+    }
+    o
+}
+
+fn view(map: &SourceMap, d: &Diagnostic) -> Option<View> {
+    // Per file: the cut lines, as (line start, line end, window start, window end).
+    type Line = (usize, usize, usize, usize);
+    let mut cuts: Vec<(FileId, Vec<Line>)> = Vec::new();
+    for l in &d.labels {
+        let text = map.text(l.file);
+        let ls = text[..l.span.start].rfind('\n').map_or(0, |i| i + 1);
+        let le = text[l.span.start..]
+            .find('\n')
+            .map_or(text.len(), |i| l.span.start + i);
+        if le - ls <= MAX_LINE {
+            continue;
+        }
+        let on_line: Vec<&Label> = d
+            .labels
+            .iter()
+            .filter(|m| m.file == l.file && m.span.start >= ls && m.span.start <= le)
+            .collect();
+        let lo = on_line.iter().map(|m| m.span.start).min().unwrap_or(ls);
+        let hi = on_line
+            .iter()
+            .map(|m| m.span.end.min(le))
+            .max()
+            .unwrap_or(lo);
+        let ws = floor_char(text, lo.saturating_sub(CONTEXT).max(ls));
+        let we = floor_char(text, (hi + CONTEXT).min(le).min(ws + MAX_LINE));
+        let entry = match cuts.iter_mut().find(|(f, _)| *f == l.file) {
+            Some(e) => e,
+            None => {
+                cuts.push((l.file, Vec::new()));
+                cuts.last_mut().expect("just pushed")
+            }
+        };
+        if !entry.1.iter().any(|c| c.0 == ls) {
+            entry.1.push((ls, le, ws, we));
+        }
+    }
+    if cuts.is_empty() {
+        return None;
+    }
+    let mut out = map.clone();
+    // Per file and cut line: (line start, line end, window start, window end) in the file,
+    // and (line start, window start, line end) in the cut text.
+    type Cut = (Line, (usize, usize, usize));
+    let mut moves: Vec<(FileId, Vec<Cut>)> = Vec::new();
+    for (f, mut lines) in cuts {
+        lines.sort_unstable();
+        let text = map.text(f);
+        let mut new = String::new();
+        let mut at = 0;
+        let mut m = Vec::new();
+        for (ls, le, ws, we) in lines {
+            new.push_str(&text[at..ls]);
+            let nls = new.len();
+            if ws > ls {
+                new.push('…');
+            }
+            let nws = new.len();
+            new.push_str(&text[ws..we]);
+            if we < le {
+                new.push('…');
+            }
+            m.push(((ls, le, ws, we), (nls, nws, new.len())));
+            at = le;
+        }
+        new.push_str(&text[at..]);
+        out.files[f].text = new;
+        moves.push((f, m));
+    }
+    // An offset of the file in the cut text: on a cut line, clamped into its window.
+    let moved = |f: FileId, o: usize| -> usize {
+        let Some((_, m)) = moves.iter().find(|(g, _)| *g == f) else {
+            return o;
+        };
+        let mut shift = (0usize, 0usize);
+        for &((ls, le, ws, we), (nls, nws, nle)) in m {
+            if o < ls {
+                return o - ls + nls;
+            }
+            if o <= le {
+                return nws + o.clamp(ws, we) - ws;
+            }
+            shift = (le, nle);
+        }
+        o - shift.0 + shift.1
+    };
+    let mut diag = d.clone();
+    for l in &mut diag.labels {
+        let (s, e) = (moved(l.file, l.span.start), moved(l.file, l.span.end));
+        l.span = s..e.max(s);
+    }
+    let location = d.primary().and_then(|l| {
+        let name = map.name(l.file);
+        let (line, col) = map.line_col(l.file, l.span.start);
+        let p = diag.primary().expect("the same labels");
+        let (_, vcol) = out.line_col(p.file, p.span.start);
+        (vcol != col).then(|| {
+            (
+                format!("{name}:{line}:{vcol}"),
+                format!("{name}:{line}:{col}"),
+            )
+        })
+    });
+    Some(View {
+        map: out,
+        diag,
+        location,
+    })
+}
+
 /// Renders diagnostics as plain text (no colour): for snapshots and for pipes.
 pub fn render_plain(map: &SourceMap, diags: &[Diagnostic]) -> String {
-    let files = simple_files(map);
-    let config = term::Config::default();
     let mut out = String::new();
     for d in diags {
-        let d = clamp(map, d);
-        if term::emit_to_string(&mut out, &config, &files, &d.to_codespan()).is_err() {
-            out.push_str(&format!(
-                "{}[{}]: {}\n",
-                d.level.as_str(),
-                d.code,
-                d.message
-            ));
-        }
+        out.push_str(&render_one(map, d, false));
     }
     out
 }
 
-/// Writes diagnostics to stderr, in colour when stderr is a terminal.
-pub fn emit_stderr(map: &SourceMap, diags: &[Diagnostic]) {
-    use std::io::IsTerminal;
-    use term::termcolor::{ColorChoice, StandardStream};
-    let choice = if std::io::stderr().is_terminal() {
-        ColorChoice::Auto
-    } else {
-        ColorChoice::Never
+/// One diagnostic rendered (in colour codes when `colour`), long lines cut.
+fn render_one(map: &SourceMap, d: &Diagnostic, colour: bool) -> String {
+    let d = clamp(map, d);
+    let v = view(map, &d);
+    let (map, d) = match &v {
+        Some(v) => (&v.map, &v.diag),
+        None => (map, &d),
     };
     let files = simple_files(map);
     let config = term::Config::default();
-    let mut stream = StandardStream::stderr(choice);
+    let mut text = if colour {
+        let mut buf = term::termcolor::Buffer::ansi();
+        match term::emit_to_write_style(&mut buf, &config, &files, &d.to_codespan()) {
+            Ok(()) => String::from_utf8_lossy(buf.as_slice()).into_owned(),
+            Err(_) => String::new(),
+        }
+    } else {
+        let mut s = String::new();
+        match term::emit_to_string(&mut s, &config, &files, &d.to_codespan()) {
+            Ok(()) => s,
+            Err(_) => String::new(),
+        }
+    };
+    if text.is_empty() {
+        text = format!("{}[{}]: {}\n", d.level.as_str(), d.code, d.message);
+    }
+    if let Some((shown, real)) = v.as_ref().and_then(|v| v.location.as_ref()) {
+        text = text.replacen(shown.as_str(), real, 1);
+    }
+    text
+}
+
+/// Writes diagnostics to stderr, in colour when stderr is a terminal.
+pub fn emit_stderr(map: &SourceMap, diags: &[Diagnostic]) {
+    use std::io::{IsTerminal, Write};
+    let colour = std::io::stderr().is_terminal()
+        && std::env::var_os("NO_COLOR").is_none()
+        && std::env::var("TERM").map_or(true, |t| t != "dumb");
+    let mut err = std::io::stderr().lock();
     for d in diags {
-        let d = clamp(map, d);
-        let _ = term::emit_to_write_style(&mut stream, &config, &files, &d.to_codespan());
+        let _ = err.write_all(render_one(map, d, colour).as_bytes());
     }
 }
 
@@ -364,6 +522,44 @@ mod tests {
         // `d` comes after `c`, `é` (2 bytes) and a space
         assert_eq!(map.line_col(f, 7), (2, 4));
         assert_eq!(map.line_col(f, 999), (3, 1));
+    }
+
+    /// A diagnostic on a very long line shows a window around its label, not the line, and
+    /// its header keeps the file's own line and column; short lines render as before.
+    #[test]
+    fn a_long_line_is_cut_around_its_label() {
+        let mut map = SourceMap::new();
+        let line = format!("{}BAD{}", "a ".repeat(50_000), "b ".repeat(50_000));
+        let f = map.add("long.tw", format!("first\n{line}\nlast\n"));
+        let at = 6 + 100_000;
+        let d = Diagnostic::error("E0001", "syntax error").at(f, at..at + 3, "here");
+        let text = render_plain(&map, std::slice::from_ref(&d));
+        assert!(text.len() < 1_000, "{} bytes", text.len());
+        assert!(text.contains("long.tw:2:100001"), "{text}");
+        assert!(text.contains("a a a BADb b b"), "{text}");
+        let caret = text.lines().find(|l| l.contains("^^^")).unwrap();
+        let src = text.lines().find(|l| l.contains("BAD")).unwrap();
+        assert_eq!(
+            caret.find('^').map(|k| caret[..k].chars().count()),
+            src.find("BAD").map(|k| src[..k].chars().count()),
+            "{text}"
+        );
+        // Two labels far apart on one line: each is in the window or at its edge, and a
+        // label on another line is where it was.
+        let d2 = Diagnostic::error("E0001", "two")
+            .at(f, at..at + 3, "here")
+            .also(f, 0..5, "first line");
+        let text = render_plain(&map, &[d2]);
+        assert!(text.contains("first") && text.len() < 1_500, "{text}");
+        let short = map.add("short.tw", "one two three\n");
+        let d3 = Diagnostic::error("E0001", "x").at(short, 4..7, "two");
+        assert!(render_plain(&map, &[d3]).contains("short.tw:1:5"));
+    }
+
+    #[test]
+    fn shown_cuts_long_tokens_on_char_boundaries() {
+        assert_eq!(shown("abc", 5), "abc");
+        assert_eq!(shown("ééééé", 2), "éé…");
     }
 
     #[test]

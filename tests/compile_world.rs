@@ -284,7 +284,7 @@ fn an_unobservable_goal_is_named_as_such() {
 /// goal rather than emitting a goal that is a guess.
 #[test]
 fn a_goal_never_reached_is_not_made_up_from_symbols() {
-    let world = "tests/fixtures/worlds/goal-passed-through.tw";
+    let world = "tests/fixtures/unlearnable/goal-passed-through.tw";
     let d = temp("passed-through");
     let exp = d.join("exp");
     let r = tsc(&[

@@ -37,7 +37,7 @@ fn a_goal_the_observation_does_not_give_back_is_a_warning() {
 /// source that never changes back (a bolt, `examples/treasure-stock.tw`), is clean.
 #[test]
 fn a_one_way_trigger_on_unobserved_state_is_a_warning() {
-    let w = "tests/fixtures/worlds/oneway-unobserved.tw";
+    let w = "tests/fixtures/unlearnable/oneway-unobserved.tw";
     let (code, _, err) = tsc(&["check", w]);
     assert_eq!(code, 0, "{err}");
     assert!(

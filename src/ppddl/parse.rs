@@ -190,7 +190,7 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
     let message = if found.is_empty() {
         "unexpected end of file".to_string()
     } else {
-        format!("unexpected `{found}`")
+        format!("unexpected `{}`", crate::diag::shown(found, 40))
     };
     // the grammar's literal `)` is not among pest's expected rules: where a list of sections,
     // conditions or effects may go on, it may also close

@@ -331,7 +331,7 @@ fn syntax_error(
     let found = if rest.is_empty() {
         "the end of the file".to_string()
     } else {
-        format!("`{}`", &rest[..len])
+        format!("`{}`", crate::diag::shown(&rest[..len], 40))
     };
     let mut expected: Vec<&str> = if !extra.is_empty() {
         extra.iter().map(String::as_str).collect()
