@@ -356,14 +356,16 @@ fn view(map: &SourceMap, d: &Diagnostic) -> Option<View> {
         let mut shift = (0usize, 0usize);
         for &((ls, le, ws, we), (nls, nws, nle)) in m {
             if o < ls {
-                return o - ls + nls;
+                // After the cut lines before this one: moved as they moved (never below 0:
+                // `o` is at or past the previous cut line's end).
+                return o + nls - ls;
             }
             if o <= le {
                 return nws + o.clamp(ws, we) - ws;
             }
             shift = (le, nle);
         }
-        o - shift.0 + shift.1
+        o + shift.1 - shift.0
     };
     let mut diag = d.clone();
     for l in &mut diag.labels {
