@@ -367,8 +367,8 @@ pub const CODES: &[Code] = &[
         code: "E0801",
         family: Runs,
         title: "unknown primitive in a list of primitives",
-        text: "A line of the primitive list given to `tsc simulate` names no primitive of the \
-               world. One primitive a line; `#` starts a comment.",
+        text: "A line of the primitive list given to `tsc simulate --script` names no primitive \
+               of the world. One primitive a line; `#` starts a comment.",
     },
     Code {
         code: "E0810",
@@ -383,8 +383,9 @@ pub const CODES: &[Code] = &[
         code: "E0820",
         family: Runs,
         title: "not an option",
-        text: "A line of an option list is not `(primitive, primitive)` or `(primitive, {})`. \
-               One option a line, as `tsc discover` prints them; `#` starts a comment.",
+        text: "A line of the option list given to `tsc simulate --options` is not \
+               `(primitive, primitive)` or `(primitive, {})`. One option a line, as \
+               `tsc discover` prints them; `#` starts a comment.",
     },
     Code {
         code: "E0821",
