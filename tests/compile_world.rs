@@ -319,6 +319,72 @@ fn a_goal_never_reached_is_not_made_up_from_symbols() {
     assert!(!d.join("d.ppddl").exists());
 }
 
+/// The goal probability `tsc plan DOMAIN PROBLEM` finds for a compiled domain.
+fn model_goal_probability(domain: &std::path::Path) -> f64 {
+    let problem = domain.with_file_name(
+        domain
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .replace("domain", "problem"),
+    );
+    let r = tsc(&[
+        "plan",
+        domain.to_str().unwrap(),
+        problem.to_str().unwrap(),
+        "--rounds",
+        "1",
+        "--format",
+        "json",
+    ]);
+    // Exit 1 when the goal cannot be reached: the report is printed all the same.
+    assert!(
+        matches!(r.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    v["goal_probability"].as_f64().unwrap()
+}
+
+/// A goal that uniform exploration reached but that its model cannot: the key before a
+/// one-way drop was picked up twice, too few for a partition. The compile tests the emitted
+/// task's reachability and explores again, seeking novelty; without that test it emits the
+/// uniform model, whose goal probability is 0.
+#[test]
+fn a_model_that_cannot_reach_a_goal_exploration_reached_is_learned_again() {
+    let world = "tests/fixtures/worlds/oneway-drop.tw";
+    let d = temp("oneway-drop");
+    let exp = d.join("exp");
+    let r = tsc(&[
+        "explore",
+        world,
+        "--strategy",
+        "uniform",
+        "-o",
+        exp.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let uniform = d.join("uniform-domain.ppddl");
+    let r = tsc(&[
+        "compile",
+        world,
+        "--from-experience",
+        exp.to_str().unwrap(),
+        "-o",
+        uniform.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(model_goal_probability(&uniform), 0.0);
+    let domain = d.join("domain.ppddl");
+    let r = tsc(&["compile", world, "-o", domain.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&domain).unwrap();
+    assert!(!text.contains(" 40000 transitions"), "{}", &text[..200]);
+    assert!(model_goal_probability(&domain) > 0.9);
+}
+
 /// Refinement: the rounds are reported, each adds the experience it collected, and the model
 /// kept still plans to the goal in the world.
 #[test]

@@ -46,7 +46,9 @@ pub enum Strategy {
     /// ([`crate::explore::explore_novelty_until_goal`]), in batches until the goal is reached.
     Novelty,
     /// Uniform; when none of its batches reached the goal, novelty-seeking instead (its
-    /// experience replaces the uniform one).
+    /// experience replaces the uniform one). A compile also turns to novelty-seeking when
+    /// the model learned from the uniform experience has no goal or cannot reach it
+    /// ([`goal_reachable`]); `tsc explore`, which learns nothing, writes the uniform one then.
     #[default]
     Auto,
 }
@@ -269,6 +271,20 @@ fn non_finite(exp: &Experience) -> Option<CompileError> {
     Some(CompileError::NonFinite(i, name, v, count))
 }
 
+/// States the goal-reachability test of a compile ([`goal_reachable`]) expands at most.
+pub const REACHABILITY_STATES: usize = 100_000;
+
+/// Whether the emitted task's goal is reachable in its all-outcomes determinisation
+/// ([`crate::plan::model::Model::goal_reachable`]); `None` when undecided within
+/// [`REACHABILITY_STATES`] or when the emission does not load.
+pub fn goal_reachable(emitted: &Emitted) -> Option<bool> {
+    let mut map = crate::diag::SourceMap::new();
+    let fd = map.add("domain.ppddl", emitted.domain.clone());
+    let fp = map.add("problem.ppddl", emitted.problem.clone());
+    let task = crate::ppddl::load_task(&map, &[fd, fp]).ok()?;
+    crate::plan::model::Model::new(&task).goal_reachable(REACHABILITY_STATES)
+}
+
 /// Exploration as a compile runs it: `batches` batches of `config` at most while no run
 /// reaches the goal, the options chosen by `strategy`. `tsc explore` runs the same.
 pub fn explore_by<E: Env>(
@@ -389,12 +405,9 @@ pub fn compile<E: Env + Sync>(
         (scale, model)
     };
     let (mut scale, mut model) = learn(&experience);
-    // Uniform exploration can reach the goal too seldom to learn the way there: on the stock
-    // map (seed 12) it picked up the gold once in 40,000 option runs, one transition, too
-    // few for a partition, so no learned symbol holds the gold. Novelty-seeking exploration
-    // returns to such rare places; its experience replaces the uniform one, as when uniform
-    // exploration never reaches the goal.
-    if model.goal.is_none() && may_retry {
+    // Novelty-seeking exploration ([`Strategy::Novelty`]) with the same options, its
+    // experience learned; its seconds go to the stages they were spent in.
+    let retry = |timings: &mut Vec<StageTime>| -> Result<(Experience, Scale, Model), CompileError> {
         let t = Instant::now();
         progress("explore", 0, 1);
         let mut exp = explore_by(
@@ -413,10 +426,11 @@ pub fn compile<E: Env + Sync>(
         if let Some(st) = timings.iter_mut().find(|st| st.stage == "explore") {
             st.seconds += t.elapsed().as_secs_f64();
         }
-        experience = exp;
-        let first = std::mem::take(&mut model.timings);
-        (scale, model) = learn(&experience);
-        // The stages' seconds count both abstractions.
+        let (scale, model) = learn(&exp);
+        Ok((exp, scale, model))
+    };
+    // The stages' seconds of `model` count those of `first` too.
+    let add_seconds = |model: &mut Model, first: &[StageTime]| {
         for st in &mut model.timings {
             st.seconds += first
                 .iter()
@@ -424,35 +438,71 @@ pub fn compile<E: Env + Sync>(
                 .map(|f| f.seconds)
                 .sum::<f64>();
         }
+    };
+    // Uniform exploration can reach the goal too seldom to learn the way there: on the stock
+    // map (seed 12) it picked up the gold once in 40,000 option runs, one transition, too
+    // few for a partition, so no learned symbol holds the gold. Novelty-seeking exploration
+    // returns to such rare places; its experience replaces the uniform one, as when uniform
+    // exploration never reaches the goal.
+    if model.goal.is_none() && may_retry {
+        let (exp, s2, mut m2) = retry(&mut timings)?;
+        add_seconds(&mut m2, &model.timings);
+        (experience, scale, model) = (exp, s2, m2);
+        may_retry = false;
     }
-    timings.extend(model.timings.iter().cloned());
     if model.goal.is_none() {
+        timings.extend(model.timings.iter().cloned());
         return Err(CompileError::NoGoal(GoalEvidence {
             unobserved: env.goal_unobserved(),
             ..GoalEvidence::of(&experience, &goal_of)
         }));
     }
     let t = Instant::now();
-    let describe = super::scale::Described {
-        inner: describe,
-        scale: &scale,
+    let emit_model = |scale: &Scale, model: &Model, experience: &Experience| {
+        let describe = super::scale::Described {
+            inner: describe,
+            scale,
+        };
+        let names = naming::names(model, config.style, &describe);
+        let header = format!(
+            "Compiled by tsc {} from `{}` (seed {seed}): {} options, {} transitions, {} partitions, {} factors, {} symbols, {} operators.",
+            env!("CARGO_PKG_VERSION"),
+            world,
+            experience.options.len(),
+            experience.transitions.len(),
+            model.partitioning.partitions.len(),
+            model.factors.len(),
+            model.symbols.symbols.len(),
+            model.operators.len()
+        );
+        let emitted = emit::emit(model, &names, world, &header).map_err(CompileError::Emit)?;
+        Ok::<_, CompileError>((names, emitted))
     };
-    let names = naming::names(&model, config.style, &describe);
-    let header = format!(
-        "Compiled by tsc {} from `{}` (seed {seed}): {} options, {} transitions, {} partitions, {} factors, {} symbols, {} operators.",
-        env!("CARGO_PKG_VERSION"),
-        world,
-        experience.options.len(),
-        experience.transitions.len(),
-        model.partitioning.partitions.len(),
-        model.factors.len(),
-        model.symbols.symbols.len(),
-        model.operators.len()
-    );
-    let emitted = emit::emit(&model, &names, world, &header).map_err(CompileError::Emit)?;
+    let (mut names, mut emitted) = emit_model(&scale, &model, &experience)?;
+    let mut emit_s = t.elapsed().as_secs_f64();
+    // A goal that exploration reached but that no sequence of the learned operators reaches
+    // (the all-outcomes determinisation of the emitted task): an effect on the way was seen
+    // too seldom to be learned. Random world 329 of `tools/random-world.py` (a key picked
+    // up before a one-way drop, the drop taken soon in most episodes): uniform exploration
+    // picked up the key twice in 40,000 option runs, too few for a partition, and no plan
+    // reached the gold; novelty-seeking exploration's model reaches it in 20 of 20 rollouts
+    // on seeds 0 and 2. Its model is kept when its goal is reachable; else the first stays.
+    if may_retry && goal_reachable(&emitted) == Some(false) {
+        let (exp, s2, mut m2) = retry(&mut timings)?;
+        if m2.goal.is_some() {
+            let t = Instant::now();
+            let (n2, e2) = emit_model(&s2, &m2, &exp)?;
+            emit_s += t.elapsed().as_secs_f64();
+            if goal_reachable(&e2) != Some(false) {
+                add_seconds(&mut m2, &model.timings);
+                (experience, scale, model, names, emitted) = (exp, s2, m2, n2, e2);
+            }
+        }
+    }
+    timings.extend(model.timings.iter().cloned());
     timings.push(StageTime {
         stage: "emit",
-        seconds: t.elapsed().as_secs_f64(),
+        seconds: emit_s,
     });
     Ok(Compiled {
         options,

@@ -271,4 +271,107 @@ impl<'t> Model<'t> {
     pub fn fixed_outcomes(&self, a: usize) -> Option<&[Outcome]> {
         self.core.fixed[a].as_deref()
     }
+
+    /// Whether some sequence of actions, each outcome taken as a choice (the all-outcomes
+    /// determinisation), leads from an initial state of positive probability to a goal state:
+    /// `Some(false)` when none does (no policy reaches the goal with any probability),
+    /// `None` when `max_states` states were expanded without deciding. Breadth first, in
+    /// action order; counts no planner work.
+    pub fn goal_reachable(&self, max_states: usize) -> Option<bool> {
+        let mut seen: std::collections::HashSet<State> = Default::default();
+        let mut queue: std::collections::VecDeque<State> = Default::default();
+        for (p, s) in &self.task.init {
+            if *p > 0.0 && seen.insert(s.clone()) {
+                queue.push_back(s.clone());
+            }
+        }
+        let core = &*self.core;
+        let mut actions = Vec::new();
+        let mut expanded = 0usize;
+        while let Some(s) = queue.pop_front() {
+            if self.is_goal(&s) {
+                return Some(true);
+            }
+            if expanded >= max_states {
+                return None;
+            }
+            expanded += 1;
+            actions.clear();
+            for x in s.atoms() {
+                if let Some(list) = core.by_atom.get(x as usize) {
+                    actions.extend(list.iter().copied());
+                }
+            }
+            actions.extend(core.unindexed.iter().copied());
+            actions.sort_unstable();
+            for &a in &actions {
+                if !self.applicable(a as usize, &s) {
+                    continue;
+                }
+                for o in self.outcomes(a as usize, &s).iter() {
+                    if o.prob > 0.0 {
+                        let t = o.apply(&s);
+                        if !seen.contains(&t) {
+                            seen.insert(t.clone());
+                            queue.push_back(t);
+                        }
+                    }
+                }
+            }
+        }
+        Some(false)
+    }
+}
+
+#[cfg(test)]
+mod reach_tests {
+    use super::*;
+
+    /// A one-way move and a pickup past it: the goal (held, back at a) is reachable when
+    /// deletes are ignored, never in fact; an unlikely way back makes it reachable.
+    #[test]
+    fn goal_reachability_follows_deletes_and_unlikely_outcomes() {
+        let (at_a, at_b, held) = (0, 1, 2);
+        let action = |name: &str, pre: Atom, effect: Effect| Action {
+            name: name.into(),
+            precondition: Cond::Atom(pre),
+            effect,
+            static_outcomes: None,
+        };
+        let go = action(
+            "(go)",
+            at_a,
+            Effect::And(vec![Effect::Del(at_a), Effect::Add(at_b)]),
+        );
+        let pick = action("(pick)", at_b, Effect::Add(held));
+        let mut task = Task {
+            domain: "d".into(),
+            problem: "p".into(),
+            atoms: vec!["(at_a)".into(), "(at_b)".into(), "(held)".into()],
+            actions: vec![go, pick],
+            init: vec![(1.0, State::from_atoms(3, &[at_a]))],
+            goal: Cond::And(vec![Cond::Atom(held), Cond::Atom(at_a)]),
+            goal_reward: 0.0,
+            metric: Metric::MaximizeGoalProbability,
+        };
+        assert_eq!(Model::new(&task).goal_reachable(100), Some(false));
+        assert_eq!(Model::new(&task).goal_reachable(0), None);
+        let back = action(
+            "(back)",
+            at_b,
+            Effect::Prob(vec![(
+                0.01,
+                Effect::And(vec![Effect::Del(at_b), Effect::Add(at_a)]),
+            )]),
+        );
+        task.actions.push(back);
+        assert_eq!(Model::new(&task).goal_reachable(100), Some(true));
+        // An initial state of probability 0 is not a start.
+        task.init = vec![
+            (0.0, State::from_atoms(3, &[at_a, held])),
+            (1.0, State::from_atoms(3, &[at_b])),
+        ];
+        task.actions.pop();
+        assert_eq!(Model::new(&task).goal_reachable(100), Some(false));
+    }
 }
