@@ -305,3 +305,29 @@ fn a_start_inside_a_wall_is_an_error_at_the_start() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `;` may end every item, member, entry and statement: a world written with one after each
+/// checks clean and runs step for step as the same text without them.
+#[test]
+fn a_semicolon_may_end_anything_and_changes_nothing() {
+    let with = "tests/fixtures/semicolons/everywhere.tw";
+    let text = std::fs::read_to_string(with).unwrap();
+    assert!(text.matches(';').count() > 30);
+    let dir = std::env::temp_dir().join(format!("tsc-semicolons-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let without = dir.join("without.tw");
+    std::fs::write(&without, text.replace(';', "")).unwrap();
+    let without = without.to_str().unwrap();
+    let (code, out, err) = tsc(&["check", with, without]);
+    assert_eq!((code, out.as_str(), err.as_str()), (0, "", ""));
+    let run = |w: &str| {
+        let (code, out, err) = tsc(&[
+            "simulate", w, "--seed", "3", "--steps", "60", "--format", "json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    let a = run(with);
+    assert!(a.lines().count() >= 60, "{a}");
+    assert_eq!(a, run(without));
+}
