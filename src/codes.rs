@@ -266,6 +266,20 @@ pub const CODES: &[Code] = &[
         text: "`cell N` must be a whole number of pixels from 2 to 4096.",
     },
     Code {
+        code: "W0305",
+        family: World,
+        title: "a ladder whose foot stands on a solid tile",
+        text: "A run of `ladder` cells (the `platform` module's climbing tile) ends on a solid \
+               tile, so its foot lies in a row the agent walks on. Climbing needs a ladder under \
+               the agent's centre and `platform` allows no walking where both climbs are open, \
+               as they are at such a foot: an agent that walks into it can only climb. With a \
+               solid tile above the run too, it leads nowhere and the agent can never walk \
+               again (discovery finds only the four moves); with an open top, the floor is cut \
+               at that column and the ladder leads only up.\n\nA ladder that joins two floors \
+               fills the wall row between them, above an open cell of the lower floor: put the \
+               `L` in the wall row, not in the row the agent walks on. Doors count as open.",
+    },
+    Code {
         code: "E0350",
         family: World,
         title: "an object inside a solid tile",

@@ -331,3 +331,47 @@ fn a_semicolon_may_end_anything_and_changes_nothing() {
     assert!(a.lines().count() >= 60, "{a}");
     assert_eq!(a, run(without));
 }
+
+/// A ladder whose foot stands on a solid tile (an `L` in the row the agent walks on) is a
+/// warning at that map character: closed at both ends it leads nowhere, open at the top it
+/// cuts the floor. The shipped worlds' ladders, which fill wall rows, are clean.
+#[test]
+fn a_ladder_standing_on_a_solid_tile_is_a_warning() {
+    let lever = std::fs::read_to_string("examples/lever.tw").unwrap();
+    let rows = "\"////L///\" \"/      /\"";
+    assert!(lever.contains(rows));
+    let dir = std::env::temp_dir().join(format!("tsc-w0305-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let check = |name: &str, with: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, lever.replace(rows, with)).unwrap();
+        let (code, _, err) = tsc(&["check", p.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+        let (denied, _, _) = tsc(&["check", "--deny-warnings", p.to_str().unwrap()]);
+        assert_eq!(denied, 1);
+        err
+    };
+    let line = lever.lines().position(|l| l.contains(rows)).unwrap() + 1;
+    let col = |with: &str, at: &str| {
+        let l = lever.lines().nth(line - 1).unwrap().replace(rows, with);
+        l.find(at).unwrap() + 1
+    };
+    let nowhere = "\"////L///\" \"/  L   /\"";
+    let err = check("nowhere.tw", nowhere);
+    assert!(
+        err.contains("warning[W0305]: the ladder at column 3, row 1 leads nowhere"),
+        "{err}"
+    );
+    let at = format!("nowhere.tw:{line}:{}", col(nowhere, "/  L") + 3);
+    assert!(err.contains(&at), "{at}: {err}");
+    assert!(err.contains("put the `L` in the wall row"), "{err}");
+    let cut = "\"//L/L///\" \"/ L    /\"";
+    let err = check("cut.tw", cut);
+    assert!(
+        err.contains("the ladder at column 2 stands on a solid tile in row 1"),
+        "{err}"
+    );
+    assert_eq!(err.matches("W0305").count(), 1, "{err}");
+    let (code, _, err) = tsc(&["check", "examples/lever.tw", "examples/treasure.tw"]);
+    assert_eq!((code, err.as_str()), (0, ""));
+}

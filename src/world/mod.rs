@@ -160,6 +160,7 @@ fn load_inner(map: &mut SourceMap, file: FileId) -> (Option<World>, Vec<Diagnost
         diags.extend(start_in_solid(&sim, &parsed));
         diags.extend(goal_unobserved(&sim, &parsed));
         diags.extend(one_way_unobserved(&sim, &parsed));
+        diags.extend(ladders_closed_below(w, &parsed));
     }
     if crate::diag::has_errors(&diags) {
         (None, diags, module)
@@ -240,6 +241,85 @@ fn goal_unobserved(sim: &crate::sim::Simulator, parsed: &[check::Parsed]) -> Opt
             "a learner then tells where the goal holds only from what it does observe (a lever's angle for the door it opens); observe it (e.g. `door = d.closed`; for where an object is, its `x` and `y`) unless that is so",
         ),
     )
+}
+
+/// W0305: a run of `ladder` cells (the platform module's climbing tile) whose foot stands on
+/// a solid tile. Climbing needs a ladder under the agent's centre, and walking is not possible
+/// where both climbs are (`platform`'s `on_ladder`): an agent standing at such a foot is on the
+/// ladder, so one that walks into it can only climb. With a solid tile above the run as well,
+/// it can never walk again (an `L` in the row the agent stands on: discovery finds only the
+/// four moves); with an open top, the floor is cut at this column and the ladder leads only
+/// up. A ladder that joins two floors fills the wall row between them (its foot is the lower
+/// floor's open cell). Said at the foot's map character, with the fix; doors count as open.
+fn ladders_closed_below(w: &ir::World, parsed: &[check::Parsed]) -> Vec<Diagnostic> {
+    let Some(ladder) = w.tile_index("ladder") else {
+        return Vec::new();
+    };
+    let (cols, rows) = (w.cols.max(0) as usize, w.rows.max(0) as usize);
+    let tile = |r: usize, c: usize| w.grid.get(r * cols + c).copied();
+    let solid = |r: usize, c: usize| {
+        tile(r, c).is_some_and(|t| w.tiles[t as usize].solid)
+            && w.cell_obj.get(r * cols + c) == Some(&u32::MAX)
+    };
+    let map_rows: Vec<(FileId, (String, std::ops::Range<usize>))> = parsed
+        .iter()
+        .filter(|p| p.is_world)
+        .flat_map(|p| p.ast.items.iter().map(move |it| (p.file, it)))
+        .filter_map(|(f, it)| match it {
+            ast::Item::Map(m) => Some((f, m)),
+            _ => None,
+        })
+        .flat_map(|(f, m)| m.rows.iter().map(move |r| (f, r.clone())))
+        .collect();
+    let mut out = Vec::new();
+    for c in 0..cols {
+        let mut r = 0;
+        while r < rows {
+            if tile(r, c) != Some(ladder) {
+                r += 1;
+                continue;
+            }
+            let top = r;
+            while r < rows && tile(r, c) == Some(ladder) {
+                r += 1;
+            }
+            let foot = r - 1;
+            if r >= rows || !solid(r, c) {
+                continue;
+            }
+            let open_top = top == 0 || !solid(top - 1, c);
+            let Some((file, (text, span))) = map_rows.get(foot) else {
+                continue;
+            };
+            let at = text
+                .char_indices()
+                .nth(c)
+                .map_or(span.start, |(i, _)| span.start + i);
+            let len = text[at - span.start..]
+                .chars()
+                .next()
+                .map_or(1, char::len_utf8);
+            let (message, label) = if open_top {
+                (
+                    format!("the ladder at column {c} stands on a solid tile in row {foot}, the row the agent walks on there: an agent that walks into it can only climb, and the floor is cut at this column"),
+                    "the ladder's foot",
+                )
+            } else {
+                (
+                    format!("the ladder at column {c}, row {foot} leads nowhere: solid tiles above and below it, in the row the agent walks on, and an agent that walks into it can never walk again"),
+                    "a ladder closed at both ends",
+                )
+            };
+            out.push(
+                Diagnostic::warning("W0305", message)
+                    .at(*file, at..at + len, label)
+                    .with_help(
+                        "at a ladder's foot both climbs are open, and `platform` allows no walking where both are; a ladder that joins two floors fills the wall row between them, and its foot is the lower floor's open cell: put the `L` in the wall row, not in the row the agent walks on",
+                    ),
+            );
+        }
+    }
+    out
 }
 
 /// W0605: a one-way trigger's target that the `observe` block does not give back, while the
