@@ -259,8 +259,9 @@ fn simulate_counts_successes_over_many_runs() {
         "--format",
         "json",
     ]);
-    // some runs fail (a flip fails with probability 0.2), so the exit code is 1
-    assert_eq!(o.status.code(), Some(1));
+    // Some runs fail (a flip fails with probability 0.2); a rate was measured and some runs
+    // reached the goal, so the exit code is 0.
+    assert_eq!(o.status.code(), Some(0));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let (runs, ok) = (
         v["runs"].as_u64().unwrap(),
@@ -275,6 +276,42 @@ fn simulate_counts_successes_over_many_runs() {
         .map(|b| b["runs"].as_u64().unwrap())
         .sum();
     assert!(broke <= runs - ok, "{v}");
+}
+
+/// `--runs N` exits 1 only when no run reached the goal, and 0 runs is a usage error.
+#[test]
+fn simulate_runs_exit_1_only_when_no_run_reached_the_goal() {
+    let dir = tmp("runs-exit");
+    std::fs::create_dir_all(&dir).unwrap();
+    let first = dir.join("first.options");
+    let plan = std::fs::read_to_string("examples/plans/paper.options").unwrap();
+    let line = plan
+        .lines()
+        .find(|l| l.trim_start().starts_with('('))
+        .unwrap();
+    std::fs::write(&first, format!("{line}\n")).unwrap();
+    let o = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--options",
+        first.to_str().unwrap(),
+        "--runs",
+        "5",
+    ]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{err}");
+    assert!(out.contains("the goal held in 0 of 5 runs"), "{out}");
+    let o = tsc(&[
+        "simulate",
+        "examples/treasure.tw",
+        "--options",
+        "examples/plans/paper.options",
+        "--runs",
+        "0",
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--runs"), "{err}");
 }
 
 #[test]

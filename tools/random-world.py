@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
 """Random legal Treasure-like worlds with a solvability check, to hunt for where learning breaks.
 
-usage: tools/random-world.py SEED > world.tw   (exit 3: no solvable world found for this seed)
+usage: tools/random-world.py SEED [--vary] > world.tw   (exit 3: no solvable world for this seed)
+
+--vary: the same layout (the same SEED without it gives the same map, objects and couplings)
+with its physics and task varied from a second stream of the seed: the cell size (32, 40, 48
+or 64 px), each lever's flip probability (0.5, 0.8 or 1), a lever goal written on the angle
+the learner observes (`lever0.angle > 0.5`), and a start spread over the stretch of the top
+floor around the home ladder.
 
 A hunt: for s in $(seq 300 335); do tools/random-world.py $s > /tmp/hunt/g$s.tw; done, then
 `tsc check` each and `tsc sweep /tmp/hunt/*.tw --seeds 0-2 --rollouts 20 --jobs 2`.
@@ -18,6 +24,9 @@ import sys
 from collections import deque
 
 seed = int(sys.argv[1])
+vary = sys.argv[2:] == ["--vary"]
+if sys.argv[2:] not in ([], ["--vary"]):
+    sys.exit("usage: tools/random-world.py SEED [--vary]")
 r = random.Random(seed)
 
 
@@ -228,10 +237,34 @@ def attempt():
     if not solvable:
         return None
 
+    # --vary: a second stream, drawn only here, so that the layout is the one without it.
+    v = random.Random(seed * 7919 + 17)
+    cell = v.choice([32, 40, 48, 64]) if vary else 48
+    if vary:
+        for n, (k, c, f, ex) in objs.items():
+            if k == "lever":
+                ex["flip"] = v.choice([0.5, 0.8, 1])
+        if goal_kind == "lever" and v.random() < 0.5:
+            goal_expr = f"{lv}.angle {'>' if want else '<'} 0.5"
+    start_x = "%d * cell + cell / 2 + round(normal(0, 2))" % home
+    start_y = "floor(abs(normal(0, 1.33)))"
+    if vary and v.random() < 0.5:
+        # The stretch of the top floor the agent reaches from the home ladder's foot without
+        # a door or a hole: a start anywhere on it, standing.
+        lo = hi = home
+        blocked = lambda c: (c, 1) in doors or grid[1][c] == "/" or grid[2][c] == " "
+        while not blocked(lo - 1):
+            lo -= 1
+        while not blocked(hi + 1):
+            hi += 1
+        if hi > lo:
+            start_x = "round(uniform(%d * cell + cell / 2, %d * cell + cell / 2))" % (lo, hi)
+            start_y = "cell"
     out = []
-    out.append(f"// Random world {seed} (tools/random-world.py): {cols} columns, {floors} floors, {ndoors} doors, goal {goal_kind}.")
+    varied = f", cell {cell}, varied" if vary else ""
+    out.append(f"// Random world {seed} (tools/random-world.py{' --vary' if vary else ''}): {cols} columns, {floors} floors, {ndoors} doors, goal {goal_kind}{varied}.")
     out.append("use platform\nuse objects\n")
-    out.append("map {\n    cell 48\n    legend {\n        '/' = wall\n        'L' = ladder\n        ' ' = open\n    }\n    rows {")
+    out.append("map {\n    cell %d\n    legend" % cell + " {\n        '/' = wall\n        'L' = ladder\n        ' ' = open\n    }\n    rows {")
     for row in grid:
         out.append('        "' + "".join(row) + '"')
     out.append("    }\n}\n")
@@ -258,7 +291,7 @@ def attempt():
     out.append("")
     out.extend(tw_couples)
     out.append("")
-    out.append("start {\n    agent.x = %d * cell + cell / 2 + round(normal(0, 2))\n    agent.y = floor(abs(normal(0, 1.33)))\n}\n" % home)
+    out.append("start {\n    agent.x = %s\n    agent.y = %s\n}\n" % (start_x, start_y))
     out.append(f"goal {goal_expr}\n")
     out.append("observe {")
     out.extend(observe)

@@ -27,7 +27,8 @@ pub struct Args {
     #[arg(long)]
     pub options: Option<PathBuf>,
     /// With `--options`: run the list this many times from fresh resets, print the success rate
-    #[arg(long, default_value_t = 1, requires = "options")]
+    /// (exit 0 when some run reached the goal, 1 when none did)
+    #[arg(long, default_value_t = 1, requires = "options", value_parser = super::at_least_one)]
     pub runs: usize,
     /// Output: a table, or one JSON object per step (`step`, `primitive`, `goal`, `state`)
     #[arg(long, value_enum, default_value_t)]

@@ -1,5 +1,7 @@
 //! `tsc simulate WORLD --options FILE`: runs a list of options open-loop and says where it
-//! ended and whether the goal holds (exit code 1 when it does not).
+//! ended and whether the goal holds (exit code 1 when it does not); with `--runs N`, the share
+//! of N runs that reached the goal (exit code 1 when none did: a rate is a measurement, and
+//! a list that works one time in two is not an error, one that never works is).
 
 use super::Format;
 use crate::diag::SourceMap;
@@ -68,7 +70,7 @@ pub fn run_options<E: Env>(env: &E, map: &mut SourceMap, run: &OptionRun<'_>) ->
                 })
             ),
         }
-        return u8::from(r.successes < r.runs);
+        return u8::from(r.successes == 0);
     }
     let mut rng = crate::rng::seeded(run.seed);
     let mut state = env.reset(&mut rng);
