@@ -182,3 +182,30 @@ fn every_option_has_a_description() {
         }
     }
 }
+
+/// Every subcommand's `--help` ends with examples, and every example is a command line the
+/// parser accepts (its flags exist and their values parse).
+#[test]
+fn every_help_has_examples_that_parse() {
+    use clap::Parser;
+    let subcommands = [
+        "check", "fmt", "ground", "simulate", "discover", "explore", "compile", "plan", "validate",
+        "sweep", "explain",
+    ];
+    for sub in subcommands {
+        let (code, out, err) = tsc(&[sub, "--help"]);
+        assert_eq!(code, 0, "{sub}: {err}");
+        let (_, examples) = out
+            .split_once("\nExamples:\n")
+            .unwrap_or_else(|| panic!("{sub}: no examples in\n{out}"));
+        let lines: Vec<&str> = examples.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert!(!lines.is_empty(), "{sub}");
+        for l in lines {
+            let words: Vec<&str> = l.split_whitespace().collect();
+            assert_eq!(words[..2], ["tsc", sub], "{sub}: `{l}`");
+            if let Err(e) = tsc::cli::Cli::try_parse_from(&words) {
+                panic!("{sub}: `{l}` does not parse: {e}");
+            }
+        }
+    }
+}

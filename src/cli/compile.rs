@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Names {
-    /// From the world: `go_left_until_go_up_3`, `agent_row4_col9_11`
+    /// From the world: `go_left_until_go_up_3` (partition 3 of that option; `_3_0`, `_3_1`, … when it has several operators), `agent_row4_col9_11`; two symbols that would read alike are told apart by `_b`, `_c`, … in the order they were learned (`agent_col9`, `agent_col9_b`)
     Readable,
     /// The reference implementation's: `symbol_17`
     Numeric,

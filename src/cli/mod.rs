@@ -26,29 +26,53 @@ pub struct Cli {
     pub command: Command,
 }
 
+/// The examples under each subcommand's `--help`: every line parses (`tests/cli_flags.rs`).
+const EX_CHECK: &str = "Examples:\n  tsc check examples/treasure.tw\n  tsc check examples/vault.tw stdlib/platform.tw --format json\n  tsc check --deny-warnings examples/lever.tw";
+const EX_FMT: &str = "Examples:\n  tsc fmt domain.ppddl";
+const EX_SIMULATE: &str = "Examples:\n  tsc simulate examples/treasure.tw --seed 1 --steps 20\n  tsc simulate examples/treasure.tw --script walk.txt --format json\n  tsc simulate examples/treasure.tw --options examples/plans/paper.options --runs 1000";
+const EX_DISCOVER: &str = "Examples:\n  tsc discover examples/treasure.tw --seed 3\n  tsc discover examples/vault.tw --episodes 20 --format json";
+const EX_EXPLORE: &str = "Examples:\n  tsc explore examples/treasure.tw --seed 0 -o exp\n  tsc explore examples/treasure-stock.tw --strategy novelty -o stock-exp";
+const EX_COMPILE: &str = "Examples:\n  tsc compile examples/treasure.tw -o domain.ppddl\n  tsc compile examples/vault.tw --seed 2 --emit report,partitions -o vault.ppddl\n  tsc compile examples/treasure.tw --from-experience exp --explain -o domain.ppddl";
+const EX_GROUND: &str = "Examples:\n  tsc ground domain.ppddl problem.ppddl";
+const EX_PLAN: &str = "Examples:\n  tsc plan examples/treasure.tw\n  tsc plan examples/treasure.tw --seed 5 --rollouts 50 --trace t.jsonl --save-plan t.plan\n  tsc plan domain.ppddl problem.ppddl --algorithm ilao --time-limit 10";
+const EX_VALIDATE: &str = "Examples:\n  tsc validate domain.ppddl problem.ppddl t.plan\n  tsc validate domain.ppddl problem.ppddl t.plan --format json";
+const EX_SWEEP: &str = "Examples:\n  tsc sweep examples/treasure.tw examples/vault.tw --seeds 0-4 --rollouts 50\n  tsc sweep examples/lever.tw --seeds 0,2,5-7 --jobs 2 --format json";
+const EX_EXPLAIN: &str = "Examples:\n  tsc explain E0412\n  tsc explain\n  tsc explain --markdown";
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Check `.tw` worlds and PPDDL files (`.ppddl`, `.pddl`) and report every problem found
+    #[command(after_help = EX_CHECK)]
     Check(check::Args),
     /// Print a PPDDL file in canonical form
+    #[command(after_help = EX_FMT)]
     Fmt(fmt::Args),
     /// Run a world's primitives and print the state vector at each step
+    #[command(after_help = EX_SIMULATE)]
     Simulate(simulate::Args),
     /// Discover options by curiosity (the seed paper's Algorithm 1)
+    #[command(after_help = EX_DISCOVER)]
     Discover(discover::Args),
     /// Collect experience with the discovered options and write it to a directory
+    #[command(after_help = EX_EXPLORE)]
     Explore(explore::Args),
     /// Compile a world into a PPDDL domain (discovery, exploration, abstraction)
+    #[command(after_help = EX_COMPILE)]
     Compile(compile::Args),
     /// Ground a PPDDL domain and problem into a propositional probabilistic task
+    #[command(after_help = EX_GROUND)]
     Ground(ground::Args),
     /// Plan for a PPDDL problem, or for a world (compile, plan, run in the world)
+    #[command(after_help = EX_PLAN)]
     Plan(plan::Args),
     /// Compute the probability that a plan reaches the goal, and where it breaks
+    #[command(after_help = EX_VALIDATE, override_usage = "tsc validate [OPTIONS] <DOMAIN> <PROBLEM> <PLAN>\n       tsc validate [OPTIONS] <DOMAIN_AND_PROBLEM> <PLAN>")]
     Validate(validate::Args),
     /// Compile, plan and run every world × seed in parallel; one table and a summary
+    #[command(after_help = EX_SWEEP)]
     Sweep(sweep::Args),
     /// Explain a diagnostic code (`tsc explain E0412`), or list them all
+    #[command(after_help = EX_EXPLAIN)]
     Explain(explain::Args),
 }
 

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// PPDDL files (domain and problem), then the plan file, one ground action per line
-    #[arg(required = true, num_args = 2..)]
+    #[arg(required = true, num_args = 2.., value_name = "FILE")]
     pub files: Vec<PathBuf>,
     /// Output of the diagnostics: text, or JSON (one object each)
     #[arg(long, value_enum, default_value_t)]
