@@ -385,6 +385,38 @@ fn a_model_that_cannot_reach_a_goal_exploration_reached_is_learned_again() {
     assert!(model_goal_probability(&domain) > 0.9);
 }
 
+/// A model that says the goal can be reached and a probe in which no rollout reaches it: on
+/// `oneway-drop.tw`, seed 6, uniform exploration unlocked the bolt past the one-way drop
+/// once, and the door it opens became a rare outcome the plans retried forever (model 1.0,
+/// world 0 of 50). Refinement then explores seeking novelty (its 80,000 runs join the
+/// experience) rather than only at the surprises, and the model kept reaches the goal.
+#[test]
+fn a_model_lost_in_the_world_is_refined_by_exploring_for_novelty() {
+    let r = tsc(&[
+        "plan",
+        "tests/fixtures/worlds/oneway-drop.tw",
+        "--seed",
+        "6",
+        "--refine",
+        "1",
+        "--rollouts",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let rounds = v["refine"].as_array().unwrap();
+    assert_eq!(rounds.len(), 2, "{v}");
+    assert_eq!(rounds[0]["world_success_rate"], 0.0, "{v}");
+    assert!(rounds[0]["model_goal_probability"].as_f64().unwrap() > 0.5);
+    assert!(
+        rounds[1]["new_transitions"].as_u64().unwrap() >= 40_000,
+        "{v}"
+    );
+    assert!(v["world_success_rate"].as_f64().unwrap() >= 0.95, "{v}");
+}
+
 /// Refinement: the rounds are reported, each adds the experience it collected, and the model
 /// kept still plans to the goal in the world.
 #[test]

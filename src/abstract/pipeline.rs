@@ -79,6 +79,8 @@ pub struct Compiled {
     pub emitted: Emitted,
     /// Every stage, discovery and exploration included (0 when the experience was given).
     pub timings: Vec<StageTime>,
+    /// How the compile explored (`Uniform` or `Novelty`); `None` when the experience was given.
+    pub explored_by: Option<Strategy>,
 }
 
 /// Why no goal was found: what the experience says of the world's goal.
@@ -286,7 +288,8 @@ pub fn goal_reachable(emitted: &Emitted) -> Option<bool> {
 }
 
 /// Exploration as a compile runs it: `batches` batches of `config` at most while no run
-/// reaches the goal, the options chosen by `strategy`. `tsc explore` runs the same.
+/// reaches the goal, the options chosen by `strategy`; gives the experience and the strategy
+/// that collected it (`Uniform` or `Novelty`). `tsc explore` runs the same.
 pub fn explore_by<E: Env>(
     env: &E,
     opts: &[Opt],
@@ -294,7 +297,7 @@ pub fn explore_by<E: Env>(
     batches: usize,
     strategy: Strategy,
     seed: u64,
-) -> Experience {
+) -> (Experience, Strategy) {
     let novelty = |env: &E| {
         crate::explore::explore_novelty_until_goal(
             env,
@@ -306,13 +309,13 @@ pub fn explore_by<E: Env>(
         )
     };
     if strategy == Strategy::Novelty {
-        return novelty(env);
+        return (novelty(env), Strategy::Novelty);
     }
     let exp = crate::explore::explore_until_goal(env, opts, config, batches, seed);
     if strategy == Strategy::Auto && !exp.transitions.iter().any(|t| t.goal) {
-        return novelty(env);
+        return (novelty(env), Strategy::Novelty);
     }
-    exp
+    (exp, Strategy::Uniform)
 }
 
 /// Compiles `env`; `experience` given: skip discovery and exploration and learn from it.
@@ -330,6 +333,7 @@ pub fn compile<E: Env + Sync>(
     // it reached the goal: if no learned symbols hold the goal, novelty-seeking exploration
     // gets its turn (below).
     let mut may_retry = false;
+    let mut explored_by = None;
     let (options, mut experience) = match experience {
         Some(exp) => {
             let opts = crate::explore::options_of(&exp, env.primitives())
@@ -362,7 +366,7 @@ pub fn compile<E: Env + Sync>(
             }
             let t = Instant::now();
             progress("explore", 0, 1);
-            let mut exp = explore_by(
+            let (mut exp, by) = explore_by(
                 env,
                 &opts,
                 &config.explore,
@@ -370,6 +374,7 @@ pub fn compile<E: Env + Sync>(
                 config.strategy,
                 seed,
             );
+            explored_by = Some(by);
             exp.world = world.to_string();
             exp.seed = seed;
             timings.push(StageTime {
@@ -410,7 +415,7 @@ pub fn compile<E: Env + Sync>(
     let retry = |timings: &mut Vec<StageTime>| -> Result<(Experience, Scale, Model), CompileError> {
         let t = Instant::now();
         progress("explore", 0, 1);
-        let mut exp = explore_by(
+        let (mut exp, _) = explore_by(
             env,
             &options,
             &config.explore,
@@ -449,6 +454,7 @@ pub fn compile<E: Env + Sync>(
         add_seconds(&mut m2, &model.timings);
         (experience, scale, model) = (exp, s2, m2);
         may_retry = false;
+        explored_by = Some(Strategy::Novelty);
     }
     if model.goal.is_none() {
         timings.extend(model.timings.iter().cloned());
@@ -496,6 +502,7 @@ pub fn compile<E: Env + Sync>(
             if goal_reachable(&e2) != Some(false) {
                 add_seconds(&mut m2, &model.timings);
                 (experience, scale, model, names, emitted) = (exp, s2, m2, n2, e2);
+                explored_by = Some(Strategy::Novelty);
             }
         }
     }
@@ -505,6 +512,7 @@ pub fn compile<E: Env + Sync>(
         seconds: emit_s,
     });
     Ok(Compiled {
+        explored_by,
         options,
         experience,
         model,

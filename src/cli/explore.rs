@@ -118,7 +118,7 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
         step_cap: args.step_cap,
         change_tolerance: args.change_tolerance,
     };
-    let mut exp = crate::abstraction::pipeline::explore_by(
+    let (mut exp, _) = crate::abstraction::pipeline::explore_by(
         env,
         &opts,
         &config,

@@ -479,6 +479,20 @@ pub enum RefineError {
     Ground(crate::diag::SourceMap, Vec<crate::diag::Diagnostic>),
 }
 
+/// The start states of `more`'s episodes join `exp`'s (its transitions and initiation
+/// samples the caller adds, renumbered); the hidden starts only when both have one for every
+/// transition, else none.
+fn join_episodes(exp: &mut Experience, more: &Experience) {
+    exp.starts.extend(more.starts.iter().cloned());
+    if exp.hidden.starts.len() == exp.transitions.len()
+        && more.hidden.starts.len() == more.transitions.len()
+    {
+        exp.hidden.starts.extend(more.hidden.starts.iter().cloned());
+    } else {
+        exp.hidden.starts.clear();
+    }
+}
+
 /// Compiles `env` (or learns from `experience`), then refines it for up to `rcfg.rounds`
 /// rounds (the caller runs the model kept with [`run_in_world`]). Each round plans and runs
 /// `rcfg.rollouts` rollouts, collects experience at their surprises ([`collect_at`]) and
@@ -511,6 +525,7 @@ pub fn refine<E: Env + Sync>(
     let mut round = 0usize;
     let mut planning_s = 0.0;
     let mut time_capped = false;
+    let mut novelty_tried = compiled.explored_by == Some(pipeline::Strategy::Novelty);
     while rcfg.rounds > 0 && round <= rcfg.rounds {
         // Each round is judged on rollouts of its own, apart from the final measurement's.
         // The rounds' runs share half of the time limit; the final run has the rest.
@@ -561,10 +576,19 @@ pub fn refine<E: Env + Sync>(
         let predicted = success >= 1.0 - rcfg.tolerance
             && gap <= rcfg.tolerance
             && r.surprises.len() as f64 <= rcfg.tolerance * rcfg.rollouts as f64;
-        if predicted || r.surprises.is_empty() || round == rcfg.rounds {
+        // Lost: the model says the goal can be reached and no judged rollout reached it.
+        // Where uniform exploration reached the goal seldom, the model can hold the way
+        // there only as chance: on `oneway-drop.tw`, seed 6, the door past a one-way drop
+        // opened in 8 of 365 runs (the bolt unlocked, once in 40,000 runs), a 0.008 outcome
+        // the plans retried forever (model 1.0, world 0 of 50), and the surprises lie where
+        // the door stayed shut. Novelty-seeking exploration (once) goes where uniform
+        // exploration went seldom; its episodes join the experience.
+        let judged = r.rollouts.saturating_sub(r.starved);
+        let lost = judged > 0 && success == 0.0 && r.goal_probability > rcfg.tolerance;
+        let seek = lost && !novelty_tried;
+        if predicted || (r.surprises.is_empty() && !seek) || round == rcfg.rounds {
             break;
         }
-        // Collect at the surprises, merge, recompile.
         let mut exp = compiled.experience.clone();
         let first = exp
             .transitions
@@ -573,13 +597,35 @@ pub fn refine<E: Env + Sync>(
             .chain(exp.initiation.iter().map(|i| i.episode))
             .max()
             .map_or(0, |e| e.saturating_add(1));
-        let (ts, is) = collect_at(env, &compiled.options, &r.surprises, rcfg, first, &mut rng);
+        let (ts, is) = if seek {
+            novelty_tried = true;
+            let (more, _) = pipeline::explore_by(
+                env,
+                &compiled.options,
+                &config.explore,
+                config.explore_batches,
+                pipeline::Strategy::Novelty,
+                seed,
+            );
+            join_episodes(&mut exp, &more);
+            (more.transitions, more.initiation)
+        } else {
+            // Collect at the surprises, merge, recompile.
+            collect_at(env, &compiled.options, &r.surprises, rcfg, first, &mut rng)
+        };
         if ts.is_empty() {
             break;
         }
         added = ts.len();
-        exp.transitions.extend(ts);
-        exp.initiation.extend(is);
+        let renumber = |e: u32| if seek { e.saturating_add(first) } else { e };
+        exp.transitions.extend(ts.into_iter().map(|mut t| {
+            t.episode = renumber(t.episode);
+            t
+        }));
+        exp.initiation.extend(is.into_iter().map(|mut i| {
+            i.episode = renumber(i.episode);
+            i
+        }));
         crate::explore::change_masks(&mut exp, config.explore.change_tolerance);
         let t = Instant::now();
         compiled = pipeline::compile(env, name, names, config, seed, Some(exp), progress)
