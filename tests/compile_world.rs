@@ -20,25 +20,24 @@ fn temp(name: &str) -> PathBuf {
 
 const VAULT: &str = "tests/fixtures/compile/vault.tw";
 
-/// `tsc plan WORLD --seed S --rollouts N --format json`: its report, after checking it
-/// succeeded.
-fn plan_world(world: &str, seed: &str, rollouts: &str) -> serde_json::Value {
-    let r = tsc(&[
-        "plan",
-        world,
-        "--seed",
-        seed,
-        "--rollouts",
-        rollouts,
-        "--format",
-        "json",
-    ]);
+/// `tsc plan WORLD --seed S --rollouts N [EXTRA…] --format json`: its report, after checking
+/// it succeeded.
+fn plan_json(world: &str, seed: &str, rollouts: &str, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["plan", world, "--seed", seed, "--rollouts", rollouts];
+    args.extend_from_slice(extra);
+    args.extend(["--format", "json"]);
+    let r = tsc(&args);
     assert!(
         r.status.success(),
         "{world} seed {seed}: {}",
         String::from_utf8_lossy(&r.stderr)
     );
     serde_json::from_slice(&r.stdout).unwrap()
+}
+
+/// [`plan_json`] with the default refinement.
+fn plan_world(world: &str, seed: &str, rollouts: &str) -> serde_json::Value {
+    plan_json(world, seed, rollouts, &[])
 }
 
 #[test]
@@ -392,20 +391,12 @@ fn a_model_that_cannot_reach_a_goal_exploration_reached_is_learned_again() {
 /// experience) rather than only at the surprises, and the model kept reaches the goal.
 #[test]
 fn a_model_lost_in_the_world_is_refined_by_exploring_for_novelty() {
-    let r = tsc(&[
-        "plan",
+    let v = plan_json(
         "tests/fixtures/worlds/oneway-drop.tw",
-        "--seed",
         "6",
-        "--refine",
-        "1",
-        "--rollouts",
         "20",
-        "--format",
-        "json",
-    ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+        &["--refine", "1"],
+    );
     let rounds = v["refine"].as_array().unwrap();
     assert_eq!(rounds.len(), 2, "{v}");
     assert_eq!(rounds[0]["world_success_rate"], 0.0, "{v}");
@@ -421,20 +412,7 @@ fn a_model_lost_in_the_world_is_refined_by_exploring_for_novelty() {
 /// kept still plans to the goal in the world.
 #[test]
 fn refinement_rounds_add_experience_and_keep_a_model_that_plans() {
-    let r = tsc(&[
-        "plan",
-        "examples/treasure.tw",
-        "--seed",
-        "6",
-        "--refine",
-        "1",
-        "--rollouts",
-        "20",
-        "--format",
-        "json",
-    ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let v = plan_json("examples/treasure.tw", "6", "20", &["--refine", "1"]);
     let rounds = v["refine"].as_array().unwrap();
     assert!(!rounds.is_empty() && rounds.len() <= 2, "{v}");
     assert_eq!(rounds[0]["round"], 0);
