@@ -273,3 +273,60 @@ fn bad_output_paths_are_refused_before_the_work() {
     // The refusals come before the work: no compile ran (it reports on stderr).
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Progress, piped: one line per finished stage on stderr (compile's stages, the
+/// refinement's probes, the rollouts), none under `--quiet`; stdout and the outputs are the
+/// same either way.
+#[test]
+fn progress_is_one_line_a_stage_when_piped_and_none_when_quiet() {
+    let dir = scratch("progress");
+    let d = dir.join("d.ppddl");
+    let d = d.to_str().unwrap();
+    let (code, _, err) = tsc(&["compile", "examples/lever.tw", "-o", d]);
+    assert_eq!(code, 0, "{err}");
+    for stage in ["discover: ", "explore: ", "preconditions: ", "emit: "] {
+        let n = err.lines().filter(|l| l.starts_with(stage)).count();
+        assert_eq!(n, 1, "{stage}: {err}");
+    }
+    let loud = std::fs::read(d).unwrap();
+    let (code, _, quiet) = tsc(&["--quiet", "compile", "examples/lever.tw", "-o", d]);
+    assert_eq!(code, 0, "{quiet}");
+    assert!(!quiet.contains("preconditions: "), "{quiet}");
+    assert!(quiet.starts_with("compiled `examples/lever.tw`"), "{quiet}");
+    assert_eq!(std::fs::read(d).unwrap(), loud);
+    let run = |quiet: bool| {
+        let mut args = vec![
+            "plan",
+            "examples/lever.tw",
+            "--rollouts",
+            "5",
+            "--refine",
+            "1",
+        ];
+        if quiet {
+            args.push("--quiet");
+        }
+        tsc(&args)
+    };
+    let (code, out, err) = run(false);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.lines().any(|l| l.starts_with("probe 0: 59 in ")),
+        "{err}"
+    );
+    assert!(
+        err.lines().any(|l| l.starts_with("rollouts: 5 in ")),
+        "{err}"
+    );
+    let (code, out_quiet, err) = run(true);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("rollouts: "), "{err}");
+    // The same report but for the seconds.
+    let timeless = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter(|l| !l.starts_with("time: "))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(timeless(&out), timeless(&out_quiet));
+}

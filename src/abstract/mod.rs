@@ -174,6 +174,7 @@ pub fn abstract_experience(
     };
 
     // 1. Partitions.
+    progress("partition", 0, 1);
     let partitioning = partition::partition(exp, &params.partition, &mut stream(seed, 1, 0));
     let parts = &partitioning.partitions;
     lap("partition", &mut timings);
@@ -310,6 +311,7 @@ pub fn abstract_experience(
     );
     lap("effects", &mut timings);
 
+    progress("symbols", 0, 1);
     // 4. Factors and symbols.
     let factors = factor::factors(parts, exp.variables.len());
     let symbols = symbol::symbols(
@@ -343,6 +345,7 @@ pub fn abstract_experience(
     let operators: Vec<Operator> = per_part.into_iter().flatten().collect();
     lap("operators", &mut timings);
 
+    progress("init and goal", 0, 1);
     // 6. Init and goal.
     let init = initgoal::init(&symbols);
     let goal = initgoal::goal(

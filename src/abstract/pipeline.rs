@@ -464,6 +464,7 @@ pub fn compile<E: Env + Sync>(
         }));
     }
     let t = Instant::now();
+    progress("emit", 0, 1);
     let emit_model = |scale: &Scale, model: &Model, experience: &Experience| {
         let describe = super::scale::Described {
             inner: describe,

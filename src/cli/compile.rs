@@ -5,7 +5,6 @@ use crate::abstraction::naming::{Style, WorldNames};
 use crate::abstraction::pipeline::{self, CompileConfig, CompileError, Compiled};
 use crate::sim::Simulator;
 use serde_json::{json, Value};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -85,25 +84,6 @@ pub fn problem_path(domain: &Path) -> PathBuf {
     domain.with_file_name(new)
 }
 
-/// The progress line on stderr: redrawn in place on a terminal, one line per stage elsewhere.
-pub fn progress_printer() -> impl Fn(&str, usize, usize) + Sync {
-    let tty = std::io::stderr().is_terminal();
-    move |stage: &str, done: usize, total: usize| {
-        if tty {
-            let width = 30;
-            let filled = (done * width).checked_div(total).unwrap_or(0);
-            eprint!(
-                "\r{stage:>14} [{}{}] {done}/{total}\x1b[K",
-                "#".repeat(filled),
-                " ".repeat(width - filled)
-            );
-            if done == total && total > 0 {
-                eprint!("\r\x1b[K");
-            }
-        }
-    }
-}
-
 /// Loads the world and compiles it (shared with `tsc plan WORLD`).
 /// How `load_and_compile` refines (none: compile once).
 pub struct Refining<'a> {
@@ -154,7 +134,8 @@ pub fn load_and_compile(
         ..CompileConfig::default()
     };
     let names = WorldNames::new(sim.world());
-    let progress = progress_printer();
+    let reporter = super::progress::Reporter::new();
+    let progress = |stage: &str, done: usize, total: usize| reporter.update(stage, done, total);
     let name = world_path.display().to_string();
     let result = match &refining {
         None => pipeline::compile(&sim, &name, &names, &config, seed, experience, &progress)

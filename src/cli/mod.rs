@@ -13,6 +13,7 @@ pub mod ground;
 pub mod output;
 pub mod plan;
 pub mod plan_world;
+pub mod progress;
 pub mod simulate;
 pub mod simulate_options;
 pub mod sweep;
@@ -22,6 +23,9 @@ pub mod validate;
 #[derive(Debug, Parser)]
 #[command(name = "tsc", version, about, long_about = None)]
 pub struct Cli {
+    /// No progress on stderr (a bar at a terminal, one line per stage elsewhere)
+    #[arg(long, global = true)]
+    pub quiet: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -85,6 +89,7 @@ pub enum Format {
 }
 
 pub fn run(cli: Cli) -> u8 {
+    progress::set_quiet(cli.quiet);
     match cli.command {
         Command::Check(a) => check::run(a),
         Command::Fmt(a) => fmt::run(a),

@@ -526,7 +526,10 @@ pub fn run(args: Args) -> u8 {
         Err(code) => return code,
     };
     let opts = Options::from_args(&args);
+    let reporter = super::progress::Reporter::new();
+    reporter.update("search and rounds", 0, 1);
     let outcome = plan_task(&task, &opts, args.emit_policy.is_some());
+    reporter.finish();
     let solved = outcome.result.solved;
     if solved {
         let mut out = super::output::Outputs::new();

@@ -122,7 +122,10 @@ pub fn run(a: &WorldArgs) -> u8 {
         }
     };
     let mut end_error: Option<std::io::Error> = None;
+    let reporter = super::progress::Reporter::new();
+    reporter.update("plan", 0, 1);
     let mut finished = |r: usize, out: &closed_loop::Rollout| {
+        reporter.update("rollouts", r + 1, a.rollouts);
         if let Some(w) = trace.borrow_mut().as_mut() {
             let end =
                 json!({"rollout": r, "reached_goal": out.reached_goal, "options": out.options});
@@ -138,6 +141,7 @@ pub fn run(a: &WorldArgs) -> u8 {
         ..run_cfg.clone()
     };
     let run = crate::refine::run_in_world(sim, c, &task, &final_cfg, &mut observe, &mut finished);
+    reporter.finish();
     let mut trace = trace.into_inner();
     let trace_error = trace_error.or(end_error);
     let (plan, successes, plan_s, run_s, rereads) =

@@ -536,13 +536,14 @@ pub fn refine<E: Env + Sync>(
             emit_policy: false,
             ..run.clone()
         };
+        let stage = format!("probe {round}");
         let r = run_in_world(
             env,
             &compiled,
             &task,
             &probe,
             &mut |_, _| {},
-            &mut |_, _| {},
+            &mut |i, _| progress(&stage, i + 1, probe.rollouts),
         );
         planning_s += r.budget_s;
         time_capped |= r.time_capped;
