@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Random legal Treasure-like worlds with a solvability check, to hunt for where learning breaks.
 
-usage: tools/random-world.py SEED [--vary] > world.tw   (exit 3: no solvable world for this seed)
+usage: tools/random-world.py SEED [--vary] [--big] > world.tw   (exit 3: no solvable world)
+
+--big: larger worlds (18-28 columns, 4-6 floors, 3-7 doors), another layout for the seed.
 
 --vary: the same layout (the same SEED without it gives the same map, objects and couplings)
 with its physics and task varied from a second stream of the seed: the cell size (32, 40, 48
@@ -24,15 +26,17 @@ import sys
 from collections import deque
 
 seed = int(sys.argv[1])
-vary = sys.argv[2:] == ["--vary"]
-if sys.argv[2:] not in ([], ["--vary"]):
-    sys.exit("usage: tools/random-world.py SEED [--vary]")
+flags = sys.argv[2:]
+if any(f not in ("--vary", "--big") for f in flags):
+    sys.exit("usage: tools/random-world.py SEED [--vary] [--big]")
+vary = "--vary" in flags
+big = "--big" in flags
 r = random.Random(seed)
 
 
 def attempt():
-    cols = r.randint(8, 18)
-    floors = r.randint(2, 5)
+    cols = r.randint(18, 28) if big else r.randint(8, 18)
+    floors = r.randint(4, 6) if big else r.randint(2, 5)
     rows = 2 * floors + 1
     grid = [["/"] * cols for _ in range(rows)]
     floor_rows = [1 + 2 * k for k in range(floors)]
@@ -75,7 +79,7 @@ def attempt():
     if gold is None:
         return None
     objs["gold"] = ("treasure", gold[0], gold[1], {})
-    ndoors = r.randint(0, 5)
+    ndoors = r.randint(3, 7) if big else r.randint(0, 5)
     levers = []
     bolts = []
     oneway_doors = []
@@ -262,7 +266,7 @@ def attempt():
             start_y = "cell"
     out = []
     varied = f", cell {cell}, varied" if vary else ""
-    out.append(f"// Random world {seed} (tools/random-world.py{' --vary' if vary else ''}): {cols} columns, {floors} floors, {ndoors} doors, goal {goal_kind}{varied}.")
+    out.append(f"// Random world {seed} (tools/random-world.py{' --vary' if vary else ''}{' --big' if big else ''}): {cols} columns, {floors} floors, {ndoors} doors, goal {goal_kind}{varied}.")
     out.append("use platform\nuse objects\n")
     out.append("map {\n    cell %d\n    legend" % cell + " {\n        '/' = wall\n        'L' = ladder\n        ' ' = open\n    }\n    rows {")
     for row in grid:
