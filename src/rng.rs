@@ -51,6 +51,62 @@ pub fn normal(rng: &mut Rng, mean: f64, sd: f64) -> f64 {
     mean + sd * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// The independent streams drawn from one seed, one per consumer, so that no two consumers
+/// share numbers and one that draws more changes no other's draws. Each is a tag and an item
+/// (the partition, the rollout, …) mixed into the seed ([`stream`]); the tags are fixed (a
+/// new consumer takes a new one), since every emitted domain depends on them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stream {
+    /// Partitioning: the overlap test's subsamples.
+    Partition,
+    /// The precondition classifier of partition `p`.
+    Precondition(usize),
+    /// The effect density of partition `p`'s outcome `o` (`p` × 1000 + `o`: distinct while
+    /// a partition has fewer than 1000 outcomes).
+    Effect(usize, usize),
+    /// Factors and symbols.
+    Symbols,
+    /// The operators of partition `p`.
+    Operators(usize),
+    /// The initial state and the goal.
+    InitGoal,
+    /// The goal classifier learned from the experience's goal transitions.
+    GoalFromData,
+    /// Rollout `r` of a run in the world.
+    Rollout(usize),
+    /// The refinement loop's collection at surprises.
+    Refine,
+}
+
+impl Stream {
+    /// The tag and the item of this stream.
+    fn tag_item(self) -> (u64, u64) {
+        match self {
+            Stream::Partition => (1, 0),
+            Stream::Precondition(p) => (2, p as u64),
+            Stream::Effect(p, o) => (3, (p * 1000 + o) as u64),
+            Stream::Symbols => (4, 0),
+            Stream::Operators(p) => (5, p as u64),
+            Stream::InitGoal => (6, 0),
+            Stream::GoalFromData => (7, 0),
+            Stream::Rollout(r) => (100, r as u64),
+            Stream::Refine => (200, 0),
+        }
+    }
+}
+
+/// The stream `s` of `seed`: SplitMix64's finaliser over the seed, the tag and the item.
+pub fn stream(seed: u64, s: Stream) -> Rng {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    let (tag, i) = s.tag_item();
+    seeded(mix(seed ^ mix(tag.wrapping_mul(0x1_0000_0001) ^ mix(i))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -25,7 +25,7 @@ pub mod svm;
 pub mod symbol;
 
 use crate::explore::Experience;
-use crate::rng::{self, Rng};
+use crate::rng::{stream, Stream};
 use effect::{Density, DensityParams};
 use factor::Factor;
 use initgoal::{Goal, GoalParams};
@@ -79,17 +79,6 @@ pub struct Model {
 
 /// Reports progress: (stage, done, total).
 pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
-
-/// An independent stream for item `i` of stage `tag`.
-pub fn stream(seed: u64, tag: u64, i: u64) -> Rng {
-    fn mix(mut z: u64) -> u64 {
-        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    rng::seeded(mix(seed ^ mix(tag.wrapping_mul(0x1_0000_0001) ^ mix(i))))
-}
 
 /// Runs `f(i)` for i in 0..n on `threads` threads; results in index order.
 pub fn parallel_map<T: Send>(
@@ -175,7 +164,8 @@ pub fn abstract_experience(
 
     // 1. Partitions.
     progress("partition", 0, 1);
-    let partitioning = partition::partition(exp, &params.partition, &mut stream(seed, 1, 0));
+    let partitioning =
+        partition::partition(exp, &params.partition, &mut stream(seed, Stream::Partition));
     let parts = &partitioning.partitions;
     lap("partition", &mut timings);
 
@@ -269,7 +259,7 @@ pub fn abstract_experience(
                 &pos,
                 &neg,
                 &params.classifier,
-                &mut stream(seed, 2, p as u64),
+                &mut stream(seed, Stream::Precondition(p)),
             )
         },
     );
@@ -303,7 +293,7 @@ pub fn abstract_experience(
                         out.mask.clone(),
                         &rows,
                         &params.density,
-                        &mut stream(seed, 3, (p * 1000 + o) as u64),
+                        &mut stream(seed, Stream::Effect(p, o)),
                     ))
                 })
                 .collect()
@@ -320,7 +310,7 @@ pub fn abstract_experience(
         &exp.starts,
         &params.symbol,
         &params.density,
-        &mut stream(seed, 4, 0),
+        &mut stream(seed, Stream::Symbols),
     );
     lap("symbols", &mut timings);
 
@@ -338,7 +328,7 @@ pub fn abstract_experience(
                 &factors,
                 &symbols,
                 &params.operator,
-                &mut stream(seed, 5, p as u64),
+                &mut stream(seed, Stream::Operators(p)),
             )
         },
     );
@@ -354,7 +344,7 @@ pub fn abstract_experience(
         &symbols,
         goal_of,
         &params.goal,
-        &mut stream(seed, 6, 0),
+        &mut stream(seed, Stream::InitGoal),
     );
     lap("init and goal", &mut timings);
 
@@ -377,14 +367,15 @@ pub fn abstract_experience(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng;
 
     #[test]
     fn parallel_map_keeps_order_and_streams_are_independent() {
         let r = parallel_map(50, 3, &|_| {}, &|i| i * i);
         assert_eq!(r, (0..50).map(|i| i * i).collect::<Vec<_>>());
-        let mut a = stream(1, 2, 3);
-        let mut b = stream(1, 2, 4);
-        let mut c = stream(1, 2, 3);
+        let mut a = stream(1, Stream::Precondition(3));
+        let mut b = stream(1, Stream::Precondition(4));
+        let mut c = stream(1, Stream::Precondition(3));
         let (x, y, z) = (rng::unit(&mut a), rng::unit(&mut b), rng::unit(&mut c));
         assert_ne!(x, y);
         assert_eq!(x, z);

@@ -167,7 +167,7 @@ pub fn goal_from_data(
         &pos,
         &neg,
         &super::precondition::ClassifierParams::default(),
-        &mut super::stream(seed, 7, 0),
+        &mut crate::rng::stream(seed, crate::rng::Stream::GoalFromData),
     );
     (c.cv_score >= GOAL_FROM_DATA_ACCURACY && !c.variables.is_empty()).then_some(c)
 }

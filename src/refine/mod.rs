@@ -217,7 +217,7 @@ pub fn run_in_world<E: Env>(
     };
     let step_cap = crate::discover::DEFAULT_STEP_CAP;
     for r in 0..cfg.rollouts {
-        let mut rng = crate::abstraction::stream(cfg.seed, 100, r as u64);
+        let mut rng = crate::rng::stream(cfg.seed, crate::rng::Stream::Rollout(r));
         let starved = total.expired();
         // Replanning around surprises: the task with each surprising action forbidden in
         // the abstract state where it surprised ([`Planner::forbidding`]).
@@ -519,7 +519,7 @@ pub fn refine<E: Env + Sync>(
     let mut compile_s = t0.elapsed().as_secs_f64();
     let mut task = ground(&compiled).map_err(|(m, d)| RefineError::Ground(m, d))?;
     let mut rounds: Vec<Round> = Vec::new();
-    let mut rng = crate::abstraction::stream(seed, 200, 0);
+    let mut rng = crate::rng::stream(seed, crate::rng::Stream::Refine);
     let mut best: Option<(Compiled, Task, f64, f64, usize)> = None;
     let mut added = 0usize;
     let mut round = 0usize;
