@@ -277,6 +277,30 @@ fn an_unobservable_goal_is_named_as_such() {
     assert!(!err.contains("another `--seed`"), "{err}");
 }
 
+/// `tsc explore WORLD --strategy uniform EXTRA… -o D/exp` (which must succeed), then
+/// `tsc compile WORLD --from-experience D/exp -o OUT`: the compile's output.
+fn compile_uniform(
+    world: &str,
+    d: &std::path::Path,
+    extra: &[&str],
+    out: &std::path::Path,
+) -> Output {
+    let exp = d.join("exp");
+    let mut args = vec!["explore", world, "--strategy", "uniform"];
+    args.extend_from_slice(extra);
+    args.extend(["-o", exp.to_str().unwrap()]);
+    let r = tsc(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    tsc(&[
+        "compile",
+        world,
+        "--from-experience",
+        exp.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ])
+}
+
 /// A goal cell the agent only passes through: its column is a symbol (where options end on
 /// the upper floor) and its row another (the lower floor), so the symbols can be combined
 /// into the goal, but no run ended there. The compile says exploration never reached the
@@ -285,26 +309,7 @@ fn an_unobservable_goal_is_named_as_such() {
 fn a_goal_never_reached_is_not_made_up_from_symbols() {
     let world = "tests/fixtures/unlearnable/goal-passed-through.tw";
     let d = temp("passed-through");
-    let exp = d.join("exp");
-    let r = tsc(&[
-        "explore",
-        world,
-        "--strategy",
-        "uniform",
-        "--batches",
-        "1",
-        "-o",
-        exp.to_str().unwrap(),
-    ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let r = tsc(&[
-        "compile",
-        world,
-        "--from-experience",
-        exp.to_str().unwrap(),
-        "-o",
-        d.join("d.ppddl").to_str().unwrap(),
-    ]);
+    let r = compile_uniform(world, &d, &["--batches", "1"], &d.join("d.ppddl"));
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(1), "{err}");
     assert!(
@@ -355,25 +360,8 @@ fn model_goal_probability(domain: &std::path::Path) -> f64 {
 fn a_model_that_cannot_reach_a_goal_exploration_reached_is_learned_again() {
     let world = "tests/fixtures/worlds/oneway-drop.tw";
     let d = temp("oneway-drop");
-    let exp = d.join("exp");
-    let r = tsc(&[
-        "explore",
-        world,
-        "--strategy",
-        "uniform",
-        "-o",
-        exp.to_str().unwrap(),
-    ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let uniform = d.join("uniform-domain.ppddl");
-    let r = tsc(&[
-        "compile",
-        world,
-        "--from-experience",
-        exp.to_str().unwrap(),
-        "-o",
-        uniform.to_str().unwrap(),
-    ]);
+    let r = compile_uniform(world, &d, &[], &uniform);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(model_goal_probability(&uniform), 0.0);
     let domain = d.join("domain.ppddl");
