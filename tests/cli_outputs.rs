@@ -274,8 +274,8 @@ fn bad_output_paths_are_refused_before_the_work() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// Progress, piped: one line per finished stage on stderr (compile's stages, the
-/// refinement's probes, the rollouts), none under `--quiet`; stdout and the outputs are the
+/// Progress, piped: one line per finished stage on stderr (compile's stages, a PPDDL plan's
+/// search and rounds, the refinement's probes, the rollouts), none under `--quiet`; stdout and the outputs are the
 /// same either way.
 #[test]
 fn progress_is_one_line_a_stage_when_piped_and_none_when_quiet() {
@@ -294,6 +294,14 @@ fn progress_is_one_line_a_stage_when_piped_and_none_when_quiet() {
     assert!(!quiet.contains("preconditions: "), "{quiet}");
     assert!(quiet.starts_with("compiled `examples/lever.tw`"), "{quiet}");
     assert_eq!(std::fs::read(d).unwrap(), loud);
+    let problem = dir.join("d.problem.ppddl");
+    let (code, _, err) = tsc(&["plan", d, problem.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.lines().any(|l| l.starts_with("search: ")), "{err}");
+    assert!(
+        err.lines().any(|l| l.starts_with("rounds: 30 in ")),
+        "{err}"
+    );
     let run = |quiet: bool| {
         let mut args = vec![
             "plan",

@@ -166,7 +166,19 @@ pub struct Outcome {
 
 /// Plans for `task`, then runs the rounds (replanning on the way within the time limit).
 pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
+    plan_task_with(task, opts, want_dot, &|_, _, _| {})
+}
+
+/// [`plan_task`], reporting `progress(stage, done, total)`: the search, then each round as
+/// it starts.
+pub fn plan_task_with(
+    task: &Task,
+    opts: &Options,
+    want_dot: bool,
+    progress: crate::abstraction::Progress,
+) -> Outcome {
     let t0 = Instant::now();
+    progress("search", 0, 1);
     let c0 = crate::plan::cpu_time();
     crate::plan::work::take_capped();
     let w0 = crate::plan::work::done();
@@ -183,12 +195,18 @@ pub fn plan_task(task: &Task, opts: &Options, want_dot: bool) -> Outcome {
         .as_ref()
         .map(|h| h.goal_probability)
         .or(stationary_within);
+    let mut started = 0usize;
     let rounds = crate::plan::rounds::run_rounds_turns(
         &model,
         opts.rounds,
         opts.turns,
         opts.config.seed,
         |s, left| {
+            // A round's first choice is made with every turn left.
+            if left == opts.turns {
+                progress("rounds", started, opts.rounds);
+                started += 1;
+            }
             if let Some(h) = &horizon {
                 return h.action(s, left);
             }
@@ -527,8 +545,11 @@ pub fn run(args: Args) -> u8 {
     };
     let opts = Options::from_args(&args);
     let reporter = super::progress::Reporter::new();
-    reporter.update("search and rounds", 0, 1);
-    let outcome = plan_task(&task, &opts, args.emit_policy.is_some());
+    let progress = |stage: &str, done: usize, total: usize| reporter.update(stage, done, total);
+    let outcome = plan_task_with(&task, &opts, args.emit_policy.is_some(), &progress);
+    if opts.rounds > 0 {
+        reporter.update("rounds", opts.rounds, opts.rounds);
+    }
     reporter.finish();
     let solved = outcome.result.solved;
     if solved {

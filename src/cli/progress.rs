@@ -78,6 +78,8 @@ impl Reporter {
             });
             if let Some(b) = &self.bar {
                 b.reset();
+                b.set_length(total as u64);
+                b.set_position(done as u64);
                 b.set_prefix(stage.to_string());
                 // Ticking from the first stage on: the elapsed time moves during a long one.
                 b.enable_steady_tick(Duration::from_millis(200));
