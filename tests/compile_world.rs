@@ -372,6 +372,28 @@ fn a_model_that_cannot_reach_a_goal_exploration_reached_is_learned_again() {
     assert!(model_goal_probability(&domain) > 0.9);
 }
 
+/// Novelty-seeking exploration that reached the goal too few times for its symbols explores
+/// on: `few-goals.tw` seed 1 reached it 3 times in 80,000 runs and the compile failed (no
+/// learned symbols satisfy the goal); now it compiles, from more runs, to a model that
+/// reaches the goal.
+#[test]
+fn novelty_that_reached_the_goal_too_seldom_explores_on() {
+    let d = temp("few-goals");
+    let domain = d.join("domain.ppddl");
+    let r = tsc(&[
+        "compile",
+        "tests/fixtures/novelty/few-goals.tw",
+        "--seed",
+        "1",
+        "-o",
+        domain.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&domain).unwrap();
+    assert!(!text.contains(" 80000 transitions"), "{}", &text[..200]);
+    assert!(model_goal_probability(&domain) > 0.1);
+}
+
 /// A model that says the goal can be reached and a probe in which no rollout reaches it: on
 /// `oneway-drop.tw`, seed 6, uniform exploration unlocked the bolt past the one-way drop
 /// once, and the door it opens became a rare outcome the plans retried forever (model 1.0,

@@ -36,6 +36,11 @@ pub const EXPLORE_BATCHES: usize = 4;
 /// [`EXPLORE_BATCHES`] never reached the goal ([`Strategy::Auto`]).
 pub const NOVELTY_BATCHES: usize = 10;
 
+/// Runs that reached the goal a novelty-seeking experience should hold when its model has no
+/// goal ([`compile`]): then it explores on (the same draws first) until the goal is reached
+/// this often or [`NOVELTY_BATCHES`] are spent.
+pub const NOVELTY_GOAL_RUNS: usize = 10;
+
 /// How exploration picks the options it runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Strategy {
@@ -455,6 +460,39 @@ pub fn compile<E: Env + Sync>(
         (experience, scale, model) = (exp, s2, m2);
         may_retry = false;
         explored_by = Some(Strategy::Novelty);
+    }
+    // Novelty-seeking exploration stops a batch after the one that first reached the goal:
+    // random world 709 `--vary` (seed 1) reached it 3 times in 80,000 runs, too few for a
+    // symbol of the gold held at home, and the compile said no symbols satisfy the goal.
+    // It explores on, with the same draws first, until the goal has been reached
+    // [`NOVELTY_GOAL_RUNS`] times or its batches are spent.
+    let goal_runs = experience.transitions.iter().filter(|t| t.goal).count();
+    if model.goal.is_none()
+        && explored_by == Some(Strategy::Novelty)
+        && (1..NOVELTY_GOAL_RUNS).contains(&goal_runs)
+    {
+        let t = Instant::now();
+        progress("explore", 0, 1);
+        let mut exp = crate::explore::explore_novelty_until_goals(
+            env,
+            &options,
+            &config.explore,
+            &crate::explore::NoveltyConfig::default(),
+            NOVELTY_BATCHES,
+            NOVELTY_GOAL_RUNS,
+            &mut crate::rng::seeded(seed),
+        );
+        exp.world = world.to_string();
+        exp.seed = seed;
+        if let Some(e) = non_finite(&exp) {
+            return Err(e);
+        }
+        if let Some(st) = timings.iter_mut().find(|st| st.stage == "explore") {
+            st.seconds += t.elapsed().as_secs_f64();
+        }
+        let (s2, mut m2) = learn(&exp);
+        add_seconds(&mut m2, &model.timings);
+        (experience, scale, model) = (exp, s2, m2);
     }
     if model.goal.is_none() {
         timings.extend(model.timings.iter().cloned());

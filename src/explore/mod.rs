@@ -31,7 +31,9 @@ pub use collect::{
 };
 pub use hidden::{hidden_causes, HiddenCause};
 pub use io::{read_dir, write_dir, write_dir_described, ReadError, RUN};
-pub use novelty::{explore_novelty, explore_novelty_until_goal, NoveltyConfig};
+pub use novelty::{
+    explore_novelty, explore_novelty_until_goal, explore_novelty_until_goals, NoveltyConfig,
+};
 
 /// One option execution.
 #[derive(Debug, Clone, PartialEq)]

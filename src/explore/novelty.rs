@@ -172,7 +172,23 @@ pub fn explore_novelty_until_goal<E: Env>(
     batches: usize,
     rng: &mut Rng,
 ) -> Experience {
+    explore_novelty_until_goals(env, options, config, novelty, batches, 1, rng)
+}
+
+/// [`explore_novelty_until_goal`], the batch that counts being the one in which the runs
+/// that reached the goal come to `goal_runs` (1: the first); the same draws up to there.
+pub fn explore_novelty_until_goals<E: Env>(
+    env: &E,
+    options: &[Opt],
+    config: &ExploreConfig,
+    novelty: &NoveltyConfig,
+    batches: usize,
+    goal_runs: usize,
+    rng: &mut Rng,
+) -> Experience {
     let batches = batches.max(1);
+    let goal_runs = goal_runs.max(1);
+    let mut goals = 0usize;
     let options = &options[..options.len().min(super::MAX_OPTIONS)];
     let n = env.variables().len();
     let mut exp = empty(env, options, config);
@@ -225,8 +241,11 @@ pub fn explore_novelty_until_goal<E: Env>(
             ) {
                 break;
             }
-            if goal_batch.is_none() && exp.transitions.last().is_some_and(|t| t.goal) {
-                goal_batch = Some(batch);
+            if exp.transitions.last().is_some_and(|t| t.goal) {
+                goals += 1;
+                if goal_batch.is_none() && goals >= goal_runs {
+                    goal_batch = Some(batch);
+                }
             }
             match &grid {
                 Some(g) => archive.enter(g.cell(&obs), &s, rng),
