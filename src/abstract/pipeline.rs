@@ -417,16 +417,20 @@ pub fn compile<E: Env + Sync>(
     let (mut scale, mut model) = learn(&experience);
     // Novelty-seeking exploration ([`Strategy::Novelty`]) with the same options, its
     // experience learned; its seconds go to the stages they were spent in.
-    let retry = |timings: &mut Vec<StageTime>| -> Result<(Experience, Scale, Model), CompileError> {
+    let retry = |timings: &mut Vec<StageTime>,
+                 goal_runs: usize|
+     -> Result<(Experience, Scale, Model), CompileError> {
         let t = Instant::now();
         progress("explore", 0, 1);
-        let (mut exp, _) = explore_by(
+        // As `explore_by` with `Strategy::Novelty` when `goal_runs` is 1.
+        let mut exp = crate::explore::explore_novelty_until_goals(
             env,
             &options,
             &config.explore,
-            config.explore_batches,
-            Strategy::Novelty,
-            seed,
+            &crate::explore::NoveltyConfig::default(),
+            NOVELTY_BATCHES,
+            goal_runs,
+            &mut crate::rng::seeded(seed),
         );
         exp.world = world.to_string();
         exp.seed = seed;
@@ -455,7 +459,7 @@ pub fn compile<E: Env + Sync>(
     // returns to such rare places; its experience replaces the uniform one, as when uniform
     // exploration never reaches the goal.
     if model.goal.is_none() && may_retry {
-        let (exp, s2, mut m2) = retry(&mut timings)?;
+        let (exp, s2, mut m2) = retry(&mut timings, 1)?;
         add_seconds(&mut m2, &model.timings);
         (experience, scale, model) = (exp, s2, m2);
         may_retry = false;
@@ -471,26 +475,7 @@ pub fn compile<E: Env + Sync>(
         && explored_by == Some(Strategy::Novelty)
         && (1..NOVELTY_GOAL_RUNS).contains(&goal_runs)
     {
-        let t = Instant::now();
-        progress("explore", 0, 1);
-        let mut exp = crate::explore::explore_novelty_until_goals(
-            env,
-            &options,
-            &config.explore,
-            &crate::explore::NoveltyConfig::default(),
-            NOVELTY_BATCHES,
-            NOVELTY_GOAL_RUNS,
-            &mut crate::rng::seeded(seed),
-        );
-        exp.world = world.to_string();
-        exp.seed = seed;
-        if let Some(e) = non_finite(&exp) {
-            return Err(e);
-        }
-        if let Some(st) = timings.iter_mut().find(|st| st.stage == "explore") {
-            st.seconds += t.elapsed().as_secs_f64();
-        }
-        let (s2, mut m2) = learn(&exp);
+        let (exp, s2, mut m2) = retry(&mut timings, NOVELTY_GOAL_RUNS)?;
         add_seconds(&mut m2, &model.timings);
         (experience, scale, model) = (exp, s2, m2);
     }
@@ -533,7 +518,7 @@ pub fn compile<E: Env + Sync>(
     // reached the gold; novelty-seeking exploration's model reaches it in 20 of 20 rollouts
     // on seeds 0 and 2. Its model is kept when its goal is reachable; else the first stays.
     if may_retry && goal_reachable(&emitted) == Some(false) {
-        let (exp, s2, mut m2) = retry(&mut timings)?;
+        let (exp, s2, mut m2) = retry(&mut timings, 1)?;
         if m2.goal.is_some() {
             let t = Instant::now();
             let (n2, e2) = emit_model(&s2, &m2, &exp)?;
