@@ -67,30 +67,30 @@ impl Reporter {
             return;
         }
         let mut cur = self.stage.lock().unwrap_or_else(|e| e.into_inner());
-        if cur.as_ref().is_none_or(|s| s.name != stage) {
+        let new = cur.as_ref().is_none_or(|s| s.name != stage);
+        if new {
             if let Some(prev) = cur.take() {
                 self.line(&prev);
             }
-            *cur = Some(Stage {
-                name: stage.to_string(),
-                started: Instant::now(),
-                total,
-            });
             if let Some(b) = &self.bar {
                 b.reset();
-                b.set_length(total as u64);
-                b.set_position(done as u64);
+            }
+        }
+        let s = cur.get_or_insert_with(|| Stage {
+            name: stage.to_string(),
+            started: Instant::now(),
+            total,
+        });
+        s.total = total;
+        if let Some(b) = &self.bar {
+            // Sized before the new stage's name is drawn.
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+            if new {
                 b.set_prefix(stage.to_string());
                 // Ticking from the first stage on: the elapsed time moves during a long one.
                 b.enable_steady_tick(Duration::from_millis(200));
             }
-        }
-        if let Some(s) = cur.as_mut() {
-            s.total = total;
-        }
-        if let Some(b) = &self.bar {
-            b.set_length(total as u64);
-            b.set_position(done as u64);
         }
     }
 
