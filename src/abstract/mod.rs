@@ -201,59 +201,64 @@ pub fn abstract_experience(
                 .collect()
         })
         .collect();
+    // Partition p's negatives but for where its option cannot start (`cannot`), in
+    // groups: each other partition of the option (inert ones included), then the noise.
+    let others_of = |p: usize| -> Vec<Vec<&[f64]>> {
+        let part = &parts[p];
+        let o = part.option;
+        let mut others: Vec<Vec<&[f64]>> = Vec::new();
+        let all = parts
+            .iter()
+            .map(|x| (true, x))
+            .chain(partitioning.inert.iter().map(|x| (false, x)));
+        for (q, (active, other)) in all.enumerate() {
+            if other.option == o && !(active && q == p) {
+                others.push(
+                    other
+                        .transitions()
+                        .iter()
+                        .map(|&t| exp.transitions[t].state.as_slice())
+                        .collect(),
+                );
+            }
+        }
+        // And, one group per effect, the option's noise transitions (too few alike to
+        // form a partition) whose effect is not this partition's, but for those that
+        // started where the partition's own runs did (on every variable at once): a
+        // lever's redraw that landed within the change tolerance of the old angle
+        // "changed nothing" from amid the pulls that flipped it. That is the option's
+        // chance there, not where it cannot run; as negatives (each group weighs as
+        // much as a partition) they cut holes in the precondition.
+        let groups = part.unexplained_noise(exp, &noise[o], &radius);
+        if !groups.is_empty() {
+            let own = partition::Starts::of(exp, &part.transitions(), &span, &params.partition);
+            for g in groups {
+                let g: Vec<&[f64]> = g
+                    .iter()
+                    .map(|&t| exp.transitions[t].state.as_slice())
+                    .filter(|s| !own.contains(s))
+                    .collect();
+                if !g.is_empty() {
+                    others.push(g);
+                }
+            }
+        }
+        others
+    };
     let preconditions = parallel_map(
         parts.len(),
         threads,
         &|d| progress("preconditions", d, parts.len()),
         &|p| {
             let part = &parts[p];
-            let o = part.option;
             let pos: Vec<&[f64]> = part
                 .transitions()
                 .iter()
                 .map(|&t| exp.transitions[t].state.as_slice())
                 .collect();
-            // Negatives in groups: where the option cannot start, then each other
-            // partition of the option (inert ones included).
-            let cannot = &cannot[o];
-            let mut others: Vec<Vec<&[f64]>> = Vec::new();
-            let all = parts
-                .iter()
-                .map(|x| (true, x))
-                .chain(partitioning.inert.iter().map(|x| (false, x)));
-            for (q, (active, other)) in all.enumerate() {
-                if other.option == o && !(active && q == p) {
-                    others.push(
-                        other
-                            .transitions()
-                            .iter()
-                            .map(|&t| exp.transitions[t].state.as_slice())
-                            .collect(),
-                    );
-                }
-            }
-            // And, one group per effect, the option's noise transitions (too few alike to
-            // form a partition) whose effect is not this partition's, but for those that
-            // started where the partition's own runs did (on every variable at once): a
-            // lever's redraw that landed within the change tolerance of the old angle
-            // "changed nothing" from amid the pulls that flipped it. That is the option's
-            // chance there, not where it cannot run; as negatives (each group weighs as
-            // much as a partition) they cut holes in the precondition.
-            let groups = part.unexplained_noise(exp, &noise[o], &radius);
-            if !groups.is_empty() {
-                let own = partition::Starts::of(exp, &part.transitions(), &span, &params.partition);
-                for g in groups {
-                    let g: Vec<&[f64]> = g
-                        .iter()
-                        .map(|&t| exp.transitions[t].state.as_slice())
-                        .filter(|s| !own.contains(s))
-                        .collect();
-                    if !g.is_empty() {
-                        others.push(g);
-                    }
-                }
-            }
-            let mut neg: Vec<&[&[f64]]> = vec![cannot];
+            // Negatives in groups: where the option cannot start, then the others.
+            let others = others_of(p);
+            let mut neg: Vec<&[&[f64]]> = vec![&cannot[part.option]];
             neg.extend(others.iter().map(|g| g.as_slice()));
             precondition::learn_grouped(
                 &pos,
@@ -328,11 +333,20 @@ pub fn abstract_experience(
                 &factors,
                 &symbols,
                 &params.operator,
+                &|| {
+                    let mut groups = vec![cannot[parts[p].option].clone()];
+                    groups.extend(others_of(p));
+                    groups
+                },
                 &mut stream(seed, Stream::Operators(p)),
             )
         },
     );
-    let operators: Vec<Operator> = per_part.into_iter().flatten().collect();
+    let operators: Vec<Operator> = operator::merge_same_option(
+        per_part.into_iter().flatten().collect(),
+        parts,
+        params.operator.certain,
+    );
     lap("operators", &mut timings);
 
     progress("init and goal", 0, 1);

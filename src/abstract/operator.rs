@@ -90,16 +90,131 @@ fn draw(symbols: &Symbols, s: usize, state: &mut [f64], rng: &mut Rng, buf: &mut
     }
 }
 
-/// The operators of one partition.
+/// What the experience says about a state the classifier rejects: whether, on the
+/// precondition's variables, the state's nearest experienced start of the option is one of
+/// the partition's own, strictly nearer than every state where it did not start (the
+/// classifier's negatives), and within one kernel width (1/√γ) of it.
+///
+/// An RBF classifier cannot draw a boundary sharper than its kernel, and its sample keeps
+/// the bulk of a partition, not its rare edge: go_right run 4,589 times, 7 of them from the
+/// last column before the wall where 4,000 runs ended, was rejected there and from the
+/// start states beside it, so the operator from a start spread over the floor got a failure
+/// outcome of 0.11 the world does not have (it reaches the wall from everywhere on the
+/// floor). Within the kernel's width the classifier cannot tell such states apart; the
+/// nearest evidence can. Beyond it, the classifier's verdict stands, and a state where a
+/// negative lies as near as the nearest own start (a stochastic option's other partition,
+/// the same place) is not overruled.
+struct Evidence {
+    variables: Vec<usize>,
+    /// The partition's distinct start states on `variables`, row after row.
+    own: Vec<f64>,
+    /// The distinct negatives on `variables`, row after row, sorted on column `key`.
+    other: Vec<f64>,
+    /// The column (of `variables`) with the most distinct values among the negatives.
+    key: usize,
+    /// The squared kernel width, 1/γ.
+    reach: f64,
+}
+
+impl Evidence {
+    fn new(pre: &Precondition, starts: &[&[f64]], negatives: &[Vec<&[f64]>]) -> Evidence {
+        let variables = pre.variables.clone();
+        let distinct = |rows: &mut dyn Iterator<Item = &[f64]>| {
+            let mut seen = std::collections::HashSet::new();
+            let mut out = Vec::new();
+            for r in rows {
+                let key: Vec<u64> = variables.iter().map(|&v| r[v].to_bits()).collect();
+                if seen.insert(key) {
+                    out.extend(variables.iter().map(|&v| r[v]));
+                }
+            }
+            out
+        };
+        let own = distinct(&mut starts.iter().copied());
+        let other = distinct(&mut negatives.iter().flatten().copied());
+        let d = variables.len().max(1);
+        let key = (0..variables.len())
+            .max_by_key(|&k| {
+                let mut col: Vec<u64> = other.chunks_exact(d).map(|r| r[k].to_bits()).collect();
+                col.sort_unstable();
+                col.dedup();
+                (col.len(), std::cmp::Reverse(k))
+            })
+            .unwrap_or(0);
+        let mut rows: Vec<&[f64]> = other.chunks_exact(d).collect();
+        rows.sort_by(|a, b| a[key].total_cmp(&b[key]));
+        let other = rows.concat();
+        let reach = if pre.gamma > 0.0 {
+            1.0 / pre.gamma
+        } else {
+            0.0
+        };
+        Evidence {
+            variables,
+            own,
+            other,
+            key,
+            reach,
+        }
+    }
+
+    fn accepts(&self, state: &[f64]) -> bool {
+        let d = self.variables.len();
+        if d == 0 {
+            return false;
+        }
+        let dist = |row: &[f64]| -> f64 {
+            self.variables
+                .iter()
+                .zip(row)
+                .map(|(&v, &y)| (state[v] - y) * (state[v] - y))
+                .sum()
+        };
+        let near = self
+            .own
+            .chunks_exact(d)
+            .map(dist)
+            .fold(f64::INFINITY, f64::min);
+        if near > self.reach {
+            return false;
+        }
+        // Only the negatives within `near` on the key column can be as near (the window
+        // a little wider than its square root, for rounding).
+        let (k, x, r) = (
+            self.key,
+            state[self.variables[self.key]],
+            near.sqrt() * (1.0 + 1e-9),
+        );
+        let rows = self.other.len() / d;
+        let row = |i: usize| &self.other[i * d..(i + 1) * d];
+        let (mut lo, mut hi) = (0, rows);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if row(mid)[k] < x - r {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo..rows)
+            .map(row)
+            .take_while(|q| q[k] <= x + r)
+            .all(|q| dist(q) > near)
+    }
+}
+
+/// The operators of one partition. `negatives` gives the groups of states the
+/// precondition was learned to reject (asked for only when it rejects a drawn state).
 #[allow(clippy::too_many_arguments)]
-pub fn operators_of(
+pub fn operators_of<'a>(
     p: usize,
     part: &Partition,
     pre: &Precondition,
-    exp: &Experience,
+    exp: &'a Experience,
     factors: &[Factor],
     symbols: &Symbols,
     params: &OperatorParams,
+    negatives: &dyn Fn() -> Vec<Vec<&'a [f64]>>,
     rng: &mut Rng,
 ) -> Vec<Operator> {
     let nvars = exp.variables.len();
@@ -186,6 +301,10 @@ pub fn operators_of(
     let mut ops = Vec::new();
     let mut state = vec![0.0; nvars];
     let mut buf = Vec::new();
+    let evidence: std::cell::OnceCell<Evidence> = std::cell::OnceCell::new();
+    // The evidence's verdict per rejected state (on the precondition's variables).
+    let mut verdict: std::collections::HashMap<Vec<u64>, bool> = Default::default();
+    let svm = matches!(pre.model, super::precondition::Classifier::Svm { .. });
     for idx in &combos {
         let combo: Vec<usize> = idx.iter().enumerate().map(|(k, &i)| cands[k][i]).collect();
         let mut total = 0.0;
@@ -193,7 +312,16 @@ pub fn operators_of(
             for &s in &combo {
                 draw(symbols, s, &mut state, rng, &mut buf);
             }
-            total += f64::from(u8::from(pre.accepts(&state)));
+            let ok = pre.accepts(&state)
+                || (svm && {
+                    let key: Vec<u64> = pre.variables.iter().map(|&v| state[v].to_bits()).collect();
+                    *verdict.entry(key).or_insert_with(|| {
+                        evidence
+                            .get_or_init(|| Evidence::new(pre, &starts, &negatives()))
+                            .accepts(&state)
+                    })
+                });
+            total += f64::from(u8::from(ok));
         }
         let prob = if params.samples == 0 {
             0.0
@@ -304,6 +432,97 @@ fn build(
     }
 }
 
+/// One operator per option and precondition: the operators of one option's partitions
+/// that require the same symbols become one, each member's outcomes weighted by its
+/// applicability (the share of the symbols' states in its partition's initiation set), so
+/// that the mass one member gives to failure is the others' where they start. A start
+/// spread over a floor is one symbol; go_right from it ends at the wall from most of the
+/// floor and at a ladder from its left end, two partitions: as two operators the model
+/// gave the first a failure outcome of 0.18 (a dead end the world does not have, from the
+/// states the other covers) and let the planner choose the other's outcome at will. When
+/// the members' applicabilities sum to more than one (their classifiers overlap), they are
+/// divided by the sum; below [`OperatorParams::certain`] the rest is the failure outcome.
+/// The merged operator keeps the first member's partition and rank, and its place.
+pub fn merge_same_option(ops: Vec<Operator>, parts: &[Partition], certain: f64) -> Vec<Operator> {
+    let mut first: std::collections::HashMap<(usize, &[usize]), usize> = Default::default();
+    let mut members: Vec<Vec<usize>> = Vec::new();
+    let mut group_of = vec![usize::MAX; ops.len()];
+    for (i, op) in ops.iter().enumerate() {
+        let key = (parts[op.partition].option, op.precondition.as_slice());
+        let g = *first.entry(key).or_insert_with(|| {
+            members.push(Vec::new());
+            members.len() - 1
+        });
+        members[g].push(i);
+        group_of[i] = g;
+    }
+    let mut out = Vec::with_capacity(members.len());
+    let mut ops: Vec<Option<Operator>> = ops.into_iter().map(Some).collect();
+    for i in 0..ops.len() {
+        let g = group_of[i];
+        if members[g][0] != i {
+            continue;
+        }
+        if members[g].len() == 1 {
+            out.extend(ops[i].take());
+            continue;
+        }
+        let group: Vec<Operator> = members[g].iter().filter_map(|&m| ops[m].take()).collect();
+        out.push(merge(group, certain));
+    }
+    out
+}
+
+/// The members of one group of [`merge_same_option`], in order.
+fn merge(group: Vec<Operator>, certain: f64) -> Operator {
+    let total: f64 = group.iter().map(|op| op.applicability).sum();
+    let norm = total.max(1.0);
+    let applicability = total / norm;
+    let mut outcomes: Vec<OpOutcome> = Vec::new();
+    for op in &group {
+        let a = op.applicability;
+        // The member's outcomes were scaled by its applicability when it was uncertain.
+        let unscale = if a < certain { a } else { 1.0 };
+        for o in op.outcomes.iter().filter(|o| !o.failure) {
+            let mut p = o.probability / unscale * (a / norm);
+            if applicability >= certain {
+                p /= applicability;
+            }
+            match outcomes
+                .iter_mut()
+                .find(|c| c.add == o.add && c.delete == o.delete)
+            {
+                Some(c) => {
+                    c.reward = (c.reward * c.probability + o.reward * p) / (c.probability + p);
+                    c.probability += p;
+                }
+                None => outcomes.push(OpOutcome {
+                    probability: p,
+                    ..o.clone()
+                }),
+            }
+        }
+    }
+    if applicability < certain {
+        outcomes.push(OpOutcome {
+            probability: 1.0 - applicability,
+            add: vec![],
+            delete: vec![],
+            reward: 0.0,
+            failure: true,
+            source: None,
+        });
+    }
+    let head = &group[0];
+    Operator {
+        partition: head.partition,
+        index: head.index,
+        precondition: head.precondition.clone(),
+        applicability,
+        outcomes,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -399,6 +618,7 @@ mod tests {
             &factors,
             &symbols,
             &OperatorParams::default(),
+            &Vec::new,
             &mut rng::seeded(1),
         );
         // Only the symbol at 0.5 covers a start state, and it is inside: one operator.
@@ -463,6 +683,7 @@ mod tests {
             &factors,
             &symbols,
             &OperatorParams::default(),
+            &Vec::new,
             &mut rng::seeded(1),
         );
         let pres: Vec<Vec<usize>> = ops.iter().map(|o| o.precondition.clone()).collect();
@@ -531,10 +752,168 @@ mod tests {
             &factors,
             &symbols,
             &OperatorParams::default(),
+            &Vec::new,
             &mut rng::seeded(1),
         );
         assert_eq!(ops.len(), 1);
         assert_eq!(ops[0].applicability, 1.0);
         assert!(ops[0].outcomes.iter().all(|o| !o.failure), "{:?}", ops[0]);
+    }
+
+    /// One factor x; symbols at 0.5 (the partition's bulk: three starts), 0.9 (its rare
+    /// edge: one start, beside the wall at 1.0 where the option cannot run) and 0.97 (one
+    /// start, where the option also failed to start). The classifier, an RBF as wide as
+    /// γ = 4 allows, accepts only around 0.5. The evidence accepts the edge at 0.9, whose
+    /// nearest experienced start is the partition's own and nearer than every negative; it
+    /// does not overrule the classifier at 0.97, where a negative lies as near.
+    #[test]
+    fn a_rejected_edge_state_is_accepted_where_the_partitions_own_start_is_nearest() {
+        let factors = vec![Factor {
+            variables: vec![0],
+            changed_by: vec![],
+        }];
+        let sym = |x| Symbol {
+            factor: 0,
+            density: point(0, x),
+            origins: vec![Origin::Start],
+        };
+        let symbols = Symbols {
+            symbols: vec![sym(0.5), sym(0.9), sym(0.97)],
+            effects: vec![vec![vec![]]],
+            start: vec![0],
+            by_factor: vec![vec![0, 1, 2]],
+        };
+        let tr = |x: f64| transition(vec![x], vec![x], -1.0);
+        let exp = experience(
+            &["x"],
+            "(go, {})",
+            vec![tr(0.5), tr(0.5), tr(0.5), tr(0.9), tr(0.97)],
+        );
+        let part = Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![],
+                transitions: vec![0, 1, 2, 3, 4],
+                probability: 1.0,
+            }],
+        };
+        let svm = crate::abstraction::svm::Svm {
+            gamma: 4.0,
+            support: vec![0.5],
+            dim: 1,
+            coef: vec![1.0],
+            rho: 0.6,
+        };
+        let platt = crate::abstraction::svm::Platt { a: -30.0, b: 0.0 };
+        let pre = Precondition {
+            variables: vec![0],
+            model: Classifier::Svm { svm, platt },
+            cv_score: 1.0,
+            c: 1.0,
+            gamma: 4.0,
+        };
+        assert!(pre.accepts(&[0.5]) && !pre.accepts(&[0.9]) && !pre.accepts(&[0.97]));
+        let wall: Vec<f64> = vec![1.0, 0.97];
+        let negatives = || vec![vec![&wall[0..1]; 40], vec![&wall[1..2]]];
+        let ops = operators_of(
+            0,
+            &part,
+            &pre,
+            &exp,
+            &factors,
+            &symbols,
+            &OperatorParams::default(),
+            &negatives,
+            &mut rng::seeded(1),
+        );
+        let by_symbol: Vec<(Vec<usize>, f64)> = ops
+            .iter()
+            .map(|o| (o.precondition.clone(), o.applicability))
+            .collect();
+        assert_eq!(by_symbol, vec![(vec![0], 1.0), (vec![1], 1.0)]);
+        assert!(ops.iter().all(|o| o.outcomes.iter().all(|c| !c.failure)));
+    }
+
+    fn op(partition: usize, pre: Vec<usize>, applicability: f64, add: usize) -> Operator {
+        let certain = OperatorParams::default().certain;
+        let scale = if applicability < certain {
+            applicability
+        } else {
+            1.0
+        };
+        let mut outcomes = vec![OpOutcome {
+            probability: scale,
+            add: vec![add],
+            delete: vec![],
+            reward: -(add as f64),
+            failure: false,
+            source: Some(0),
+        }];
+        if applicability < certain {
+            outcomes.push(OpOutcome {
+                probability: 1.0 - applicability,
+                add: vec![],
+                delete: vec![],
+                reward: 0.0,
+                failure: true,
+                source: None,
+            });
+        }
+        Operator {
+            partition,
+            index: 0,
+            precondition: pre,
+            applicability,
+            outcomes,
+        }
+    }
+
+    /// Partitions 0 and 1 of option 0 start from the same symbol 3, one from 80 % of its
+    /// states, one from the rest; partition 2 (option 1) too. Option 0's two become one
+    /// operator with both outcomes and no failure; option 1's stays apart. Two operators
+    /// of option 0 that cover only half of symbol 4 between them keep a failure of 0.5.
+    #[test]
+    fn one_options_operators_on_the_same_symbols_merge_their_outcomes() {
+        let parts: Vec<Partition> = [0, 0, 1]
+            .iter()
+            .enumerate()
+            .map(|(i, &option)| Partition {
+                option,
+                index: i,
+                outcomes: vec![],
+            })
+            .collect();
+        let ops = vec![
+            op(0, vec![3], 0.8, 10),
+            op(2, vec![3], 0.2, 12),
+            op(1, vec![3], 0.2, 11),
+            op(0, vec![4], 0.3, 10),
+            op(1, vec![4], 0.2, 11),
+        ];
+        let merged = merge_same_option(ops, &parts, OperatorParams::default().certain);
+        assert_eq!(merged.len(), 3);
+        let a = &merged[0];
+        assert_eq!((a.partition, a.applicability), (0, 1.0));
+        let got: Vec<(Vec<usize>, f64, bool)> = a
+            .outcomes
+            .iter()
+            .map(|o| {
+                (
+                    o.add.clone(),
+                    (o.probability * 1e9).round() / 1e9,
+                    o.failure,
+                )
+            })
+            .collect();
+        assert_eq!(got, vec![(vec![10], 0.8, false), (vec![11], 0.2, false)]);
+        assert_eq!(merged[1].partition, 2);
+        assert_eq!(merged[1].outcomes, op(2, vec![3], 0.2, 12).outcomes);
+        let b = &merged[2];
+        assert!((b.applicability - 0.5).abs() < 1e-12);
+        let p: Vec<f64> = b.outcomes.iter().map(|o| o.probability).collect();
+        assert_eq!(b.outcomes.len(), 3);
+        assert!((p[0] - 0.3).abs() < 1e-12 && (p[1] - 0.2).abs() < 1e-12);
+        assert!(b.outcomes[2].failure && (p[2] - 0.5).abs() < 1e-12);
     }
 }
