@@ -93,17 +93,26 @@ fn draw(symbols: &Symbols, s: usize, state: &mut [f64], rng: &mut Rng, buf: &mut
 /// What the experience says about a state the classifier rejects: whether, on the
 /// precondition's variables, the state's nearest experienced start of the option is one of
 /// the partition's own, strictly nearer than every state where it did not start (the
-/// classifier's negatives), and within one kernel width (1/√γ) of it.
+/// classifier's negatives), and within one kernel width (1/√γ) of it. "Nearest" is measured
+/// as the model tells states apart: each variable in units of the spread of the symbol the
+/// state's value was drawn from ([`spread`]); within a symbol, states are one to the model.
 ///
 /// An RBF classifier cannot draw a boundary sharper than its kernel, and its sample keeps
 /// the bulk of a partition, not its rare edge: go_right run 4,589 times, 7 of them from the
-/// last column before the wall where 4,000 runs ended, was rejected there and from the
-/// start states beside it, so the operator from a start spread over the floor got a failure
-/// outcome of 0.11 the world does not have (it reaches the wall from everywhere on the
-/// floor). Within the kernel's width the classifier cannot tell such states apart; the
-/// nearest evidence can. Beyond it, the classifier's verdict stands, and a state where a
-/// negative lies as near as the nearest own start (a stochastic option's other partition,
-/// the same place) is not overruled.
+/// last column before the wall, beside 4,000 states at the wall where it cannot start, was
+/// rejected there and from the start states beside it, so the operator from a start spread
+/// over the floor got a failure outcome of 0.11 the world does not have (it reaches the
+/// wall from everywhere on the floor). Within the kernel's width the classifier cannot tell
+/// such states apart; the nearest evidence can. Beyond it, the classifier's verdict stands,
+/// and a state where a negative lies as near as the nearest own start (a stochastic
+/// option's other partition, the same place) is not overruled. In raw units a lever's
+/// angle, spread over its symbol's whole range, outweighs the agent's column, which its
+/// symbol pins to a few thousandths: a start two columns away with the levers' angles a
+/// little nearer was "nearer" than the partition's own start in the same column (random
+/// world 626 `--big --vary`, seed 0: a failure of 0.48, the model at 0.52 for a world at
+/// 1.0). The kernel bandwidth is no such unit: on a column the agent stands at in steps of
+/// a few pixels it is the smallest tried, and a row's two heights, a step apart, weighed
+/// as twelve bandwidths.
 struct Evidence {
     variables: Vec<usize>,
     /// The partition's distinct start states on `variables`, row after row.
@@ -158,24 +167,32 @@ impl Evidence {
         }
     }
 
-    fn accepts(&self, state: &[f64]) -> bool {
+    /// `weight[k]`: 1 / [`spread`]² of the symbol `state`'s value of `variables[k]` was
+    /// drawn from.
+    fn accepts(&self, state: &[f64], weight: &[f64]) -> bool {
         let d = self.variables.len();
         if d == 0 {
             return false;
         }
-        let dist = |row: &[f64]| -> f64 {
+        let dist = |row: &[f64], weighted: bool| -> f64 {
             self.variables
                 .iter()
                 .zip(row)
-                .map(|(&v, &y)| (state[v] - y) * (state[v] - y))
+                .zip(weight)
+                .map(|((&v, &y), &w)| {
+                    (state[v] - y) * (state[v] - y) * if weighted { w } else { 1.0 }
+                })
                 .sum()
         };
-        let near = self
+        let Some((near, raw)) = self
             .own
             .chunks_exact(d)
-            .map(dist)
-            .fold(f64::INFINITY, f64::min);
-        if near > self.reach {
+            .map(|r| (dist(r, true), r))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+        else {
+            return false;
+        };
+        if dist(raw, false) > self.reach {
             return false;
         }
         // Only the negatives within `near` on the key column can be as near (the window
@@ -183,7 +200,7 @@ impl Evidence {
         let (k, x, r) = (
             self.key,
             state[self.variables[self.key]],
-            near.sqrt() * (1.0 + 1e-9),
+            (near / weight[self.key]).sqrt() * (1.0 + 1e-9),
         );
         let rows = self.other.len() / d;
         let row = |i: usize| &self.other[i * d..(i + 1) * d];
@@ -199,8 +216,21 @@ impl Evidence {
         (lo..rows)
             .map(row)
             .take_while(|q| q[k] <= x + r)
-            .all(|q| dist(q) > near)
+            .all(|q| dist(q, true) > near)
     }
+}
+
+/// How far apart a symbol's states lie on variable `v` (`None` where the symbol does not
+/// cover it): the standard deviation of its kernel centres there, and at least its
+/// bandwidth (a value it always takes, a door's 0 or 1, is resolved to the kernel's width).
+fn spread(d: &super::effect::Density, v: usize) -> Option<f64> {
+    let k = d.variables.iter().position(|&u| u == v)?;
+    let m = d.variables.len();
+    let col = d.points.iter().skip(k).step_by(m);
+    let n = (d.points.len() / m).max(1) as f64;
+    let mean = col.clone().sum::<f64>() / n;
+    let var = col.map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+    Some(var.sqrt().max(d.bandwidth))
 }
 
 /// The operators of one partition. `negatives` gives the groups of states the
@@ -302,11 +332,24 @@ pub fn operators_of<'a>(
     let mut state = vec![0.0; nvars];
     let mut buf = Vec::new();
     let evidence: std::cell::OnceCell<Evidence> = std::cell::OnceCell::new();
-    // The evidence's verdict per rejected state (on the precondition's variables).
+    // The evidence's verdict per rejected state (on the precondition's variables), for
+    // the combination at hand (the weights are its symbols').
     let mut verdict: std::collections::HashMap<Vec<u64>, bool> = Default::default();
     let svm = matches!(pre.model, super::precondition::Classifier::Svm { .. });
     for idx in &combos {
         let combo: Vec<usize> = idx.iter().enumerate().map(|(k, &i)| cands[k][i]).collect();
+        let weight: Vec<f64> = pre
+            .variables
+            .iter()
+            .map(|&v| {
+                combo
+                    .iter()
+                    .map(|&s| &symbols.symbols[s].density)
+                    .find_map(|d| spread(d, v))
+                    .map_or(1.0, |sd| 1.0 / (sd * sd).max(1e-18))
+            })
+            .collect();
+        verdict.clear();
         let mut total = 0.0;
         for _ in 0..params.samples {
             for &s in &combo {
@@ -318,7 +361,7 @@ pub fn operators_of<'a>(
                     *verdict.entry(key).or_insert_with(|| {
                         evidence
                             .get_or_init(|| Evidence::new(pre, &starts, &negatives()))
-                            .accepts(&state)
+                            .accepts(&state, &weight)
                     })
                 });
             total += f64::from(u8::from(ok));
@@ -833,6 +876,91 @@ mod tests {
             .collect();
         assert_eq!(by_symbol, vec![(vec![0], 1.0), (vec![1], 1.0)]);
         assert!(ops.iter().all(|o| o.outcomes.iter().all(|c| !c.failure)));
+    }
+
+    /// A column x (its symbol spread over 0.596–0.6) and a lever's angle a (its symbol
+    /// spread over the high angles, 0.95–0.999). The partition started at (0.6, 0.85); the
+    /// option did not start at (0.52, 0.9), two columns away. The states drawn from the
+    /// symbols are nearer that negative in raw units (the angle outweighs the column) but
+    /// nearer the partition's own start in units of the symbols' spreads: accepted,
+    /// applicability 1.
+    #[test]
+    fn the_evidence_measures_each_variable_in_its_symbols_spread() {
+        let factors: Vec<Factor> = (0..2)
+            .map(|v| Factor {
+                variables: vec![v],
+                changed_by: vec![],
+            })
+            .collect();
+        let symbols = Symbols {
+            symbols: vec![
+                Symbol {
+                    factor: 0,
+                    density: point(0, 0.598),
+                    origins: vec![Origin::Start],
+                },
+                Symbol {
+                    factor: 1,
+                    density: Density {
+                        variables: vec![1],
+                        points: vec![0.95, 0.97, 0.999],
+                        bandwidth: 0.05,
+                    },
+                    origins: vec![Origin::Start],
+                },
+            ],
+            effects: vec![vec![vec![]]],
+            start: vec![0, 1],
+            by_factor: vec![vec![0], vec![1]],
+        };
+        let exp = experience(
+            &["x", "a"],
+            "(go, {})",
+            vec![transition(vec![0.6, 0.85], vec![0.6, 0.85], -1.0)],
+        );
+        let part = Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![],
+                transitions: vec![0],
+                probability: 1.0,
+            }],
+        };
+        let svm = crate::abstraction::svm::Svm {
+            gamma: 4.0,
+            support: vec![0.3, 0.5],
+            dim: 2,
+            coef: vec![1.0],
+            rho: 0.9,
+        };
+        let platt = crate::abstraction::svm::Platt { a: -30.0, b: 0.0 };
+        let pre = Precondition {
+            variables: vec![0, 1],
+            model: Classifier::Svm { svm, platt },
+            cv_score: 1.0,
+            c: 1.0,
+            gamma: 4.0,
+        };
+        assert!(!pre.accepts(&[0.598, 0.97]));
+        let negative = [0.52, 0.9];
+        let negatives = || vec![vec![&negative[..]]];
+        let ops = operators_of(
+            0,
+            &part,
+            &pre,
+            &exp,
+            &factors,
+            &symbols,
+            &OperatorParams::default(),
+            &negatives,
+            &mut rng::seeded(1),
+        );
+        assert_eq!(ops.len(), 1);
+        assert_eq!(
+            (ops[0].precondition.clone(), ops[0].applicability),
+            (vec![0, 1], 1.0)
+        );
     }
 
     fn op(partition: usize, pre: Vec<usize>, applicability: f64, add: usize) -> Operator {
