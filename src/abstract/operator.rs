@@ -90,10 +90,20 @@ fn draw(symbols: &Symbols, s: usize, state: &mut [f64], rng: &mut Rng, buf: &mut
     }
 }
 
+/// How much nearer (in squared distance) the nearest own start must be than every negative
+/// for the evidence to overrule the classifier: half the distance. Where a partition's
+/// starts and the option's other outcomes interleave (the stock map's jumps, whose outcome
+/// the observation does not decide), a start one spread nearer than a negative says
+/// nothing: "strictly nearer" there accepted states at 0.97 of a negative's distance, and
+/// go_right from a floor got an operator the world's runs from there never follow (seed 6:
+/// 47 of 50 rollouts, 674 surprises; 50 of 50 and 394 without the evidence, 50 of 50 and
+/// 452 with this margin).
+const MARGIN: f64 = 4.0;
+
 /// What the experience says about a state the classifier rejects: whether, on the
 /// precondition's variables, the state's nearest experienced start of the option is one of
-/// the partition's own, strictly nearer than every state where it did not start (the
-/// classifier's negatives), and within one kernel width (1/√γ) of it. "Nearest" is measured
+/// the partition's own, at most half as far as every state where it did not start (the
+/// classifier's negatives; [`MARGIN`]), and within one kernel width (1/√γ) of it. "Nearest" is measured
 /// as the model tells states apart: each variable in units of the spread of the symbol the
 /// state's value was drawn from ([`spread`]); within a symbol, states are one to the model.
 ///
@@ -104,7 +114,7 @@ fn draw(symbols: &Symbols, s: usize, state: &mut [f64], rng: &mut Rng, buf: &mut
 /// over the floor got a failure outcome of 0.11 the world does not have (it reaches the
 /// wall from everywhere on the floor). Within the kernel's width the classifier cannot tell
 /// such states apart; the nearest evidence can. Beyond it, the classifier's verdict stands,
-/// and a state where a negative lies as near as the nearest own start (a stochastic
+/// and a state where a negative lies nearly as near as the nearest own start (a stochastic
 /// option's other partition, the same place) is not overruled. In raw units a lever's
 /// angle, spread over its symbol's whole range, outweighs the agent's column, which its
 /// symbol pins to a few thousandths: a start two columns away with the levers' angles a
@@ -200,7 +210,7 @@ impl Evidence {
         let (k, x, r) = (
             self.key,
             state[self.variables[self.key]],
-            (near / weight[self.key]).sqrt() * (1.0 + 1e-9),
+            (MARGIN * near / weight[self.key]).sqrt() * (1.0 + 1e-9),
         );
         let rows = self.other.len() / d;
         let row = |i: usize| &self.other[i * d..(i + 1) * d];
@@ -216,7 +226,7 @@ impl Evidence {
         (lo..rows)
             .map(row)
             .take_while(|q| q[k] <= x + r)
-            .all(|q| dist(q, true) > near)
+            .all(|q| dist(q, true) > MARGIN * near)
     }
 }
 
@@ -961,6 +971,81 @@ mod tests {
             (ops[0].precondition.clone(), ops[0].applicability),
             (vec![0, 1], 1.0)
         );
+    }
+
+    /// The partition started at x = 0.5, the option failed to start at 0.54; the classifier
+    /// rejects both symbols. About 0.505 the own start is a seventh of the negative's
+    /// distance: accepted. About 0.518 it is nearer, but not half as far (0.016–0.02
+    /// against 0.02–0.024): the classifier's verdict stands, and the symbol gets no operator.
+    #[test]
+    fn the_evidence_overrules_the_classifier_only_by_a_clear_margin() {
+        let factors = vec![Factor {
+            variables: vec![0],
+            changed_by: vec![],
+        }];
+        let sym = |x: f64| Symbol {
+            factor: 0,
+            density: Density {
+                variables: vec![0],
+                points: vec![x - 0.002, x, x + 0.002],
+                bandwidth: 0.006,
+            },
+            origins: vec![Origin::Start],
+        };
+        let symbols = Symbols {
+            symbols: vec![sym(0.505), sym(0.518)],
+            effects: vec![vec![vec![]]],
+            start: vec![0],
+            by_factor: vec![vec![0, 1]],
+        };
+        let exp = experience(
+            &["x"],
+            "(go, {})",
+            vec![transition(vec![0.5], vec![0.5], -1.0)],
+        );
+        let part = Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![],
+                transitions: vec![0],
+                probability: 1.0,
+            }],
+        };
+        let svm = crate::abstraction::svm::Svm {
+            gamma: 4.0,
+            support: vec![0.0],
+            dim: 1,
+            coef: vec![1.0],
+            rho: 0.9,
+        };
+        let platt = crate::abstraction::svm::Platt { a: -30.0, b: 0.0 };
+        let pre = Precondition {
+            variables: vec![0],
+            model: Classifier::Svm { svm, platt },
+            cv_score: 1.0,
+            c: 1.0,
+            gamma: 4.0,
+        };
+        assert!(!pre.accepts(&[0.505]) && !pre.accepts(&[0.518]));
+        let negative = [0.54];
+        let negatives = || vec![vec![&negative[..]]];
+        let ops = operators_of(
+            0,
+            &part,
+            &pre,
+            &exp,
+            &factors,
+            &symbols,
+            &OperatorParams::default(),
+            &negatives,
+            &mut rng::seeded(1),
+        );
+        let got: Vec<(Vec<usize>, f64)> = ops
+            .iter()
+            .map(|o| (o.precondition.clone(), o.applicability))
+            .collect();
+        assert_eq!(got, vec![(vec![0], 1.0)]);
     }
 
     fn op(partition: usize, pre: Vec<usize>, applicability: f64, add: usize) -> Operator {
