@@ -80,8 +80,20 @@ pub fn explain(m: &Model, p: &Params) -> String {
     );
     let _ = writeln!(
         s,
-        "operators: a combination of symbols some start state lies in; applicability = share of {} of the symbols' own states the precondition accepts (where the SVM rejects a state, it is accepted when its nearest experienced start, within one kernel width 1/√γ on the precondition's variables, is the partition's own and at most half as far as every negative, each variable in units of its symbol's spread); kept above {}, a failure outcome below {}; one option's operators on the same symbols are one, their outcomes weighted by applicability",
-        p.operator.samples, p.operator.threshold, p.operator.certain
+        "operators: a combination of symbols some start state lies in; applicability = share of {} of the symbols' own states the precondition accepts{}; kept above {}, a failure outcome below {}{}",
+        p.operator.samples,
+        if p.operator.evidence {
+            " (where the SVM rejects a state, it is accepted when its nearest experienced start, within one kernel width 1/√γ on the precondition's variables, is the partition's own and at most half as far as every negative, each variable in units of its symbol's spread)"
+        } else {
+            ""
+        },
+        p.operator.threshold,
+        p.operator.certain,
+        if p.operator.merge {
+            "; one option's operators on the same symbols are one, their outcomes weighted by applicability"
+        } else {
+            ""
+        }
     );
     let _ = writeln!(
         s,

@@ -342,11 +342,12 @@ pub fn abstract_experience(
             )
         },
     );
-    let operators: Vec<Operator> = operator::merge_same_option(
-        per_part.into_iter().flatten().collect(),
-        parts,
-        params.operator.certain,
-    );
+    let operators: Vec<Operator> = per_part.into_iter().flatten().collect();
+    let operators = if params.operator.merge {
+        operator::merge_same_option(operators, parts, params.operator.certain)
+    } else {
+        operators
+    };
     lap("operators", &mut timings);
 
     progress("init and goal", 0, 1);

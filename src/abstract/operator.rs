@@ -41,6 +41,14 @@ pub struct OperatorParams {
     /// Combinations examined per partition at most (those of the first start states, in
     /// the order of the partition's transitions).
     pub max_combinations: usize,
+    /// Whether a state the SVM rejects may be accepted on the nearest evidence
+    /// ([`Evidence`]). Off by default: it brings the hunts' spread-start worlds to the
+    /// world's success (mean gap 0.135 to 0.012 on the five worst) but moved the stock
+    /// map's seeds 3 and 5 from 50 to 43 of 50 rollouts (README, section Abstraction).
+    pub evidence: bool,
+    /// Whether one option's operators on the same symbols become one
+    /// ([`merge_same_option`]). Off by default, with `evidence`: measured together only.
+    pub merge: bool,
 }
 
 impl Default for OperatorParams {
@@ -51,6 +59,8 @@ impl Default for OperatorParams {
             certain: 0.95,
             support_bandwidths: 3.0,
             max_combinations: 20_000,
+            evidence: false,
+            merge: false,
         }
     }
 }
@@ -345,7 +355,7 @@ pub fn operators_of<'a>(
     // The evidence's verdict per rejected state (on the precondition's variables), for
     // the combination at hand (the weights are its symbols').
     let mut verdict: std::collections::HashMap<Vec<u64>, bool> = Default::default();
-    let svm = matches!(pre.model, super::precondition::Classifier::Svm { .. });
+    let svm = params.evidence && matches!(pre.model, super::precondition::Classifier::Svm { .. });
     for idx in &combos {
         let combo: Vec<usize> = idx.iter().enumerate().map(|(k, &i)| cands[k][i]).collect();
         let weight: Vec<f64> = pre
@@ -876,7 +886,10 @@ mod tests {
             &exp,
             &factors,
             &symbols,
-            &OperatorParams::default(),
+            &OperatorParams {
+                evidence: true,
+                ..OperatorParams::default()
+            },
             &negatives,
             &mut rng::seeded(1),
         );
@@ -962,7 +975,10 @@ mod tests {
             &exp,
             &factors,
             &symbols,
-            &OperatorParams::default(),
+            &OperatorParams {
+                evidence: true,
+                ..OperatorParams::default()
+            },
             &negatives,
             &mut rng::seeded(1),
         );
@@ -1037,7 +1053,10 @@ mod tests {
             &exp,
             &factors,
             &symbols,
-            &OperatorParams::default(),
+            &OperatorParams {
+                evidence: true,
+                ..OperatorParams::default()
+            },
             &negatives,
             &mut rng::seeded(1),
         );
