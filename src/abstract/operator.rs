@@ -604,6 +604,62 @@ mod tests {
         }
     }
 
+    /// A precondition on `variables` answered by a hand-made RBF machine with one support
+    /// vector: it accepts where `exp(-γ |x - support|²) > rho`.
+    fn rbf(variables: Vec<usize>, support: Vec<f64>, gamma: f64, rho: f64, a: f64) -> Precondition {
+        let svm = crate::abstraction::svm::Svm {
+            gamma,
+            dim: support.len(),
+            support,
+            coef: vec![1.0],
+            rho,
+        };
+        let platt = crate::abstraction::svm::Platt { a, b: 0.0 };
+        Precondition {
+            variables,
+            model: Classifier::Svm { svm, platt },
+            cv_score: 1.0,
+            c: 1.0,
+            gamma,
+        }
+    }
+
+    /// A partition of option 0 with one outcome that changes nothing.
+    fn unchanging(transitions: Vec<usize>) -> Partition {
+        Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![],
+                transitions,
+                probability: 1.0,
+            }],
+        }
+    }
+
+    /// [`operators_of`] for partition 0, seeded.
+    fn run<'a>(
+        part: &Partition,
+        pre: &Precondition,
+        exp: &'a Experience,
+        factors: &[Factor],
+        symbols: &Symbols,
+        params: &OperatorParams,
+        negatives: &dyn Fn() -> Vec<Vec<&'a [f64]>>,
+    ) -> Vec<Operator> {
+        let mut rng = rng::seeded(1);
+        operators_of(
+            0, part, pre, exp, factors, symbols, params, negatives, &mut rng,
+        )
+    }
+
+    fn with_evidence() -> OperatorParams {
+        OperatorParams {
+            evidence: true,
+            ..OperatorParams::default()
+        }
+    }
+
     /// One factor x (variable 0), symbols at 0.2, 0.5, 0.8; a lever (variable 1) up or down.
     /// The partition starts at x = 0.5 only; it moves to 0.8 with 0.7, else stays.
     #[test]
@@ -658,23 +714,8 @@ mod tests {
             ],
         };
         // A precondition on x alone that a hand-made classifier answers: inside |x − 0.5| < 0.05.
-        let svm = crate::abstraction::svm::Svm {
-            gamma: 400.0,
-            support: vec![0.5],
-            dim: 1,
-            coef: vec![1.0],
-            rho: 0.5,
-        };
-        let platt = crate::abstraction::svm::Platt { a: -30.0, b: 0.0 };
-        let pre = Precondition {
-            variables: vec![0],
-            model: Classifier::Svm { svm, platt },
-            cv_score: 1.0,
-            c: 1.0,
-            gamma: 400.0,
-        };
-        let ops = operators_of(
-            0,
+        let pre = rbf(vec![0], vec![0.5], 400.0, 0.5, -30.0);
+        let ops = run(
             &part,
             &pre,
             &exp,
@@ -682,7 +723,6 @@ mod tests {
             &symbols,
             &OperatorParams::default(),
             &Vec::new,
-            &mut rng::seeded(1),
         );
         // Only the symbol at 0.5 covers a start state, and it is inside: one operator.
         assert_eq!(ops.len(), 1);
@@ -722,15 +762,7 @@ mod tests {
         };
         let tr = |x: f64| transition(vec![x, x], vec![x, x], -1.0);
         let exp = experience(&["x", "y"], "(go, {})", vec![tr(0.2), tr(0.8), tr(0.2)]);
-        let part = Partition {
-            option: 0,
-            index: 0,
-            outcomes: vec![Outcome {
-                mask: vec![],
-                transitions: vec![0, 1, 2],
-                probability: 1.0,
-            }],
-        };
+        let part = unchanging(vec![0, 1, 2]);
         let pre = Precondition {
             variables: vec![0, 1],
             model: Classifier::Constant(1.0),
@@ -738,8 +770,7 @@ mod tests {
             c: 0.0,
             gamma: 0.0,
         };
-        let ops = operators_of(
-            0,
+        let ops = run(
             &part,
             &pre,
             &exp,
@@ -747,7 +778,6 @@ mod tests {
             &symbols,
             &OperatorParams::default(),
             &Vec::new,
-            &mut rng::seeded(1),
         );
         let pres: Vec<Vec<usize>> = ops.iter().map(|o| o.precondition.clone()).collect();
         assert_eq!(pres, vec![vec![0, 2], vec![1, 3]]);
@@ -791,24 +821,9 @@ mod tests {
                 probability: 1.0,
             }],
         };
-        let svm = crate::abstraction::svm::Svm {
-            gamma: 400.0,
-            support: vec![0.5],
-            dim: 1,
-            coef: vec![1.0],
-            rho: 0.5,
-        };
-        let platt = crate::abstraction::svm::Platt { a: -1.5, b: 0.0 };
-        let pre = Precondition {
-            variables: vec![0],
-            model: Classifier::Svm { svm, platt },
-            cv_score: 1.0,
-            c: 1.0,
-            gamma: 400.0,
-        };
+        let pre = rbf(vec![0], vec![0.5], 400.0, 0.5, -1.5);
         assert!(pre.probability(&[0.5]) < 0.75);
-        let ops = operators_of(
-            0,
+        let ops = run(
             &part,
             &pre,
             &exp,
@@ -816,7 +831,6 @@ mod tests {
             &symbols,
             &OperatorParams::default(),
             &Vec::new,
-            &mut rng::seeded(1),
         );
         assert_eq!(ops.len(), 1);
         assert_eq!(ops[0].applicability, 1.0);
@@ -852,46 +866,19 @@ mod tests {
             "(go, {})",
             vec![tr(0.5), tr(0.5), tr(0.5), tr(0.9), tr(0.97)],
         );
-        let part = Partition {
-            option: 0,
-            index: 0,
-            outcomes: vec![Outcome {
-                mask: vec![],
-                transitions: vec![0, 1, 2, 3, 4],
-                probability: 1.0,
-            }],
-        };
-        let svm = crate::abstraction::svm::Svm {
-            gamma: 4.0,
-            support: vec![0.5],
-            dim: 1,
-            coef: vec![1.0],
-            rho: 0.6,
-        };
-        let platt = crate::abstraction::svm::Platt { a: -30.0, b: 0.0 };
-        let pre = Precondition {
-            variables: vec![0],
-            model: Classifier::Svm { svm, platt },
-            cv_score: 1.0,
-            c: 1.0,
-            gamma: 4.0,
-        };
+        let part = unchanging(vec![0, 1, 2, 3, 4]);
+        let pre = rbf(vec![0], vec![0.5], 4.0, 0.6, -30.0);
         assert!(pre.accepts(&[0.5]) && !pre.accepts(&[0.9]) && !pre.accepts(&[0.97]));
         let wall: Vec<f64> = vec![1.0, 0.97];
         let negatives = || vec![vec![&wall[0..1]; 40], vec![&wall[1..2]]];
-        let ops = operators_of(
-            0,
+        let ops = run(
             &part,
             &pre,
             &exp,
             &factors,
             &symbols,
-            &OperatorParams {
-                evidence: true,
-                ..OperatorParams::default()
-            },
+            &with_evidence(),
             &negatives,
-            &mut rng::seeded(1),
         );
         let by_symbol: Vec<(Vec<usize>, f64)> = ops
             .iter()
@@ -941,46 +928,19 @@ mod tests {
             "(go, {})",
             vec![transition(vec![0.6, 0.85], vec![0.6, 0.85], -1.0)],
         );
-        let part = Partition {
-            option: 0,
-            index: 0,
-            outcomes: vec![Outcome {
-                mask: vec![],
-                transitions: vec![0],
-                probability: 1.0,
-            }],
-        };
-        let svm = crate::abstraction::svm::Svm {
-            gamma: 4.0,
-            support: vec![0.3, 0.5],
-            dim: 2,
-            coef: vec![1.0],
-            rho: 0.9,
-        };
-        let platt = crate::abstraction::svm::Platt { a: -30.0, b: 0.0 };
-        let pre = Precondition {
-            variables: vec![0, 1],
-            model: Classifier::Svm { svm, platt },
-            cv_score: 1.0,
-            c: 1.0,
-            gamma: 4.0,
-        };
+        let part = unchanging(vec![0]);
+        let pre = rbf(vec![0, 1], vec![0.3, 0.5], 4.0, 0.9, -30.0);
         assert!(!pre.accepts(&[0.598, 0.97]));
         let negative = [0.52, 0.9];
         let negatives = || vec![vec![&negative[..]]];
-        let ops = operators_of(
-            0,
+        let ops = run(
             &part,
             &pre,
             &exp,
             &factors,
             &symbols,
-            &OperatorParams {
-                evidence: true,
-                ..OperatorParams::default()
-            },
+            &with_evidence(),
             &negatives,
-            &mut rng::seeded(1),
         );
         assert_eq!(ops.len(), 1);
         assert_eq!(
@@ -1019,46 +979,19 @@ mod tests {
             "(go, {})",
             vec![transition(vec![0.5], vec![0.5], -1.0)],
         );
-        let part = Partition {
-            option: 0,
-            index: 0,
-            outcomes: vec![Outcome {
-                mask: vec![],
-                transitions: vec![0],
-                probability: 1.0,
-            }],
-        };
-        let svm = crate::abstraction::svm::Svm {
-            gamma: 4.0,
-            support: vec![0.0],
-            dim: 1,
-            coef: vec![1.0],
-            rho: 0.9,
-        };
-        let platt = crate::abstraction::svm::Platt { a: -30.0, b: 0.0 };
-        let pre = Precondition {
-            variables: vec![0],
-            model: Classifier::Svm { svm, platt },
-            cv_score: 1.0,
-            c: 1.0,
-            gamma: 4.0,
-        };
+        let part = unchanging(vec![0]);
+        let pre = rbf(vec![0], vec![0.0], 4.0, 0.9, -30.0);
         assert!(!pre.accepts(&[0.505]) && !pre.accepts(&[0.518]));
         let negative = [0.54];
         let negatives = || vec![vec![&negative[..]]];
-        let ops = operators_of(
-            0,
+        let ops = run(
             &part,
             &pre,
             &exp,
             &factors,
             &symbols,
-            &OperatorParams {
-                evidence: true,
-                ..OperatorParams::default()
-            },
+            &with_evidence(),
             &negatives,
-            &mut rng::seeded(1),
         );
         let got: Vec<(Vec<usize>, f64)> = ops
             .iter()
