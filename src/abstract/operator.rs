@@ -42,9 +42,10 @@ pub struct OperatorParams {
     /// the order of the partition's transitions).
     pub max_combinations: usize,
     /// Whether a state the SVM rejects may be accepted on the nearest evidence
-    /// ([`Evidence`]). Off by default: it brings the hunts' spread-start worlds to the
-    /// world's success (mean gap 0.135 to 0.012 on the five worst) but moved the stock
-    /// map's seeds 3 and 5 from 50 to 43 of 50 rollouts (README, section Abstraction).
+    /// ([`Evidence`]). Off by default: with `merge`, it brought the hunts' spread-start
+    /// worlds to the world's success (mean gap 0.135 to 0.012 on the five worst) but moved
+    /// the stock map's seeds 3 and 5 from 50 to 43 of 50 rollouts (measured at `d8099df`,
+    /// where both were on; README, section Compiling a world).
     pub evidence: bool,
     /// Whether one option's operators on the same symbols become one
     /// ([`merge_same_option`]). Off by default, with `evidence`: measured together only.
