@@ -1007,29 +1007,9 @@ fn consistent(
             .map(|(p, _)| p.as_slice())
             .collect();
         let near = Coincide::new(&positives, &kept, &tol, scan_key(&positives, &kept));
-        // Whether a negative coincides with a positive depends on its kept variables only:
-        // asked once per distinct bit pattern of them (states repeat: an agent stands on a
-        // floor's few cells), every repeat given the same answer.
-        let mut answer: std::collections::HashMap<Box<[u64]>, bool, svm::BuildMix> =
-            Default::default();
-        let mut bits: Vec<u64> = Vec::with_capacity(kept.len());
         let mut hard: Vec<(&[f64], usize)> = Vec::new();
         for (g, group) in groups.iter().enumerate().skip(1) {
-            for &x in group.iter() {
-                bits.clear();
-                bits.extend(kept.iter().map(|&v| x[v].to_bits()));
-                let hit = match answer.get(bits.as_slice()) {
-                    Some(&a) => a,
-                    None => {
-                        let a = near.any(x);
-                        answer.insert(bits.as_slice().into(), a);
-                        a
-                    }
-                };
-                if hit {
-                    hard.push((x, g));
-                }
-            }
+            hard.extend(group.iter().filter(|x| near.any(x)).map(|&x| (x, g)));
         }
         if hard.len() > params.max_conflict_samples {
             let pick = choose(hard.len(), params.max_conflict_samples, rng);
@@ -1201,14 +1181,7 @@ struct Coincide<'a> {
 
 impl<'a> Coincide<'a> {
     fn new(points: &[&[f64]], kept: &'a [usize], tol: &[f64], key: usize) -> Coincide<'a> {
-        // One of each distinct bit pattern of the kept variables: a repeat passes or fails
-        // the test of [`Coincide::any`] with its first.
-        let mut seen: std::collections::HashSet<Vec<u64>, svm::BuildMix> = Default::default();
-        let mut sorted: Vec<&[f64]> = points
-            .iter()
-            .copied()
-            .filter(|p| seen.insert(kept.iter().map(|&v| p[v].to_bits()).collect()))
-            .collect();
+        let mut sorted = points.to_vec();
         sorted.sort_by(|a, b| a[key].total_cmp(&b[key]));
         let keys = sorted.iter().map(|p| p[key]).collect();
         let values = sorted
