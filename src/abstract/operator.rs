@@ -359,18 +359,22 @@ pub fn operators_of<'a>(
     let svm = params.evidence && matches!(pre.model, super::precondition::Classifier::Svm { .. });
     for idx in &combos {
         let combo: Vec<usize> = idx.iter().enumerate().map(|(k, &i)| cands[k][i]).collect();
-        let weight: Vec<f64> = pre
-            .variables
-            .iter()
-            .map(|&v| {
-                combo
-                    .iter()
-                    .map(|&s| &symbols.symbols[s].density)
-                    .find_map(|d| spread(d, v))
-                    .map_or(1.0, |sd| 1.0 / (sd * sd).max(1e-18))
-            })
-            .collect();
-        verdict.clear();
+        // The evidence's weights, for this combination's symbols (none without evidence).
+        let weight: Vec<f64> = if svm {
+            verdict.clear();
+            pre.variables
+                .iter()
+                .map(|&v| {
+                    combo
+                        .iter()
+                        .map(|&s| &symbols.symbols[s].density)
+                        .find_map(|d| spread(d, v))
+                        .map_or(1.0, |sd| 1.0 / (sd * sd).max(1e-18))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut total = 0.0;
         for _ in 0..params.samples {
             for &s in &combo {
