@@ -192,7 +192,11 @@ impl Precondition {
 /// initiation set met 40 times among 40,000 states would otherwise keep one point); the
 /// negatives' budget is shared equally among their groups, a small group keeping all of its
 /// points and leaving the rest to the others. Returns the points and each one's group.
-fn subsample(groups: &[&[&[f64]]], max: usize, rng: &mut Rng) -> (Vec<Vec<f64>>, Vec<usize>) {
+fn subsample<'a>(
+    groups: &[&[&'a [f64]]],
+    max: usize,
+    rng: &mut Rng,
+) -> (Vec<&'a [f64]>, Vec<usize>) {
     let total: usize = groups.iter().map(|g| g.len()).sum();
     let mut take: Vec<usize> = groups.iter().map(|g| g.len()).collect();
     if total > max {
@@ -237,12 +241,16 @@ fn water_fill(take: &mut [usize], cap: &[usize], mut budget: usize) {
 }
 
 /// `take[g]` points of each group, drawn with [`choose`], and each point's group.
-fn draw(groups: &[&[&[f64]]], take: &[usize], rng: &mut Rng) -> (Vec<Vec<f64>>, Vec<usize>) {
+fn draw<'a>(
+    groups: &[&[&'a [f64]]],
+    take: &[usize],
+    rng: &mut Rng,
+) -> (Vec<&'a [f64]>, Vec<usize>) {
     let mut pts = Vec::new();
     let mut grp = Vec::new();
     for (g, set) in groups.iter().enumerate() {
         for i in choose(set.len(), take[g], rng) {
-            pts.push(set[i].to_vec());
+            pts.push(set[i]);
             grp.push(g);
         }
     }
@@ -256,12 +264,12 @@ fn draw(groups: &[&[&[f64]]], take: &[usize], rng: &mut Rng) -> (Vec<Vec<f64>>, 
 /// 500 positives, and a nearest-neighbour test then saw the positives clean. At most
 /// `budget` negatives in all: when the groups at that rate hold more, the budget is
 /// water-filled (small groups whole, the large ones, at a lower rate, the rest).
-fn subsample_at_rate(
-    groups: &[&[&[f64]]],
+fn subsample_at_rate<'a>(
+    groups: &[&[&'a [f64]]],
     max_positives: usize,
     budget: usize,
     rng: &mut Rng,
-) -> (Vec<Vec<f64>>, Vec<usize>) {
+) -> (Vec<&'a [f64]>, Vec<usize>) {
     let npos = groups[0].len();
     let mut take: Vec<usize> = vec![0; groups.len()];
     take[0] = npos.min(max_positives);
@@ -310,8 +318,8 @@ pub fn choose(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
 }
 
 /// A labelled sample with its groups (0: positives) and a fold assignment stratified by group.
-struct Sample {
-    points: Vec<Vec<f64>>,
+struct Sample<'a> {
+    points: Vec<&'a [f64]>,
     labels: Vec<bool>,
     group: Vec<usize>,
     fold: Vec<usize>,
@@ -347,14 +355,14 @@ fn group_weights(rows: &[usize], group: &[usize]) -> Vec<f64> {
         .collect()
 }
 
-impl Sample {
+impl<'a> Sample<'a> {
     fn new(
-        points: Vec<Vec<f64>>,
+        points: Vec<&'a [f64]>,
         group: Vec<usize>,
         folds: usize,
         eps: f64,
         rng: &mut Rng,
-    ) -> Sample {
+    ) -> Sample<'a> {
         let mut fold = vec![0; group.len()];
         let ngroups = group.iter().max().map_or(0, |m| m + 1);
         let mut dealt = 0usize;
@@ -1004,7 +1012,7 @@ fn consistent(
             .iter()
             .zip(&drawn_grp)
             .filter(|(_, &g)| g == 0)
-            .map(|(p, _)| p.as_slice())
+            .map(|(p, _)| *p)
             .collect();
         let near = Coincide::new(&positives, &kept, &tol, scan_key(&positives, &kept));
         let mut hard: Vec<(&[f64], usize)> = Vec::new();
@@ -1015,9 +1023,9 @@ fn consistent(
             let pick = choose(hard.len(), params.max_conflict_samples, rng);
             hard = pick.iter().map(|&k| hard[k]).collect();
         }
-        let mut pts: Vec<Vec<f64>> = positives.iter().map(|p| p.to_vec()).collect();
+        let mut pts: Vec<&[f64]> = positives.clone();
         let mut grp = vec![0; pts.len()];
-        pts.extend(hard.iter().map(|(x, _)| x.to_vec()));
+        pts.extend(hard.iter().map(|&(x, _)| x));
         grp.extend(hard.iter().map(|&(_, g)| g));
         (pts, grp)
     };
@@ -1026,7 +1034,7 @@ fn consistent(
     loop {
         // Positives sorted on one kept variable; each negative scans its window.
         let key = {
-            let positives: Vec<&[f64]> = pos.iter().map(|&i| pts[i].as_slice()).collect();
+            let positives: Vec<&[f64]> = pos.iter().map(|&i| pts[i]).collect();
             scan_key(&positives, &kept)
         };
         let mut sorted = pos.clone();
