@@ -419,9 +419,9 @@ fn at_offset(path: &Path, text: &str, span: Range<usize>, message: impl Into<Str
     }
 }
 
-fn read_run(dir: &Path) -> Result<Run, ReadError> {
+fn read_run(dir: &Path, text: &mut Texts) -> Result<Run, ReadError> {
     let path = dir.join(RUN);
-    let text = read_text(&path)?;
+    let text = text(&path)?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| ReadError {
         path: path.clone(),
         line: u32::try_from(e.line()).ok(),
@@ -653,14 +653,42 @@ fn unquote(f: &str) -> String {
     f.replace("\"\"", "\"")
 }
 
+/// Where the reader gets a file's text from, by its path.
+type Texts<'t> = dyn FnMut(&Path) -> Result<String, ReadError> + 't;
+
 /// Reads an experience directory written by [`write_dir`].
 pub fn read_dir(dir: &Path) -> Result<Experience, ReadError> {
-    let run = read_run(dir)?;
+    read_with(dir, &mut |p: &Path| read_text(p))
+}
+
+/// Reads an experience from its four files' texts, as [`read_dir`] reads them from `dir`
+/// (named in the errors): `run.json`, `transitions.csv`, `initiation.csv`, `starts.csv`.
+pub fn read_texts(
+    dir: &Path,
+    run: &str,
+    transitions: &str,
+    initiation: &str,
+    starts: &str,
+) -> Result<Experience, ReadError> {
+    read_with(dir, &mut |p: &Path| {
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        Ok(match name {
+            RUN => run,
+            TRANSITIONS => transitions,
+            INITIATION => initiation,
+            _ => starts,
+        }
+        .to_string())
+    })
+}
+
+fn read_with(dir: &Path, text_of: &mut Texts) -> Result<Experience, ReadError> {
+    let run = read_run(dir, text_of)?;
     let nv = run.variables.len();
     let no = run.idents.len();
 
     let path = dir.join(TRANSITIONS);
-    let text = read_text(&path)?;
+    let text = text_of(&path)?;
     let tab = Table {
         path: &path,
         text: &text,
@@ -724,7 +752,7 @@ pub fn read_dir(dir: &Path) -> Result<Experience, ReadError> {
     }
 
     let path = dir.join(INITIATION);
-    let text = read_text(&path)?;
+    let text = text_of(&path)?;
     let tab = Table {
         path: &path,
         text: &text,
@@ -755,7 +783,7 @@ pub fn read_dir(dir: &Path) -> Result<Experience, ReadError> {
     }
 
     let path = dir.join(STARTS);
-    let text = read_text(&path)?;
+    let text = text_of(&path)?;
     let tab = Table {
         path: &path,
         text: &text,

@@ -22,7 +22,7 @@
 
 mod collect;
 mod hidden;
-mod io;
+pub mod io;
 mod novelty;
 
 pub use collect::{
