@@ -279,6 +279,10 @@ fn floor_char(text: &str, mut o: usize) -> usize {
     o
 }
 
+#[expect(
+    clippy::expect_used,
+    reason = "an entry pushed the line before; the rendered copy has the same labels as the diagnostic"
+)]
 fn view(map: &SourceMap, d: &Diagnostic) -> Option<View> {
     // Per file: the cut lines, as (line start, line end, window start, window end).
     type Line = (usize, usize, usize, usize);

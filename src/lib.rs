@@ -7,6 +7,11 @@
 //! Below both, [`diag`]; above both, the CLI ([`cli`]). The library does no I/O of its own
 //! beyond what the CLI asks of it.
 
+// The panic policy: no `unwrap` in the library, and an `expect` only where an invariant
+// holds that no input can break, allowed where it is stated (the parse trees' shapes, in
+// the two parsers). Tests may unwrap (clippy.toml).
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
 pub mod codes;
 pub mod diag;
 pub mod rng;

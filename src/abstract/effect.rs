@@ -120,6 +120,10 @@ impl Density {
     }
 
     /// The marginal over `vars` (a subset of this density's variables).
+    #[expect(
+        clippy::expect_used,
+        reason = "callers project onto their own variables (a caller's bug otherwise)"
+    )]
     pub fn project(&self, vars: &[usize]) -> Density {
         let cols: Vec<usize> = vars
             .iter()

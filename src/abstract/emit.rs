@@ -66,6 +66,10 @@ pub fn domain_name(world: &str) -> String {
     super::naming::sanitize(stem)
 }
 
+#[expect(
+    clippy::expect_used,
+    reason = "the emitter's own numbers and one-element lists"
+)]
 pub fn build(model: &Model, names: &Names, world: &str) -> (Domain, Problem) {
     let dname = domain_name(world);
     let mut d = Domain::new(dname.clone());

@@ -81,6 +81,10 @@ pub struct Model {
 pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
 
 /// Runs `f(i)` for i in 0..n on `threads` threads; results in index order.
+#[expect(
+    clippy::expect_used,
+    reason = "every worker fills its slot before the scope ends"
+)]
 pub fn parallel_map<T: Send>(
     n: usize,
     threads: usize,

@@ -178,6 +178,7 @@ impl std::hash::Hasher for Mix {
         let z = self.0 ^ (self.0 >> 29);
         z.wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ (z >> 32)
     }
+    #[expect(clippy::expect_used, reason = "chunks_exact(8) gives 8 bytes")]
     fn write(&mut self, bytes: &[u8]) {
         let mut words = bytes.chunks_exact(8);
         for w in &mut words {
@@ -236,6 +237,10 @@ impl LazyKernel {
     }
 
     /// Row `i` over the classes (after [`KernelRows::prepare`]): K(x_i, x_j) at j's class.
+    #[expect(
+        clippy::expect_used,
+        reason = "rows are read after prepare() filled them"
+    )]
     pub fn row(&self, i: usize) -> &[f64] {
         self.rows[self.class[i]].as_deref().expect("row prepared")
     }
@@ -418,6 +423,10 @@ fn combine_max(best: &[f64; LANES], at: &[usize; LANES]) -> (f64, usize) {
 }
 
 /// As [`solve_weighted`], reading the kernel from any [`KernelRows`].
+#[expect(
+    clippy::expect_used,
+    reason = "the solver fetches both rows before it reads them"
+)]
 pub fn solve_rows<K: KernelRows>(
     k: &mut K,
     rows: &[usize],

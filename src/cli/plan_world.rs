@@ -64,6 +64,10 @@ fn trace_line(
     })
 }
 
+#[expect(
+    clippy::expect_used,
+    reason = "a trace error comes only from a trace file"
+)]
 pub fn run(a: &WorldArgs) -> u8 {
     if let Err(code) = super::expect_world(a.world, "plan") {
         return code;

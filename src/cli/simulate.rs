@@ -130,6 +130,10 @@ fn read_script(
     }
 }
 
+#[expect(
+    clippy::expect_used,
+    reason = "serde_json writes any string and number"
+)]
 fn simulate(sim: &Simulator, args: &Args, script: Option<&[usize]>, out: &mut impl Write) -> u8 {
     let mut rng = crate::rng::seeded(args.seed);
     let mut s = sim.reset(&mut rng);
@@ -165,7 +169,7 @@ fn simulate(sim: &Simulator, args: &Args, script: Option<&[usize]>, out: &mut im
                 let mut j = String::from("{");
                 j.push_str(&format!("\"step\":{step},\"primitive\":"));
                 j.push_str(&match p {
-                    Some(_) => serde_json::to_string(pname).unwrap(),
+                    Some(_) => serde_json::to_string(pname).expect("a string serialises"),
                     None => "null".into(),
                 });
                 j.push_str(&format!(",\"goal\":{goal},\"state\":{{"));
@@ -173,9 +177,11 @@ fn simulate(sim: &Simulator, args: &Args, script: Option<&[usize]>, out: &mut im
                     if i > 0 {
                         j.push(',');
                     }
-                    j.push_str(&serde_json::to_string(n).unwrap());
+                    j.push_str(&serde_json::to_string(n).expect("a string serialises"));
                     j.push(':');
-                    j.push_str(&serde_json::to_string(&serde_json::json!(v)).unwrap());
+                    j.push_str(
+                        &serde_json::to_string(&serde_json::json!(v)).expect("a number serialises"),
+                    );
                 }
                 j.push_str("}}");
                 writeln!(out, "{j}")

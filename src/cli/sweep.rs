@@ -368,6 +368,10 @@ fn first_line(s: &str) -> &str {
     s.lines().next().unwrap_or("")
 }
 
+#[expect(
+    clippy::expect_used,
+    reason = "a thread that cannot start is a fatal resource error"
+)]
 pub fn run(args: Args) -> u8 {
     // Every world is read and checked before any work.
     let mut sims: Vec<(String, Simulator)> = Vec::new();

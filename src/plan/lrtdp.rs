@@ -115,6 +115,10 @@ impl Lrtdp {
 }
 
 /// Draws an id from a distribution (weights need not sum to 1).
+#[expect(
+    clippy::expect_used,
+    reason = "a distribution has at least one outcome"
+)]
 pub fn sample(dist: &[(u32, f64)], rng: &mut Rng) -> u32 {
     let total: f64 = dist.iter().map(|d| d.1).sum();
     let mut u = rng::unit(rng) * total;

@@ -26,6 +26,7 @@ pub struct RoundsReport {
 }
 
 /// Draws a state from a distribution.
+#[expect(clippy::expect_used, reason = "a task has at least one initial state")]
 pub fn sample_state<'a>(init: &'a [(f64, State)], rng: &mut Rng) -> &'a State {
     let total: f64 = init.iter().map(|x| x.0).sum();
     let mut u = rng::unit(rng) * total;

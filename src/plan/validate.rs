@@ -133,6 +133,7 @@ pub fn validate(task: &Task, plan: &[usize]) -> Validation {
 
 /// The part of a condition that fails in `s`: the failing conjuncts of a conjunction (each
 /// reduced the same way), or the condition itself.
+#[expect(clippy::expect_used, reason = "after a length check")]
 pub fn unmet_part(c: &Cond, s: &State) -> Cond {
     match c {
         Cond::And(cs) => {

@@ -660,6 +660,7 @@ impl<'a> Grounder<'a> {
 
     // ---------------------------------------------------------------------------- effects
 
+    #[expect(clippy::expect_used, reason = "after a length check")]
     fn effect(&mut self, e: &'a Effect, env: &mut Env<'a>) -> task::Effect {
         match &e.kind {
             EffectKind::Add(a) | EffectKind::Del(a) => {
@@ -1125,6 +1126,7 @@ fn bool_cond(v: bool) -> Cond {
 }
 
 /// A simplified conjunction.
+#[expect(clippy::expect_used, reason = "after a length check")]
 fn and(parts: Vec<Cond>) -> Cond {
     let mut out = Vec::with_capacity(parts.len());
     for p in parts {
@@ -1148,6 +1150,7 @@ fn and(parts: Vec<Cond>) -> Cond {
 }
 
 /// A simplified disjunction.
+#[expect(clippy::expect_used, reason = "after a length check")]
 fn or(parts: Vec<Cond>) -> Cond {
     let mut out = Vec::with_capacity(parts.len());
     for p in parts {
@@ -1181,6 +1184,7 @@ fn push_flat(out: &mut Vec<task::Effect>, e: task::Effect) {
     }
 }
 
+#[expect(clippy::expect_used, reason = "after a length check")]
 fn effect_and(mut parts: Vec<task::Effect>) -> task::Effect {
     if parts.len() == 1 {
         parts.pop().expect("one part")

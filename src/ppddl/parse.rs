@@ -4,6 +4,15 @@
 //! what it expected there in words; a section given twice (`:predicates`, `:goal`, ...) is
 //! reported here too, since the grammar lets sections come in any order.
 
+// The parse tree's shape is the grammar's (grammar/ppddl.pest): each `expect` below names
+// the child a rule always has. A text that does not match is a syntax error before any tree
+// is read, so none of them is reached by a user's input (the fuzz target
+// fuzz/src/bin/ppddl.rs runs this on millions of inputs).
+#![allow(
+    clippy::expect_used,
+    reason = "the grammar gives every child asked for"
+)]
+
 use super::ast::*;
 use crate::diag::{Diagnostic, FileId};
 use pest::iterators::Pair;

@@ -142,6 +142,7 @@ const DOT_STATES: usize = 2000;
 /// Plans the task of `c` and runs the policy's options in the world for `cfg.rollouts`
 /// rollouts (each with its own stream of the seed), replanning around surprises. `observe`
 /// sees every option run: (rollout, step); `finished` every rollout's end.
+#[expect(clippy::expect_used, reason = "set the line before")]
 pub fn run_in_world<E: Env>(
     env: &E,
     c: &Compiled,

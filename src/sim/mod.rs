@@ -415,6 +415,10 @@ impl Simulator {
     // ---- evaluation ---------------------------------------------------------------------
 
     #[inline(always)]
+    #[expect(
+        clippy::expect_used,
+        reason = "a memo slot is read only when the run has a memo"
+    )]
     fn eval(&self, s: &State, id: ExprId, run: &mut Run) -> f64 {
         if run.memo.is_some() {
             let m = self.memo_of[id as usize];
@@ -425,7 +429,7 @@ impl Simulator {
                     }
                 }
                 let v = self.eval_node(s, id, run);
-                let memo = run.memo.as_deref_mut().unwrap();
+                let memo = run.memo.as_deref_mut().expect("the run has a memo");
                 memo.done |= 1 << m;
                 memo.vals[m as usize] = v;
                 return v;
@@ -617,6 +621,10 @@ impl Simulator {
     /// One step (see the module docs). Returns how the memo may treat the state after: it
     /// may trust the last comparison of the read slots when this step made one and wrote no
     /// slot since.
+    #[expect(
+        clippy::expect_used,
+        reason = "a falling agent is one in a world with gravity"
+    )]
     fn step_memo(&self, s: &mut State, p: usize, rng: &mut Rng) -> memo::Check {
         let w = &self.world;
         let mut run = Run {
@@ -639,7 +647,7 @@ impl Simulator {
         }
         let (dx, mut dy) = (run.dx, run.dy);
         if falling {
-            let (amount, _) = w.gravity.unwrap();
+            let (amount, _) = w.gravity.expect("a world with gravity");
             dy = self.eval(s, amount, &mut run).round() as i32;
         }
         // nothing moves further than across the map in one step

@@ -306,6 +306,10 @@ impl<'a> Ck<'a> {
         }
     }
 
+    #[expect(
+        clippy::expect_used,
+        reason = "a primitive whose reverse is set declares one"
+    )]
     fn run(&mut self, files: &'a [Parsed], synth: &'a [ast::PlaceDecl]) -> Option<World> {
         // ---- pass 1: declarations -------------------------------------------------------
         let mut prim_decls: Vec<(FileId, &'a ast::PrimDecl)> = vec![];
@@ -731,7 +735,10 @@ impl<'a> Ck<'a> {
             if let Some(r) = p.reverse {
                 if primitives[r].reverse != Some(i) {
                     let (f, d) = prim_decls[i];
-                    let rr = d.reverse.as_ref().unwrap();
+                    let rr = d
+                        .reverse
+                        .as_ref()
+                        .expect("a primitive with a reverse declares it");
                     self.diags.push(
                         Diagnostic::warning(
                             "W0501",
@@ -2057,6 +2064,10 @@ impl<'a> Ck<'a> {
         self.field(f, oi, field)
     }
 
+    #[expect(
+        clippy::expect_used,
+        reason = "param() finds a parameter the kind declares"
+    )]
     fn field(&mut self, f: FileId, oi: usize, field: &Ident) -> Val {
         let base = self.objects[oi].base;
         let kd = self.kinds[self.objects[oi].kind].decl;
@@ -2074,7 +2085,9 @@ impl<'a> Ck<'a> {
                 }
                 if kd.params.iter().any(|p| p.name.name == n) {
                     let sp = field.span.clone();
-                    return self.param(oi, n, f, &sp, false).unwrap();
+                    return self
+                        .param(oi, n, f, &sp, false)
+                        .expect("a declared parameter resolves");
                 }
                 let mut names = OBJECT_FIELDS.to_vec();
                 names.extend(kd.states.iter().map(|s| s.name.name.as_str()));
@@ -2243,6 +2256,10 @@ impl<'a> Ck<'a> {
             .collect()
     }
 
+    #[expect(
+        clippy::expect_used,
+        reason = "an assignment's target has at least one name (the grammar)"
+    )]
     fn stmt(&mut self, f: FileId, ctx: Ctx, s: &'a Stmt, w: Where) -> Option<S> {
         match s {
             Stmt::If {
@@ -2259,7 +2276,8 @@ impl<'a> Ck<'a> {
             }
             Stmt::Assign { target, value, .. } => {
                 let v = self.expr(f, ctx, value);
-                let tspan = target[0].span.start..target.last().unwrap().span.end;
+                let tspan =
+                    target[0].span.start..target.last().expect("a target has a name").span.end;
                 // agent.x / agent.y: only at the start
                 if target.len() == 2
                     && target[0].name == "agent"
@@ -2397,8 +2415,12 @@ impl<'a> Ck<'a> {
         }
     }
 
+    #[expect(
+        clippy::expect_used,
+        reason = "an assignment's target has at least one name (the grammar)"
+    )]
     fn assignable(&mut self, f: FileId, ctx: Ctx, target: &[Ident]) -> Option<(u32, Ty)> {
-        let tspan = target[0].span.start..target.last().unwrap().span.end;
+        let tspan = target[0].span.start..target.last().expect("a target has a name").span.end;
         let not_assignable = |ck: &mut Self, why: &str| {
             ck.err(
                 Diagnostic::error(

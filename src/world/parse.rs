@@ -10,6 +10,41 @@ use pest::Parser as _;
 #[grammar = "grammar/tw.pest"]
 struct TwParser;
 
+/// What `grammar/tw.pest` guarantees of a parse tree: the children a rule asks for are
+/// there, in order. A text that does not match the grammar is a syntax error before any tree
+/// is read; a child missing here is a bug in this file or the grammar, not in a user's input
+/// (the fuzz target `fuzz/src/bin/tw.rs` runs this on millions of inputs).
+#[allow(
+    clippy::expect_used,
+    reason = "the grammar gives every child asked for"
+)]
+fn next<'i>(it: &mut impl Iterator<Item = Pair<'i, Rule>>) -> Pair<'i, Rule> {
+    it.next().expect("grammar/tw.pest gives this child")
+}
+
+/// A part of a rule the grammar always gives (a couple's variable, a handler's block, a
+/// legend entry's quoted character), found among its children ([`next`]).
+#[allow(clippy::expect_used, reason = "the grammar gives every part asked for")]
+fn given<T>(x: Option<T>) -> T {
+    x.expect("grammar/tw.pest gives this part")
+}
+
+/// A rule's first child ([`next`]).
+fn first(p: Pair<'_, Rule>) -> Pair<'_, Rule> {
+    next(&mut p.into_inner())
+}
+
+/// A rule's child at `k` ([`next`]).
+#[allow(
+    clippy::expect_used,
+    reason = "the grammar gives every child asked for"
+)]
+fn nth(p: Pair<'_, Rule>, k: usize) -> Pair<'_, Rule> {
+    p.into_inner()
+        .nth(k)
+        .expect("grammar/tw.pest gives this child")
+}
+
 /// Parses one file; on syntax errors, gives each of them (at most 20): after an error, the item
 /// around it (items start at the beginning of a line) is skipped and the parse goes on.
 pub fn parse_all(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
@@ -21,7 +56,10 @@ pub fn parse_all(file: FileId, text: &str) -> Result<File, Vec<Diagnostic>> {
     let mut diags = vec![first];
     let mut work = text.to_string();
     for _ in 0..20 {
-        let pos = diags.last().unwrap().primary().map_or(0, |l| l.span.start);
+        let pos = diags
+            .last()
+            .and_then(|d| d.primary())
+            .map_or(0, |l| l.span.start);
         // the item around the error; an error at an item's first word belongs to the one before
         let a = starts
             .iter()
@@ -109,7 +147,7 @@ pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
         Ok(p) => p,
         Err(e) => return Err(syntax_error(file, text, e, detail(text))),
     };
-    let root = pairs.next().expect("file rule");
+    let root = next(&mut pairs);
     if let Some(sp) = too_long(root.clone()) {
         return Err(Diagnostic::error(
             "E0001",
@@ -317,16 +355,12 @@ fn syntax_error(
     let pos = pos.min(text.len());
     // The span: the word (or character) at the position.
     let rest = &text[pos..];
-    let len = if rest.is_empty() {
-        0
-    } else {
-        let first = rest.chars().next().unwrap();
-        if first.is_alphanumeric() || first == '_' {
-            rest.find(|c: char| !(c.is_alphanumeric() || c == '_'))
-                .unwrap_or(rest.len())
-        } else {
-            first.len_utf8()
-        }
+    let len = match rest.chars().next() {
+        None => 0,
+        Some(first) if first.is_alphanumeric() || first == '_' => rest
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len()),
+        Some(first) => first.len_utf8(),
     };
     let found = if rest.is_empty() {
         "the end of the file".to_string()
@@ -418,10 +452,10 @@ fn ident(p: Pair<Rule>) -> Ident {
 fn item(p: Pair<Rule>) -> Item {
     let sp = span(&p);
     match p.as_rule() {
-        Rule::use_decl => Item::Use(ident(p.into_inner().next().unwrap())),
+        Rule::use_decl => Item::Use(ident(first(p))),
         Rule::tile_decl => {
             let mut it = p.into_inner();
-            let name = ident(it.next().unwrap());
+            let name = ident(next(&mut it));
             let (mut solid, mut empty) = (false, false);
             if let Some(body) = it.next() {
                 for f in body.into_inner() {
@@ -435,7 +469,7 @@ fn item(p: Pair<Rule>) -> Item {
         }
         Rule::kind_decl => {
             let mut it = p.into_inner();
-            let name = ident(it.next().unwrap());
+            let name = ident(next(&mut it));
             let mut k = KindDecl {
                 name,
                 states: vec![],
@@ -450,8 +484,8 @@ fn item(p: Pair<Rule>) -> Item {
                 match ki.as_rule() {
                     Rule::state_decl => k.states.push(var_decl(ki)),
                     Rule::param_decl => k.params.push(var_decl(ki)),
-                    Rule::radius_decl => k.radius = Some(expr(ki.into_inner().nth(1).unwrap())),
-                    Rule::solid_decl => k.solid = Some(expr(ki.into_inner().nth(2).unwrap())),
+                    Rule::radius_decl => k.radius = Some(expr(nth(ki, 1))),
+                    Rule::solid_decl => k.solid = Some(expr(nth(ki, 2))),
                     Rule::let_decl => k.lets.push(let_decl(ki)),
                     Rule::on_decl => k.handlers.push(handler(ki)),
                     r => unreachable!("kind item {r:?}"),
@@ -461,7 +495,7 @@ fn item(p: Pair<Rule>) -> Item {
         }
         Rule::prim_decl => {
             let mut it = p.into_inner();
-            let name = ident(it.next().unwrap());
+            let name = ident(next(&mut it));
             let mut pd = PrimDecl {
                 name,
                 reverse: None,
@@ -472,14 +506,10 @@ fn item(p: Pair<Rule>) -> Item {
             };
             for x in it {
                 match x.as_rule() {
-                    Rule::reverse_clause => {
-                        pd.reverse = Some(ident(x.into_inner().nth(1).unwrap()))
-                    }
+                    Rule::reverse_clause => pd.reverse = Some(ident(nth(x, 1))),
                     Rule::kw_once => pd.once = true,
-                    Rule::available_clause => {
-                        pd.available.push(expr(x.into_inner().nth(1).unwrap()))
-                    }
-                    Rule::effect_clause => pd.effect.push(block(x.into_inner().nth(1).unwrap())),
+                    Rule::available_clause => pd.available.push(expr(nth(x, 1))),
+                    Rule::effect_clause => pd.effect.push(block(nth(x, 1))),
                     r => unreachable!("primitive item {r:?}"),
                 }
             }
@@ -497,18 +527,18 @@ fn item(p: Pair<Rule>) -> Item {
             for x in p.into_inner() {
                 match x.as_rule() {
                     Rule::cell_decl => {
-                        let n = x.into_inner().nth(1).unwrap();
+                        let n = nth(x, 1);
                         m.cell = Some((n.as_str().parse().unwrap_or(0.0), span(&n)));
                     }
                     Rule::legend_decl => {
                         for e in x.into_inner().skip(1) {
                             let mut it = e.into_inner();
-                            let c = it.next().unwrap();
-                            let ch = c.as_str()[1..].chars().next().unwrap();
+                            let c = next(&mut it);
+                            let ch = given(c.as_str()[1..].chars().next());
                             m.legend.push(LegendEntry {
                                 ch,
                                 ch_span: span(&c),
-                                tile: ident(it.next().unwrap()),
+                                tile: ident(next(&mut it)),
                             });
                         }
                     }
@@ -536,8 +566,8 @@ fn item(p: Pair<Rule>) -> Item {
                     Rule::size_decl => {
                         let xs = span(&x);
                         let mut it = x.into_inner().skip(1);
-                        let w = it.next().unwrap().as_str().parse().unwrap_or(0.0);
-                        let h = it.next().unwrap().as_str().parse().unwrap_or(0.0);
+                        let w = next(&mut it).as_str().parse().unwrap_or(0.0);
+                        let h = next(&mut it).as_str().parse().unwrap_or(0.0);
                         a.size = Some((w, h, xs));
                     }
                     _ => a.vars.push(var_decl(x)),
@@ -547,18 +577,18 @@ fn item(p: Pair<Rule>) -> Item {
         }
         Rule::place_decl => {
             let mut it = p.into_inner();
-            let name = ident(it.next().unwrap());
-            let kind = ident(it.next().unwrap());
+            let name = ident(next(&mut it));
+            let kind = ident(next(&mut it));
             it.next(); // at
-            let c = it.next().unwrap();
-            let r = it.next().unwrap();
+            let c = next(&mut it);
+            let r = next(&mut it);
             let num = |p: &Pair<Rule>| p.as_str().parse::<i64>().unwrap_or(i64::MAX);
             let mut inits = vec![];
             if let Some(b) = it.next() {
                 for i in b.into_inner() {
                     let mut ii = i.into_inner();
-                    let n = ident(ii.next().unwrap());
-                    inits.push((n, expr(ii.next().unwrap())));
+                    let n = ident(next(&mut ii));
+                    inits.push((n, expr(next(&mut ii))));
                 }
             }
             Item::Place(PlaceDecl {
@@ -574,14 +604,14 @@ fn item(p: Pair<Rule>) -> Item {
             let mut it = p.into_inner();
             let mut source_not = None;
             let mut source = None;
-            for x in it.next().unwrap().into_inner() {
+            for x in next(&mut it).into_inner() {
                 match x.as_rule() {
                     Rule::not_op => source_not = Some(span(&x)),
                     _ => source = Some(var_path(x)),
                 }
             }
-            let arrow = it.next().unwrap();
-            let one_way = arrow.clone().into_inner().next().unwrap().as_rule() == Rule::one_way;
+            let arrow = next(&mut it);
+            let one_way = first(arrow.clone()).as_rule() == Rule::one_way;
             let arrow = span(&arrow);
             let targets = it
                 .map(|t| {
@@ -593,11 +623,11 @@ fn item(p: Pair<Rule>) -> Item {
                             _ => path = Some(var_path(x)),
                         }
                     }
-                    (neg, path.unwrap())
+                    (neg, given(path))
                 })
                 .collect();
             Item::Couple(CoupleDecl {
-                source: source.unwrap(),
+                source: given(source),
                 source_not,
                 one_way,
                 arrow,
@@ -606,44 +636,44 @@ fn item(p: Pair<Rule>) -> Item {
         }
         Rule::set_decl => {
             let mut it = p.into_inner();
-            let path = var_path(it.next().unwrap());
+            let path = var_path(next(&mut it));
             Item::Set(SetDecl {
                 path,
-                value: expr(it.next().unwrap()),
+                value: expr(next(&mut it)),
             })
         }
-        Rule::start_decl => Item::Start(block(p.into_inner().next().unwrap())),
-        Rule::goal_decl => Item::Goal(expr(p.into_inner().next().unwrap())),
+        Rule::start_decl => Item::Start(block(first(p))),
+        Rule::goal_decl => Item::Goal(expr(first(p))),
         Rule::observe_decl => Item::Observe(ObserveDecl {
             entries: p
                 .into_inner()
                 .map(|e| {
                     let mut it = e.into_inner();
-                    let n = ident(it.next().unwrap());
-                    (n, expr(it.next().unwrap()))
+                    let n = ident(next(&mut it));
+                    (n, expr(next(&mut it)))
                 })
                 .collect(),
             span: sp,
         }),
         Rule::gravity_decl => {
             let mut it = p.into_inner();
-            let amount = expr(it.next().unwrap());
+            let amount = expr(next(&mut it));
             it.next();
             Item::Gravity(GravityDecl {
                 amount,
-                when: expr(it.next().unwrap()),
+                when: expr(next(&mut it)),
                 span: sp,
             })
         }
-        Rule::every_decl => Item::Every(block(p.into_inner().nth(1).unwrap())),
+        Rule::every_decl => Item::Every(block(nth(p, 1))),
         r => unreachable!("item {r:?}"),
     }
 }
 
 fn var_decl(p: Pair<Rule>) -> VarDecl {
     let mut it = p.into_inner().skip(1);
-    let name = ident(it.next().unwrap());
-    let ty = ident(it.next().unwrap().into_inner().next().unwrap());
+    let name = ident(next(&mut it));
+    let ty = ident(first(next(&mut it)));
     VarDecl {
         name,
         ty,
@@ -654,16 +684,16 @@ fn var_decl(p: Pair<Rule>) -> VarDecl {
 fn let_decl(p: Pair<Rule>) -> LetDecl {
     let mut it = p.into_inner();
     LetDecl {
-        name: ident(it.next().unwrap()),
-        value: expr(it.next().unwrap()),
+        name: ident(next(&mut it)),
+        value: expr(next(&mut it)),
     }
 }
 
 fn var_path(p: Pair<Rule>) -> VarPath {
     let mut it = p.into_inner();
     VarPath {
-        object: ident(it.next().unwrap()),
-        field: ident(it.next().unwrap()),
+        object: ident(next(&mut it)),
+        field: ident(next(&mut it)),
     }
 }
 
@@ -675,11 +705,11 @@ fn handler(p: Pair<Rule>) -> Handler {
         match x.as_rule() {
             Rule::kw_on | Rule::kw_when => {}
             Rule::event => {
-                let e = x.into_inner().next().unwrap();
+                let e = first(x);
                 events.push(match e.as_rule() {
                     Rule::kw_init => Event::Init(span(&e)),
                     Rule::kw_interact => Event::Interact(span(&e)),
-                    _ => Event::Change(ident(e.into_inner().nth(1).unwrap())),
+                    _ => Event::Change(ident(nth(e, 1))),
                 });
             }
             Rule::expr => guard = Some(expr(x)),
@@ -690,7 +720,7 @@ fn handler(p: Pair<Rule>) -> Handler {
     Handler {
         events,
         guard,
-        body: body.unwrap(),
+        body: given(body),
     }
 }
 
@@ -707,8 +737,8 @@ fn stmt(p: Pair<Rule>) -> Stmt {
     match p.as_rule() {
         Rule::if_stmt => {
             let mut it = p.into_inner();
-            let cond = expr(it.next().unwrap());
-            let then = block(it.next().unwrap());
+            let cond = expr(next(&mut it));
+            let then = block(next(&mut it));
             let els = it.next().map(|e| match e.as_rule() {
                 Rule::block => block(e),
                 _ => {
@@ -728,18 +758,18 @@ fn stmt(p: Pair<Rule>) -> Stmt {
         }
         Rule::assign_stmt => {
             let mut it = p.into_inner();
-            let target = it.next().unwrap().into_inner().map(ident).collect();
+            let target = next(&mut it).into_inner().map(ident).collect();
 
             Stmt::Assign {
                 target,
-                value: expr(it.next().unwrap()),
+                value: expr(next(&mut it)),
                 span: sp,
             }
         }
         Rule::call_stmt => {
-            let c = p.into_inner().next().unwrap();
+            let c = first(p);
             let mut it = c.into_inner();
-            let name = ident(it.next().unwrap());
+            let name = ident(next(&mut it));
             Stmt::Call {
                 name,
                 args: it.map(expr).collect(),
@@ -817,14 +847,14 @@ fn primary(p: Pair<Rule>) -> Expr {
         Rule::path => ExprKind::Path(p.into_inner().map(ident).collect()),
         Rule::call => {
             let mut it = p.into_inner();
-            let name = ident(it.next().unwrap());
+            let name = ident(next(&mut it));
             ExprKind::Call(name, it.map(expr).collect())
         }
         Rule::if_expr => {
             let mut it = p.into_inner();
-            let c = expr(it.next().unwrap());
-            let a = expr(it.next().unwrap());
-            let e = it.next().unwrap();
+            let c = expr(next(&mut it));
+            let a = expr(next(&mut it));
+            let e = next(&mut it);
             let b = if e.as_rule() == Rule::if_expr {
                 primary(e)
             } else {
