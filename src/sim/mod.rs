@@ -958,18 +958,24 @@ fn draw_uniform(run: &mut Run, lo: f64, hi: f64) -> f64 {
 /// Rounds half away from zero, like `f64::round`, without a library call.
 #[inline]
 fn round(x: f64) -> f64 {
-    if x.is_nan() || x.abs() >= 4.0e15 {
+    // From 2^52 up every f64 is an integer (it was 4e15, which left the halves between it and
+    // 2^52 unrounded: round(4503599627370495.5) gave itself where `f64::round`, the checker's
+    // folding, gives 4503599627370496; the evaluators' agreement test found it).
+    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
         return x;
     }
     let t = x as i64 as f64;
     let d = x - t;
-    if d >= 0.5 {
+    let r = if d >= 0.5 {
         t + 1.0
     } else if d <= -0.5 {
         t - 1.0
     } else {
         t
-    }
+    };
+    // The sign of x, as `f64::round` keeps it: -0.3 rounds to -0, not 0 (1 / round(-0.3)
+    // is -inf in the checker's folding).
+    r.copysign(x)
 }
 
 struct Partial {

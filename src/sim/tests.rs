@@ -538,3 +538,107 @@ fn the_goal_names_what_observe_leaves_out() {
     );
     assert!(sim.goal_unobserved().is_empty());
 }
+
+/// A random closed expression (no state, no chance) appended to `exprs`: constants that
+/// are edge cases of the operations (signed zeros, halves, infinities, NaN, the largest
+/// non-integers), under every operator and function the IR has for them.
+fn closed_expr(exprs: &mut Vec<E>, depth: u32, rng: &mut Rng) -> ExprId {
+    const EDGES: [f64; 16] = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        0.5,
+        -0.5,
+        2.5,
+        -2.5,
+        0.49999999999999994,
+        4.0e15 + 0.5,
+        -4.0e15 - 0.5,
+        4503599627370495.5,
+        1e300,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+    ];
+    let pick = |rng: &mut Rng, n: u64| crate::rng::below(rng, n) as usize;
+    let e = if depth == 0 || pick(rng, 4) == 0 {
+        E::Const(EDGES[pick(rng, EDGES.len() as u64)])
+    } else {
+        let ops = [
+            BinOp::Or,
+            BinOp::And,
+            BinOp::Eq,
+            BinOp::Ne,
+            BinOp::Lt,
+            BinOp::Le,
+            BinOp::Gt,
+            BinOp::Ge,
+            BinOp::Add,
+            BinOp::Sub,
+            BinOp::Mul,
+            BinOp::Div,
+        ];
+        match pick(rng, 6) {
+            0 => E::Not(closed_expr(exprs, depth - 1, rng)),
+            1 => E::Neg(closed_expr(exprs, depth - 1, rng)),
+            2 => {
+                let op = ops[pick(rng, ops.len() as u64)];
+                let a = closed_expr(exprs, depth - 1, rng);
+                // A constant right operand half the time: the simulator's peephole form.
+                let b = if pick(rng, 2) == 0 {
+                    closed_expr(exprs, 0, rng)
+                } else {
+                    closed_expr(exprs, depth - 1, rng)
+                };
+                E::Bin(op, a, b)
+            }
+            3 => E::If(
+                closed_expr(exprs, depth - 1, rng),
+                closed_expr(exprs, depth - 1, rng),
+                closed_expr(exprs, depth - 1, rng),
+            ),
+            4 => E::F1(
+                [Fn1::Round, Fn1::Floor, Fn1::Abs][pick(rng, 3)],
+                closed_expr(exprs, depth - 1, rng),
+            ),
+            _ => E::F2(
+                [Fn2::Min, Fn2::Max][pick(rng, 2)],
+                closed_expr(exprs, depth - 1, rng),
+                closed_expr(exprs, depth - 1, rng),
+            ),
+        }
+    };
+    exprs.push(e);
+    (exprs.len() - 1) as ExprId
+}
+
+/// The IR's three evaluators agree on closed expressions, bit for bit (NaN as NaN): the
+/// checker's constant folding (`world::check::fold`, which decides what a `let` is), the
+/// simulator's (`eval_node`, on its peephole-rewritten nodes) and the partial evaluator of
+/// the observation's inversion (`eval_partial`, everything known).
+#[test]
+fn fold_eval_node_and_eval_partial_agree_on_closed_expressions() {
+    let base = world(ROOM, "", (2, 2)).world.clone();
+    let mut rng = seeded(2026);
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    for trial in 0..3000 {
+        let mut w = base.clone();
+        let root = closed_expr(&mut w.exprs, 4, &mut rng);
+        let folded = crate::world::check::fold(&w.exprs, root).expect("closed");
+        let sim = Simulator::new(w);
+        let s = sim.reset(&mut seeded(1));
+        let run = sim.eval_node(&s, root, &mut Run::pure());
+        let known = Partial {
+            x: Some(f64::from(s.x)),
+            y: Some(f64::from(s.y)),
+            slots: s.slots.iter().map(|&v| Some(v)).collect(),
+        };
+        let partial = sim.eval_partial(&known, root).expect("closed");
+        assert!(
+            same(folded, run) && same(partial, run),
+            "trial {trial}: fold {folded}, eval_node {run}, eval_partial {partial} on {:?}",
+            &sim.world.exprs[base.exprs.len()..]
+        );
+    }
+}
