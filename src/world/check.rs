@@ -2,7 +2,7 @@
 //! [World IR](super::ir). Every error of every file is collected; none stops the others.
 
 use super::ast::{self, BinOp, Event, ExprKind, Ident, Item, Span, Stmt, UnOp};
-use super::ir::{self, loc, slot, Fn1, Fn2, Object, Primitive, Tile, World, E, S};
+use super::ir::{self, slot, Fn1, Fn2, Object, Primitive, Tile, World, E, S};
 use crate::diag::{did_you_mean, Diagnostic, FileId};
 use std::collections::HashMap;
 
@@ -1228,7 +1228,7 @@ impl<'a> Ck<'a> {
         }
         // parameters: checked (and required) for every placement
         for p in &kd.params {
-            let _ = self.param(oi, &p.name.name, wf, &p.name.span.clone(), report_params);
+            let _ = self.param(oi, &p.name.name, report_params);
         }
         let radius = kd.radius.as_ref().map(|e| {
             let v = self.expr(kf, ctx, e);
@@ -1576,14 +1576,7 @@ impl<'a> Ck<'a> {
 
     /// The value of parameter `name` of object `oi`: given at the placement, set by the world
     /// for the kind, or the kind's default.
-    fn param(
-        &mut self,
-        oi: usize,
-        name: &str,
-        uf: FileId,
-        use_span: &Span,
-        report: bool,
-    ) -> Option<Val> {
+    fn param(&mut self, oi: usize, name: &str, report: bool) -> Option<Val> {
         if let Some(v) = self.param_cache.get(&(oi, name.to_string())) {
             return Some(*v);
         }
@@ -1607,7 +1600,6 @@ impl<'a> Ck<'a> {
             v
         } else {
             if report {
-                let _ = (uf, use_span);
                 self.err(
                     Diagnostic::error(
                         "E0352",
@@ -2084,9 +2076,8 @@ impl<'a> Ck<'a> {
                     return Val { id, ty, obj: 0 };
                 }
                 if kd.params.iter().any(|p| p.name.name == n) {
-                    let sp = field.span.clone();
                     return self
-                        .param(oi, n, f, &sp, false)
+                        .param(oi, n, false)
                         .expect("a declared parameter resolves");
                 }
                 let mut names = OBJECT_FIELDS.to_vec();
@@ -2627,11 +2618,6 @@ fn item_span(it: &Item) -> Span {
         Item::Gravity(g) => g.span.clone(),
         Item::Every(b) => b.span.clone(),
     }
-}
-
-#[allow(dead_code)]
-fn _locs() -> [f64; 3] {
-    [loc::MAP, loc::BAG, loc::GONE]
 }
 
 /// `object.field` as written.
