@@ -19,13 +19,17 @@ pub struct SourceMap {
     files: Vec<SourceFile>,
 }
 
+/// One file of a [`SourceMap`].
 #[derive(Debug, Clone)]
 pub struct SourceFile {
+    /// The name diagnostics show for it.
     pub name: String,
+    /// Its whole text.
     pub text: String,
 }
 
 impl SourceMap {
+    /// An empty map.
     pub fn new() -> Self {
         Self::default()
     }
@@ -39,22 +43,27 @@ impl SourceMap {
         self.files.len() - 1
     }
 
+    /// The file of this id.
     pub fn get(&self, id: FileId) -> &SourceFile {
         &self.files[id]
     }
 
+    /// The name of the file of this id.
     pub fn name(&self, id: FileId) -> &str {
         &self.files[id].name
     }
 
+    /// The text of the file of this id.
     pub fn text(&self, id: FileId) -> &str {
         &self.files[id].text
     }
 
+    /// How many files the map holds.
     pub fn len(&self) -> usize {
         self.files.len()
     }
 
+    /// Whether the map holds no file.
     pub fn is_empty(&self) -> bool {
         self.files.is_empty()
     }
@@ -74,14 +83,19 @@ impl SourceMap {
     }
 }
 
+/// How serious a diagnostic is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Level {
+    /// A fault: the input cannot be used.
     Error,
+    /// Likely a mistake, but the input can be used (`--deny-warnings` makes it an error).
     Warning,
+    /// Information, not a fault.
     Note,
 }
 
 impl Level {
+    /// The level's name as rendered: `error`, `warning`, `note`.
     pub fn as_str(self) -> &'static str {
         match self {
             Level::Error => "error",
@@ -94,8 +108,11 @@ impl Level {
 /// A place in a file, with what to say about it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Label {
+    /// The file.
     pub file: FileId,
+    /// The byte range in the file's text.
     pub span: Range<usize>,
+    /// What to say about it.
     pub message: String,
     /// The primary label is the fault itself; secondary labels give context.
     pub primary: bool,
@@ -104,15 +121,22 @@ pub struct Label {
 /// One finding of a pass: level, a stable code (`E0101`, `W0003`), a message, where, and help.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Diagnostic {
+    /// How serious it is.
     pub level: Level,
+    /// The stable code, one meaning across the tool (`tsc explain CODE` describes it).
     pub code: String,
+    /// The headline.
     pub message: String,
+    /// The places it points at.
     pub labels: Vec<Label>,
+    /// How to fix it, rendered as `help: …` after the notes.
     pub help: Option<String>,
+    /// Further remarks, rendered after the labels.
     pub notes: Vec<String>,
 }
 
 impl Diagnostic {
+    /// A diagnostic without labels, help or notes.
     pub fn new(level: Level, code: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             level,
@@ -124,10 +148,12 @@ impl Diagnostic {
         }
     }
 
+    /// An error without labels, help or notes.
     pub fn error(code: impl Into<String>, message: impl Into<String>) -> Self {
         Self::new(Level::Error, code, message)
     }
 
+    /// A warning without labels, help or notes.
     pub fn warning(code: impl Into<String>, message: impl Into<String>) -> Self {
         Self::new(Level::Warning, code, message)
     }
@@ -154,16 +180,19 @@ impl Diagnostic {
         self
     }
 
+    /// Sets the help (replacing any before).
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
         self
     }
 
+    /// Adds a note.
     pub fn with_note(mut self, note: impl Into<String>) -> Self {
         self.notes.push(note.into());
         self
     }
 
+    /// Whether its level is [`Level::Error`].
     pub fn is_error(&self) -> bool {
         self.level == Level::Error
     }

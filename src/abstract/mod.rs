@@ -37,11 +37,17 @@ use symbol::{SymbolParams, Symbols};
 /// Settings of every stage.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Params {
+    /// Stage 1: partitions.
     pub partition: PartitionParams,
+    /// Stage 2: preconditions.
     pub classifier: ClassifierParams,
+    /// Stage 3: effect densities (also the symbols' densities).
     pub density: DensityParams,
+    /// Stage 4: symbols.
     pub symbol: SymbolParams,
+    /// Stage 5: operators.
     pub operator: OperatorParams,
+    /// Stage 6: the goal.
     pub goal: GoalParams,
     /// Worker threads for the per-partition stages (0: as many as the machine has).
     pub threads: usize,
@@ -50,30 +56,43 @@ pub struct Params {
 /// Wall time of one stage.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageTime {
+    /// The stage's name: `partition`, `preconditions`, `effects`, `symbols`, `operators`,
+    /// `init and goal` (and, for a whole compile, `discover`, `explore`, `emit`).
     pub stage: &'static str,
+    /// Its wall time, in seconds.
     pub seconds: f64,
 }
 
 /// Everything the pass learned.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
+    /// Names of the state variables, in order (the experience's).
     pub variables: Vec<String>,
+    /// Labels of the options, in order (the experience's).
     pub options: Vec<String>,
+    /// Stage 1: the options' transitions in partitions.
     pub partitioning: Partitioning,
     /// Per partition.
     pub preconditions: Vec<Precondition>,
     /// Per partition, per outcome: the density of the next state over the outcome's mask
     /// (`None` for a no-change outcome).
     pub effects: Vec<Vec<Option<Density>>>,
+    /// The factors: the state variables grouped by the outcomes that change them.
     pub factors: Vec<Factor>,
+    /// The symbols over the factors.
     pub symbols: Symbols,
+    /// The operators, in partition order (one option's operators on the same symbols merged
+    /// when [`OperatorParams::merge`]).
     pub operators: Vec<Operator>,
+    /// The start symbols (one per factor), in increasing order.
     pub init: Vec<usize>,
+    /// The goal symbols; `None` when no combination of symbols reaches the goal.
     pub goal: Option<Goal>,
     /// Where the goal test asked a classifier learned from the experience
     /// ([`pipeline::goal_from_data`]): the variables it reads and its cross-validated
     /// accuracy.
     pub goal_from_data: Option<(Vec<usize>, f64)>,
+    /// Wall time of each stage, in order.
     pub timings: Vec<StageTime>,
 }
 

@@ -31,10 +31,14 @@ use super::symbol::Symbols;
 use crate::explore::Experience;
 use crate::rng::Rng;
 
+/// Settings of the operator stage.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OperatorParams {
+    /// Draws per combination of symbols, whose accepted share is its applicability.
     pub samples: usize,
+    /// A combination whose applicability exceeds this is an operator.
     pub threshold: f64,
+    /// An operator whose applicability is below this gets a failure outcome with the rest.
     pub certain: f64,
     /// Bandwidths by which a symbol's support is widened for the candidate test.
     pub support_bandwidths: f64,
@@ -42,7 +46,7 @@ pub struct OperatorParams {
     /// the order of the partition's transitions).
     pub max_combinations: usize,
     /// Whether a state the SVM rejects may be accepted on the nearest evidence
-    /// ([`Evidence`]). Off by default: with `merge`, it brought the hunts' spread-start
+    /// (`Evidence`). Off by default: with `merge`, it brought the hunts' spread-start
     /// worlds to the world's success (mean gap 0.135 to 0.012 on the five worst) but moved
     /// the stock map's seeds 3 and 5 from 50 to 43 of 50 rollouts (measured at `d8099df`,
     /// where both were on; README, section Compiling a world).
@@ -66,10 +70,17 @@ impl Default for OperatorParams {
     }
 }
 
+/// One outcome of an [`Operator`]. Symbols are indices into [`Symbols::symbols`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct OpOutcome {
+    /// Its probability (the partition's outcome's, scaled by the applicability when that is
+    /// below [`OperatorParams::certain`]).
     pub probability: f64,
+    /// The symbols it makes true, but for those the precondition requires.
     pub add: Vec<usize>,
+    /// The symbols it makes false, in increasing order: on each factor the outcome changes,
+    /// the required symbol it does not add, or (a factor the precondition does not read)
+    /// every symbol of the factor it does not add.
     pub delete: Vec<usize>,
     /// The mean reward of the option's executions with this outcome (0 for failure).
     pub reward: f64,
@@ -79,8 +90,12 @@ pub struct OpOutcome {
     pub source: Option<usize>,
 }
 
+/// An action of the learned domain: a partition of an option, on one combination of
+/// symbols.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Operator {
+    /// Its partition: index into
+    /// [`Partitioning::partitions`](super::partition::Partitioning::partitions).
     pub partition: usize,
     /// Its rank among the partition's operators.
     pub index: usize,
@@ -88,6 +103,8 @@ pub struct Operator {
     pub precondition: Vec<usize>,
     /// P(the state drawn from the precondition's symbols is in the initiation set).
     pub applicability: f64,
+    /// Its outcomes: one per distinct change of the partition's outcomes, then the failure
+    /// outcome, if any.
     pub outcomes: Vec<OpOutcome>,
 }
 

@@ -15,16 +15,21 @@ use crate::explore::{Experience, ExploreConfig, MAX_OPTIONS};
 use crate::sim::Env;
 use std::time::Instant;
 
+/// Settings of a whole compile.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CompileConfig {
+    /// Option discovery.
     pub discover: DiscoverConfig,
+    /// Exploration's budget and rules (per batch).
     pub explore: ExploreConfig,
     /// Batches of `explore`'s budget at most, while no run reaches the goal
     /// ([`crate::explore::explore_until_goal`]).
     pub explore_batches: usize,
     /// How exploration chooses its options ([`Strategy`]).
     pub strategy: Strategy,
+    /// The abstraction's stages.
     pub params: Params,
+    /// How symbols and operators are named.
     pub style: Style,
 }
 
@@ -71,8 +76,10 @@ impl Default for CompileConfig {
     }
 }
 
+/// What a compile gives.
 #[derive(Debug, Clone)]
 pub struct Compiled {
+    /// The options, discovered or read back from the given experience.
     pub options: Vec<Opt>,
     /// The experience learned from, in the world's units.
     pub experience: Experience,
@@ -80,7 +87,9 @@ pub struct Compiled {
     pub model: Model,
     /// How the world's observed values map to the model's ([`super::scale`]).
     pub scale: Scale,
+    /// The names of the symbols and operators.
     pub names: Names,
+    /// The PPDDL domain and problem, as text and as ASTs.
     pub emitted: Emitted,
     /// Every stage, discovery and exploration included (0 when the experience was given).
     pub timings: Vec<StageTime>,
@@ -91,6 +100,7 @@ pub struct Compiled {
 /// Why no goal was found: what the experience says of the world's goal.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct GoalEvidence {
+    /// Option runs in the experience.
     pub transitions: usize,
     /// Option runs that ended where the world's goal holds (the simulator's own test).
     pub reached: usize,
@@ -107,6 +117,8 @@ pub struct GoalEvidence {
 }
 
 impl GoalEvidence {
+    /// What `exp` says of the goal; `goal_of` evaluates it on an observed vector (`None`:
+    /// undecided). `unobserved` is left empty.
     pub fn of(exp: &Experience, goal_of: &dyn Fn(&[f64]) -> Option<bool>) -> GoalEvidence {
         let mut e = GoalEvidence {
             transitions: exp.transitions.len(),
@@ -147,7 +159,7 @@ const GOAL_FROM_DATA_ACCURACY: f64 = 0.99;
 /// exploration reached it; then a precondition classifier (its variable selection, SVM and
 /// cross-validation) is fitted on the observed states after every run, the goal's and the
 /// others, and kept if its cross-validated accuracy (balanced) is at least
-/// [`GOAL_FROM_DATA_ACCURACY`]: the goal is then a function of what the agent sees, and the
+/// `GOAL_FROM_DATA_ACCURACY` (0.99): the goal is then a function of what the agent sees, and the
 /// goal test asks the classifier where the vector alone does not decide it. Otherwise, and
 /// for every world whose goal the vector decides, `None`: nothing changes.
 pub fn goal_from_data(
@@ -177,9 +189,12 @@ pub fn goal_from_data(
     (c.cv_score >= GOAL_FROM_DATA_ACCURACY && !c.variables.is_empty()).then_some(c)
 }
 
+/// Why a compile gave no domain.
 #[derive(Debug, Clone)]
 pub enum CompileError {
+    /// Discovery found no options.
     NoOptions,
+    /// Discovery found more options than an experience holds ([`MAX_OPTIONS`]): how many.
     TooManyOptions(usize),
     /// The experience's options are not the world's.
     Options(String),

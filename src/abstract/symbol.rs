@@ -15,9 +15,12 @@ use super::effect::{Density, DensityParams};
 use super::factor::Factor;
 use crate::rng::Rng;
 
+/// Settings of the symbol stage: when two distributions on one factor match.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SymbolParams {
+    /// The largest difference of the means on any variable (the reference's 0.1).
     pub mean_tolerance: f64,
+    /// The smallest overlap of the supports on every variable, as a share of their union.
     pub min_overlap: f64,
 }
 
@@ -35,26 +38,38 @@ impl Default for SymbolParams {
 pub enum Origin {
     /// Outcome `outcome` of partition `partition`.
     Effect {
+        /// Index into [`Partitioning::partitions`](super::partition::Partitioning::partitions).
         partition: usize,
+        /// Index into the partition's outcomes.
         outcome: usize,
     },
+    /// The episodes' start states, projected onto the factor.
     Start,
 }
 
+/// A distribution over the variables of one factor: a proposition of the learned domain.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Symbol {
+    /// Its factor: index into the factors the symbols were built on
+    /// ([`Model::factors`](super::Model::factors)).
     pub factor: usize,
+    /// The distribution, over the factor's variables (pooled from every merged origin).
     pub density: Density,
+    /// The effects and the start it stands for, in the order they were merged into it.
     pub origins: Vec<Origin>,
 }
 
+/// The symbols of every factor, and which of them each outcome and the start make true.
+/// A symbol's id is its index in `symbols`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Symbols {
+    /// Every symbol, by id.
     pub symbols: Vec<Symbol>,
     /// Per partition, per outcome: the symbols it makes true (one per factor it changes,
     /// in factor order; empty for a no-change outcome).
     pub effects: Vec<Vec<Vec<usize>>>,
-    /// Per factor: the symbol of the start distribution.
+    /// Per factor: the symbol of the start distribution (`usize::MAX` when there are no
+    /// start states).
     pub start: Vec<usize>,
     /// Per factor: its symbols, in increasing order.
     pub by_factor: Vec<Vec<usize>>,

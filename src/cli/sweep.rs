@@ -116,6 +116,7 @@ pub fn parse_seeds(spec: &str) -> Result<Seeds, String> {
 /// What one job gave.
 #[derive(Debug, Clone)]
 pub enum Outcome {
+    /// It compiled and ran.
     Ran(Ran),
     /// The compile (or the model's grounding) failed: the message.
     Failed(String),
@@ -124,17 +125,29 @@ pub enum Outcome {
 /// A job that ran: the model kept and its run in the world.
 #[derive(Debug, Clone)]
 pub struct Ran {
+    /// Rollouts of the final run that reached the world's goal.
     pub successes: usize,
+    /// Rollouts of the final run.
     pub rollouts: usize,
+    /// The model's goal probability (the final run's first search).
     pub goal_probability: f64,
+    /// Whether `goal_probability` is exact (else estimated from simulated rounds).
     pub exact: bool,
+    /// The model's policy reaches the goal with positive probability.
     pub solved: bool,
+    /// Actions of the plan of the most likely successful run.
     pub plan_length: usize,
+    /// Operators of the model kept.
     pub operators: usize,
+    /// Options run per rollout of the final run, on average.
     pub mean_options: f64,
+    /// The refinement rounds, in order.
     pub rounds: Vec<Round>,
+    /// Wall-clock seconds of the compile and the refinement rounds.
     pub compile_s: f64,
+    /// Wall-clock seconds of the final run's first search.
     pub plan_s: f64,
+    /// Wall-clock seconds of the final run's rollouts.
     pub run_s: f64,
     /// A search stopped on its time cap before its work was done: the row depends on the
     /// machine's speed and load ([`crate::refine::WorldRun::time_capped`]).
@@ -145,6 +158,7 @@ pub struct Ran {
 }
 
 impl Ran {
+    /// The final run's world success rate (0 without rollouts).
     pub fn success(&self) -> f64 {
         if self.rollouts == 0 {
             0.0
@@ -152,6 +166,7 @@ impl Ran {
             self.successes as f64 / self.rollouts as f64
         }
     }
+    /// How far the model's goal probability is from the world's success rate.
     pub fn gap(&self) -> f64 {
         (self.goal_probability - self.success()).abs()
     }
@@ -257,17 +272,25 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 /// The summary of some rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
+    /// Rows summarised (one per world and seed).
     pub seeds: usize,
+    /// Rows that ran.
     pub ran: usize,
+    /// Rows that failed.
     pub failures: usize,
+    /// The lowest world success of the rows that ran (None: none ran).
     pub min_success: Option<f64>,
+    /// The mean world success of the rows that ran (None: none ran).
     pub mean_success: Option<f64>,
+    /// The mean [`Ran::gap`] of the rows that ran (None: none ran).
     pub mean_gap: Option<f64>,
+    /// Rows that ran with a world success of at least 0.95.
     pub reliable: usize,
     /// Rows whose planning stopped on the time cap ([`Ran::time_capped`]).
     pub time_capped: usize,
 }
 
+/// The summary of `outcomes`.
 pub fn summarise<'a>(outcomes: impl IntoIterator<Item = &'a Outcome>) -> Summary {
     let mut s = Summary {
         seeds: 0,
@@ -372,6 +395,7 @@ fn first_line(s: &str) -> &str {
     clippy::expect_used,
     reason = "a thread that cannot start is a fatal resource error"
 )]
+/// Runs `tsc sweep`; returns the exit code (0 when every job ran).
 pub fn run(args: Args) -> u8 {
     // Every world is read and checked before any work.
     let mut sims: Vec<(String, Simulator)> = Vec::new();

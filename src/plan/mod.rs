@@ -49,6 +49,7 @@ pub enum Algorithm {
 }
 
 impl Algorithm {
+    /// The name the command line and reports use.
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::Lrtdp => "lrtdp",
@@ -61,9 +62,12 @@ impl Algorithm {
 /// How the planner searches.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerConfig {
+    /// The search algorithm.
     pub algorithm: Algorithm,
+    /// The heuristic (over the all-outcomes determinisation) that guides the search.
     pub heuristic: HeuristicKind,
-    /// Wall-clock limit of one search (None: until converged).
+    /// Limit of one search, in CPU time where the system tells it ([`cpu_time`]), else
+    /// wall-clock time (None: until converged).
     pub time_limit: Option<Duration>,
     /// Seeds the trials' sampling and the simulated rounds.
     pub seed: u64,
@@ -77,6 +81,7 @@ pub struct PlannerConfig {
     pub exact_limit: usize,
     /// Simulated rounds (and their turn limit) when the policy graph is too large.
     pub estimate_rounds: usize,
+    /// The turn limit of each of those rounds.
     pub estimate_turns: usize,
     /// When LRTDP or iLAO* could not solve a state in time, act by determinising and
     /// replanning there instead of following unconverged values.
@@ -287,6 +292,7 @@ impl Budget {
         }
     }
 
+    /// A budget that is never spent.
     pub fn unlimited() -> Self {
         Budget {
             end: None,
@@ -294,6 +300,8 @@ impl Budget {
         }
     }
 
+    /// Whether the budget is spent. A counted budget spent by its time cap rather than its
+    /// work records it for [`work::take_capped`].
     pub fn expired(&self) -> bool {
         if let Some((end, _)) = self.work_end {
             if work::done() >= end {
@@ -355,12 +363,15 @@ pub fn spent_seconds(rate: Option<f64>, since: u64, t0: Instant) -> f64 {
 /// What [`solve`] found.
 #[derive(Debug, Clone)]
 pub struct PlanResult {
+    /// The greedy actions and the give-ups of the search (under [`Algorithm::Replan`], the
+    /// actions of the paths the replanner found).
     pub policy: Policy,
     /// The probability that the policy reaches the goal from the start.
     pub goal_probability: f64,
     /// Whether `goal_probability` is exact (the policy graph was evaluated) or estimated
     /// from `estimated_from` simulated rounds (acting as [`Planner::act`] does).
     pub exact: bool,
+    /// The number of simulated rounds behind an estimated `goal_probability` (0 when exact).
     pub estimated_from: usize,
     /// The most likely successful run's actions (indices into `task.actions`).
     pub plan: Vec<usize>,
@@ -370,16 +381,23 @@ pub struct PlanResult {
     pub converged: bool,
     /// The expected cost-to-go of the start under the search's criterion.
     pub value: f64,
+    /// The states the search touched.
     pub states: usize,
+    /// The wall-clock time of the whole call (search, evaluation and plan).
     pub time: Duration,
+    /// The algorithm of the configuration.
     pub algorithm: Algorithm,
+    /// The heuristic of the configuration.
     pub heuristic: HeuristicKind,
 }
 
 /// A planner that keeps its search graph between calls (for replanning during execution).
 pub struct Planner<'t> {
+    /// The compiled task.
     pub model: Model<'t>,
+    /// The search graph so far.
     pub space: Space,
+    /// How it searches.
     pub config: PlannerConfig,
     rng: crate::rng::Rng,
     epsilon: f64,
@@ -389,6 +407,7 @@ pub struct Planner<'t> {
 }
 
 impl<'t> Planner<'t> {
+    /// A planner for `task`, with an empty search space.
     pub fn new(task: &'t Task, config: &PlannerConfig) -> Self {
         // Building the model and the relaxation is planning work too (a rollout that replans
         // around its surprises builds one planner per surprise).

@@ -11,11 +11,14 @@ use std::collections::{BinaryHeap, HashMap, VecDeque};
 /// (dead ends, and states whose expected cost reached the dead-end penalty).
 #[derive(Debug, Clone, Default)]
 pub struct Policy {
+    /// State → action: index into [`Task::actions`].
     pub actions: HashMap<State, usize>,
+    /// The states where it gives up.
     pub stops: std::collections::HashSet<State>,
 }
 
 impl Policy {
+    /// The action for `s` (index into [`Task::actions`]), if the policy has one.
     pub fn action(&self, s: &State) -> Option<usize> {
         self.actions.get(s).copied()
     }
@@ -25,10 +28,12 @@ impl Policy {
         self.stops.contains(s)
     }
 
+    /// How many states have an action.
     pub fn len(&self) -> usize {
         self.actions.len()
     }
 
+    /// Whether no state has an action.
     pub fn is_empty(&self) -> bool {
         self.actions.is_empty()
     }
@@ -47,10 +52,15 @@ impl Policy {
 /// order, each with its action (None: goal, or the policy has no applicable action there) and
 /// successor distribution.
 pub struct Reach {
+    /// The states, by id.
     pub states: Vec<State>,
+    /// Per id: the state satisfies the goal.
     pub goal: Vec<bool>,
+    /// Per id: the policy's action, index into [`Task::actions`].
     pub action: Vec<Option<usize>>,
+    /// Per id: successor ids and probabilities under its action (empty without one).
     pub succ: Vec<Vec<(u32, f64)>>,
+    /// The initial distribution: ids and probabilities.
     pub roots: Vec<(u32, f64)>,
     /// False when the exploration stopped at the size limit.
     pub complete: bool,

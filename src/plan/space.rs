@@ -14,50 +14,68 @@ use super::model::Model;
 use crate::ppddl::task::State;
 use std::collections::HashMap;
 
+/// [`Node::best`] of a node without a greedy action.
 pub const NO_ACTION: u32 = u32::MAX;
 
+/// An applicable action of an expanded state.
 #[derive(Debug, Clone)]
 pub struct Edge {
+    /// The action: index into [`Task::actions`](crate::ppddl::task::Task::actions).
     pub action: u32,
+    /// Its expected step cost: the outcomes' costs weighed by their probabilities.
     pub cost: f64,
     /// Successor ids and probabilities (distinct successors, summing to 1).
     pub succ: Vec<(u32, f64)>,
 }
 
+/// A state the search has touched.
 #[derive(Debug, Clone)]
 pub struct Node {
+    /// The state.
     pub state: State,
+    /// The current estimate of `V(s)`: the heuristic's at first, then backed up; at most `D`.
     pub value: f64,
+    /// It satisfies the goal.
     pub goal: bool,
     /// Known dead end: no applicable action, or the goal is relaxed-unreachable.
     pub dead: bool,
+    /// Its edges have been generated ([`Space::expand`]).
     pub expanded: bool,
+    /// Its value has converged: labelled by LRTDP or iLAO*, or terminal.
     pub solved: bool,
     /// Index into `edges` of the greedy action, or `NO_ACTION`.
     pub best: u32,
+    /// Its applicable actions, except those that always leave the state as it is.
     pub edges: Vec<Edge>,
 }
 
 impl Node {
+    /// A goal or a known dead end: its value is final.
     pub fn terminal(&self) -> bool {
         self.goal || self.dead
     }
 }
 
+/// The touched states, by id.
 #[derive(Debug)]
 pub struct Space {
+    /// State → id.
     pub index: HashMap<State, u32>,
+    /// The nodes, indexed by id.
     pub nodes: Vec<Node>,
+    /// Gives a new state its first value.
     pub heuristic: Relaxed,
     /// The give-up value `D`.
     pub dead_value: f64,
     /// The value of a goal state.
     pub goal_value: f64,
+    /// How many times the heuristic was evaluated.
     pub evaluations: u64,
     scratch: Vec<u32>,
 }
 
 impl Space {
+    /// An empty space with give-up value `dead_value` (`D`).
     pub fn new(model: &Model, heuristic: Relaxed, dead_value: f64) -> Self {
         Space {
             index: HashMap::new(),

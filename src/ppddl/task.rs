@@ -12,16 +12,19 @@ pub type Atom = u32;
 /// A set of true atoms (closed world): a bit set.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct State {
+    /// Atom `a` of [`Task::atoms`] is bit `a % 64` of word `a / 64`.
     pub bits: Vec<u64>,
 }
 
 impl State {
+    /// A state of `num_atoms` atoms, none of which holds.
     pub fn empty(num_atoms: usize) -> Self {
         State {
             bits: vec![0; num_atoms.div_ceil(64)],
         }
     }
 
+    /// A state of `num_atoms` atoms where exactly `atoms` hold.
     pub fn from_atoms(num_atoms: usize, atoms: &[Atom]) -> Self {
         let mut s = Self::empty(num_atoms);
         for &a in atoms {
@@ -30,11 +33,13 @@ impl State {
         s
     }
 
+    /// Whether atom `a` holds.
     #[inline]
     pub fn get(&self, a: Atom) -> bool {
         (self.bits[(a / 64) as usize] >> (a % 64)) & 1 == 1
     }
 
+    /// Makes atom `a` true or false.
     #[inline]
     pub fn set(&mut self, a: Atom, v: bool) {
         let w = &mut self.bits[(a / 64) as usize];
@@ -58,15 +63,22 @@ impl State {
 /// A ground condition.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Cond {
+    /// Always holds.
     True,
+    /// Never holds.
     False,
+    /// The atom holds.
     Atom(Atom),
+    /// The condition does not hold.
     Not(Box<Cond>),
+    /// Every part holds (true when empty).
     And(Vec<Cond>),
+    /// Some part holds (false when empty).
     Or(Vec<Cond>),
 }
 
 impl Cond {
+    /// Whether the condition holds in `s`.
     pub fn eval(&self, s: &State) -> bool {
         match self {
             Cond::True => true,
@@ -82,11 +94,15 @@ impl Cond {
 /// A ground effect tree, as the domain wrote it after grounding.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Effect {
+    /// Makes the atom true.
     Add(Atom),
+    /// Makes the atom false.
     Del(Atom),
     /// Change of `(reward)`: + for increase, − for decrease.
     Reward(f64),
+    /// All of the parts.
     And(Vec<Effect>),
+    /// The effect where the condition holds in the state the action is applied in.
     When(Cond, Box<Effect>),
     /// Outcomes with probabilities; the rest up to 1 is the empty outcome.
     Prob(Vec<(f64, Effect)>),
@@ -96,9 +112,13 @@ pub enum Effect {
 /// PDDL semantics: deletes first, then adds (an atom both added and deleted ends true).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Outcome {
+    /// Its probability.
     pub prob: f64,
+    /// The atoms it makes true.
     pub add: Vec<Atom>,
+    /// The atoms it makes false.
     pub del: Vec<Atom>,
+    /// The change of `(reward)`.
     pub reward: f64,
 }
 
@@ -121,7 +141,9 @@ impl Outcome {
 pub struct Action {
     /// As PPDDL writes it: `(pick-up b1 b2)`.
     pub name: String,
+    /// When the action can be applied.
     pub precondition: Cond,
+    /// The ground effect tree.
     pub effect: Effect,
     /// The flat outcome list when the effect has no `when` (so it is the same in every
     /// state): the grounder fills it, and [`Action::outcomes`] uses it.
@@ -129,6 +151,7 @@ pub struct Action {
 }
 
 impl Action {
+    /// Whether the precondition holds in `s`.
     pub fn applicable(&self, s: &State) -> bool {
         self.precondition.eval(s)
     }
@@ -230,24 +253,31 @@ pub enum Metric {
 /// A grounded planning task.
 #[derive(Debug, Clone)]
 pub struct Task {
+    /// The domain's name.
     pub domain: String,
+    /// The problem's name.
     pub problem: String,
     /// Ground atom names, as PPDDL writes them: `(on b1 b2)`.
     pub atoms: Vec<String>,
+    /// The ground actions; the planner names an action by its index here.
     pub actions: Vec<Action>,
     /// The initial state distribution (a deterministic `:init` gives one entry with p = 1).
     pub init: Vec<(f64, State)>,
+    /// The goal condition.
     pub goal: Cond,
     /// `(:goal-reward c)`, 0 when absent.
     pub goal_reward: f64,
+    /// What the planner optimises.
     pub metric: Metric,
 }
 
 impl Task {
+    /// How many ground atoms the task has.
     pub fn num_atoms(&self) -> usize {
         self.atoms.len()
     }
 
+    /// Whether `s` satisfies the goal.
     pub fn is_goal(&self, s: &State) -> bool {
         self.goal.eval(s)
     }

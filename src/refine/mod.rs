@@ -23,7 +23,9 @@ use std::time::{Duration, Instant};
 /// How a compiled world is planned and run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunConfig {
+    /// Runs of the policy's options in the world, each from a reset.
     pub rollouts: usize,
+    /// Seeds the planner and each rollout's stream.
     pub seed: u64,
     /// Seconds of planning in all: the first search, then every replan of the rollouts.
     pub time_limit: f64,
@@ -63,10 +65,15 @@ pub struct WorldRun<S> {
     pub plan_actions: Vec<usize>,
     /// The first search's policy graph in dot, when [`RunConfig::emit_policy`] asked for it.
     pub policy_dot: Option<String>,
+    /// The first search's policy reaches the goal with positive probability in the model.
     pub solved: bool,
+    /// The model's probability that the first search's policy reaches the goal.
     pub goal_probability: f64,
+    /// Whether `goal_probability` is exact (else estimated from simulated rounds).
     pub exact: bool,
+    /// Rollouts run in the world.
     pub rollouts: usize,
+    /// Rollouts that reached the world's goal.
     pub successes: usize,
     /// Rollouts that started after the run's planning budget was spent and missed the goal:
     /// they acted on what had been planned by then, so that their failure says how long the
@@ -76,6 +83,7 @@ pub struct WorldRun<S> {
     pub options: usize,
     /// Times an observation was read afresh.
     pub rereads: usize,
+    /// Wall-clock seconds of building the planner and the first search.
     pub plan_s: f64,
     /// Seconds of the time limit the rollouts' replans spent (within what the first search left
     /// of it), counted in work ([`crate::plan::work`]) at [`WORK_PER_SECOND`].
@@ -87,12 +95,14 @@ pub struct WorldRun<S> {
     /// Some budget stopped on its time cap before its work was done: the run depends on the
     /// machine's speed (on this project's machine the work runs out first).
     pub time_capped: bool,
+    /// Wall-clock seconds of the rollouts, their replans included.
     pub run_s: f64,
     /// Every surprise of every rollout, in order.
     pub surprises: Vec<Surprise<S>>,
 }
 
 impl<S> WorldRun<S> {
+    /// The share of rollouts that reached the goal (0 without rollouts).
     pub fn success_rate(&self) -> f64 {
         if self.rollouts == 0 {
             0.0
@@ -111,6 +121,7 @@ impl<S> WorldRun<S> {
             self.successes as f64 / judged as f64
         }
     }
+    /// Options run per rollout, on average (0 without rollouts).
     pub fn mean_options(&self) -> f64 {
         if self.rollouts == 0 {
             0.0
@@ -371,8 +382,11 @@ pub struct Round {
     pub round: usize,
     /// Transitions added this round (0 in round 0).
     pub new_transitions: usize,
+    /// Transitions of the experience the round's model was learned from.
     pub transitions: usize,
+    /// Operators of the round's model.
     pub operators: usize,
+    /// The round's model's goal probability (its probe's first search).
     pub goal_probability: f64,
     /// The probe's success rate over the rollouts not starved of planning time
     /// ([`WorldRun::judged_success_rate`]).
@@ -380,9 +394,13 @@ pub struct Round {
     /// The probe's rollouts, those that reached the goal, and those that missed it having
     /// started after the probe's planning time was spent ([`WorldRun::starved`]).
     pub rollouts: usize,
+    /// Of the probe's rollouts, those that reached the goal.
     pub successes: usize,
+    /// Of the probe's rollouts, those that missed the goal starved of planning time.
     pub starved: usize,
+    /// Surprises over the probe's rollouts.
     pub surprises: usize,
+    /// Wall-clock seconds of the compile that gave the round's model.
     pub compile_s: f64,
 }
 
@@ -462,8 +480,11 @@ pub fn collect_at<E: Env>(
 
 /// What the refinement loop gave: the model kept and every round.
 pub struct Refined {
+    /// The model kept.
     pub compiled: Compiled,
+    /// Its grounded task.
     pub task: Task,
+    /// Every round, in order.
     pub rounds: Vec<Round>,
     /// Seconds of the time limit the rounds' planning spent (at most half of it), counted in
     /// work ([`WorldRun::budget_s`]).
@@ -475,6 +496,7 @@ pub struct Refined {
 /// Why the refinement loop stopped without a model.
 #[derive(Debug)]
 pub enum RefineError {
+    /// The compile, or a round's recompile, failed.
     Compile(CompileError),
     /// The emitted domain does not ground: a bug of the pass.
     Ground(crate::diag::SourceMap, Vec<crate::diag::Diagnostic>),
