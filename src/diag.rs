@@ -34,6 +34,30 @@ impl SourceMap {
         Self::default()
     }
 
+    /// Reads a file and adds it under its path: an error message naming the path (with the
+    /// line and column of the first bad byte, for a file that is not UTF-8) otherwise.
+    pub fn read(&mut self, path: &std::path::Path) -> Result<FileId, String> {
+        let bytes =
+            std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+        let text = match String::from_utf8(bytes) {
+            Ok(t) => t,
+            Err(e) => {
+                let valid = e.utf8_error().valid_up_to();
+                let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+                let (line, col) = {
+                    let mut m = SourceMap::new();
+                    let f = m.add("", text);
+                    m.line_col(f, valid)
+                };
+                return Err(format!(
+                    "{}:{line}:{col}: error: the file is not valid UTF-8",
+                    path.display()
+                ));
+            }
+        };
+        Ok(self.add(path.display().to_string(), text))
+    }
+
     /// Adds a file and returns its id.
     pub fn add(&mut self, name: impl Into<String>, text: impl Into<String>) -> FileId {
         self.files.push(SourceFile {

@@ -47,7 +47,7 @@ pub const NOVELTY_BATCHES: usize = 10;
 pub const NOVELTY_GOAL_RUNS: usize = 10;
 
 /// How exploration picks the options it runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
     /// A uniform choice among the options that can start, in batches until the goal is
     /// reached ([`crate::explore::explore_until_goal`]): the reference's exploration.

@@ -1,7 +1,7 @@
 //! `tsc check FILE...`: `.tw` worlds one by one, PPDDL files together (a file named neither
 //! way is PPDDL when it starts with `(` after `;` comments).
 
-use super::{read_source, report, Format, InputKind};
+use super::{report, Format, InputKind};
 use crate::diag::{self, SourceMap};
 use std::path::PathBuf;
 
@@ -37,7 +37,7 @@ pub fn run(args: Args) -> u8 {
     let mut ppddl_files = Vec::new();
     let mut unreadable = false;
     for (f, k) in args.files.iter().zip(&kinds) {
-        let id = match read_source(&mut map, f) {
+        let id = match map.read(f) {
             Ok(id) => id,
             Err(e) => {
                 match args.format {

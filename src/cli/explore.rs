@@ -41,7 +41,7 @@ pub struct Args {
     /// the goal); auto: uniform, and novelty-seeking instead when no uniform batch reached
     /// the goal (as `tsc compile` does)
     #[arg(long, value_enum, default_value_t)]
-    pub strategy: crate::abstraction::pipeline::Strategy,
+    pub strategy: super::choices::StrategyArg,
     /// Format of the diagnostics
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
@@ -75,7 +75,7 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
     }
     let opts: Vec<Opt> = match &args.options {
         Some(path) => {
-            let file = match super::read_source(map, path) {
+            let file = match map.read(path) {
                 Ok(f) => f,
                 Err(e) => return super::fail(e),
             };
@@ -123,7 +123,7 @@ pub fn explore_in<E: Env>(env: &E, map: &mut SourceMap, args: &Args) -> u8 {
         &opts,
         &config,
         args.batches.max(1),
-        args.strategy,
+        args.strategy.into(),
         args.seed,
     );
     exp.world = args.world.display().to_string();

@@ -1,6 +1,6 @@
 //! `tsc fmt FILE`: prints a PPDDL file in canonical form (every definition, in file order).
 
-use super::{read_source, report, Format};
+use super::{report, Format};
 use crate::diag::SourceMap;
 use std::path::PathBuf;
 
@@ -18,7 +18,7 @@ pub fn run(args: Args) -> u8 {
         return code;
     }
     let mut map = SourceMap::new();
-    let id = match read_source(&mut map, &args.file) {
+    let id = match map.read(&args.file) {
         Ok(id) => id,
         Err(e) => return super::fail(e),
     };

@@ -4,7 +4,7 @@
 //! took; `--list` also prints every ground atom and action; `--format json` one JSON object
 //! (with the checker's warnings under `diagnostics`). Errors: diagnostics and exit code 1.
 
-use super::{read_source, report, Format};
+use super::{report, Format};
 use crate::diag::SourceMap;
 use std::path::PathBuf;
 
@@ -28,7 +28,7 @@ pub fn run(args: Args) -> u8 {
     let mut map = SourceMap::new();
     let mut ids = Vec::new();
     for f in &args.files {
-        match read_source(&mut map, f) {
+        match map.read(f) {
             Ok(id) => ids.push(id),
             Err(e) => return super::fail(e),
         }

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 
 pub mod check;
+pub mod choices;
 pub mod compile;
 pub mod discover;
 pub mod explain;
@@ -103,32 +104,6 @@ pub fn run(cli: Cli) -> u8 {
         Command::Sweep(a) => sweep::run(a),
         Command::Explain(a) => explain::run(a),
     }
-}
-
-/// Reads a file into the source map, or reports why it cannot be read (exit code 1).
-pub fn read_source(
-    map: &mut crate::diag::SourceMap,
-    path: &std::path::Path,
-) -> Result<crate::diag::FileId, String> {
-    let bytes =
-        std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-    let text = match String::from_utf8(bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let valid = e.utf8_error().valid_up_to();
-            let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
-            let (line, col) = {
-                let mut m = crate::diag::SourceMap::new();
-                let f = m.add("", text.clone());
-                m.line_col(f, valid)
-            };
-            return Err(format!(
-                "{}:{line}:{col}: error: the file is not valid UTF-8",
-                path.display()
-            ));
-        }
-    };
-    Ok(map.add(path.display().to_string(), text))
 }
 
 /// Prints diagnostics on stderr (text) or as JSON lines on stdout.

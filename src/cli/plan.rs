@@ -5,7 +5,7 @@
 //! search had not solved, and report. [`plan_task`] and [`render`] are the pieces a caller
 //! with a task of its own (the world path) uses.
 
-use super::{read_source, report, Format};
+use super::{report, Format};
 use crate::diag::SourceMap;
 use crate::plan::{
     Algorithm, Budget, HeuristicKind, PlanResult, Planner, PlannerConfig, RoundsReport,
@@ -21,10 +21,10 @@ pub struct Args {
     pub files: Vec<PathBuf>,
     /// For PPDDL: the search algorithm [default: lrtdp]
     #[arg(long, value_enum)]
-    pub algorithm: Option<Algorithm>,
+    pub algorithm: Option<super::choices::AlgorithmArg>,
     /// For PPDDL: the heuristic guiding the search [default: ff]
     #[arg(long, value_enum)]
-    pub heuristic: Option<HeuristicKind>,
+    pub heuristic: Option<super::choices::HeuristicArg>,
     /// Seconds for planning and the rounds together: CPU time where the system tells it; for a
     /// world (and with --deterministic) counted in planner work, capped at that much CPU time
     #[arg(long, default_value_t = 60.0, value_parser = parse_seconds)]
@@ -113,8 +113,8 @@ impl Options {
         let time_limit = Duration::from_secs_f64(a.time_limit);
         Options {
             config: PlannerConfig {
-                algorithm: a.algorithm.unwrap_or(Algorithm::Lrtdp),
-                heuristic: a.heuristic.unwrap_or(HeuristicKind::Ff),
+                algorithm: a.algorithm.map_or(Algorithm::Lrtdp, Algorithm::from),
+                heuristic: a.heuristic.map_or(HeuristicKind::Ff, HeuristicKind::from),
                 // The first search may take most of the time; the rest is for replanning.
                 time_limit: Some(time_limit.mul_f64(0.6)),
                 seed: a.seed,
@@ -439,7 +439,7 @@ pub fn load(files: &[PathBuf], format: Format) -> Result<(SourceMap, Task), u8> 
     let mut map = SourceMap::new();
     let mut ids = Vec::new();
     for f in files {
-        match read_source(&mut map, f) {
+        match map.read(f) {
             Ok(id) => ids.push(id),
             Err(e) => return Err(super::fail(e)),
         }

@@ -91,7 +91,9 @@ fn read_script(
     path: &std::path::Path,
     sim: &Simulator,
 ) -> Result<Vec<usize>, Vec<Diagnostic>> {
-    let id = super::read_source(map, path).map_err(|e| vec![Diagnostic::error("E0000", e)])?;
+    let id = map
+        .read(path)
+        .map_err(|e| vec![Diagnostic::error("E0000", e)])?;
     let text = map.text(id).to_string();
     let names: Vec<&str> = sim.primitives().iter().map(|p| p.name.as_str()).collect();
     let mut out = vec![];

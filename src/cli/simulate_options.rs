@@ -24,7 +24,7 @@ pub struct OptionRun<'a> {
 
 /// Reads the option list into `map`, runs it and prints the outcome.
 pub fn run_options<E: Env>(env: &E, map: &mut SourceMap, run: &OptionRun<'_>) -> u8 {
-    let file = match super::read_source(map, run.options) {
+    let file = match map.read(run.options) {
         Ok(f) => f,
         Err(e) => return super::fail(e),
     };

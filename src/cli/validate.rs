@@ -5,7 +5,7 @@
 //! b2)`); blank lines and `;` comments are skipped. Exit 0 when the goal is reached with
 //! positive probability, 1 otherwise (or on a bad plan file).
 
-use super::{read_source, report, Format};
+use super::{report, Format};
 use crate::diag::{Diagnostic, FileId, SourceMap};
 use crate::plan::{FailureKind, Validation};
 use crate::ppddl::task::Task;
@@ -218,7 +218,7 @@ pub fn run(args: Args) -> u8 {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let file = match read_source(&mut map, &plan_path[0]) {
+    let file = match map.read(&plan_path[0]) {
         Ok(f) => f,
         Err(e) => return super::fail(e),
     };

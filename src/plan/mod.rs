@@ -37,7 +37,7 @@ use space::Space;
 use std::time::{Duration, Instant};
 
 /// The search algorithm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// Labeled RTDP (mGPT's default).

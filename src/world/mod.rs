@@ -418,7 +418,7 @@ pub fn check_source(map: &mut SourceMap, file: FileId) -> Vec<Diagnostic> {
 /// Reads and loads a world from a path (for the CLI and tests).
 pub fn load_path(path: &Path) -> Result<(World, SourceMap), (SourceMap, Vec<Diagnostic>)> {
     let mut map = SourceMap::new();
-    let id = match crate::cli::read_source(&mut map, path) {
+    let id = match map.read(path) {
         Ok(id) => id,
         Err(e) => {
             return Err((map, vec![Diagnostic::error("E0000", e)]));
