@@ -161,7 +161,10 @@ fn every_option_has_a_description() {
         let (code, out, err) = tsc(&[sub, "--help"]);
         assert_eq!(code, 0, "{sub}: {err}");
         // Help is for a terminal: no rustdoc links (`[`crate::…`]`) from the library's docs.
-        assert!(!out.contains("[`"), "{sub}: a rustdoc link in --help:\n{out}");
+        assert!(
+            !out.contains("[`"),
+            "{sub}: a rustdoc link in --help:\n{out}"
+        );
         let lines: Vec<&str> = out.lines().collect();
         for (i, l) in lines.iter().enumerate() {
             let t = l.trim_start();

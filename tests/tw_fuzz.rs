@@ -1,9 +1,11 @@
 //! No byte string panics the front end: thousands of mutated worlds and random inputs go
 //! through `check_source`; those that load are also simulated for a few hundred steps.
 
-use tsc::diag::SourceMap;
+#[allow(dead_code)]
+#[path = "../fuzz/src/lib.rs"]
+mod targets;
+
 use tsc::rng::{self, Rng};
-use tsc::sim::{Env, Simulator};
 
 const TOKENS: &[&str] = &[
     "{",
@@ -147,37 +149,9 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
     String::from_utf8_lossy(&b).into_owned()
 }
 
+/// The fuzz target's body (`fuzz/src/lib.rs`): check, render, load, simulate 300 steps.
 fn exercise(text: &str) {
-    let mut map = SourceMap::new();
-    let id = map.add("fuzz.tw", text);
-    let diags = tsc::world::check_source(&mut map, id);
-    let _ = tsc::diag::render_plain(&map, &diags);
-    for d in &diags {
-        let _ = tsc::diag::to_json(&map, d);
-    }
-    let mut map = SourceMap::new();
-    let id = map.add("fuzz.tw", text);
-    if let Ok(w) = tsc::world::load(&mut map, id) {
-        let sim = Simulator::new(w);
-        let mut rng = rng::seeded(1);
-        let mut s = sim.reset(&mut rng);
-        let mut obs = vec![];
-        for _ in 0..300 {
-            let av = sim.available(&s);
-            if av == 0 {
-                break;
-            }
-            let k = rng::below(&mut rng, av.count_ones() as u64) as u32;
-            let mut m = av;
-            for _ in 0..k {
-                m &= m - 1;
-            }
-            sim.step(&mut s, m.trailing_zeros() as usize, &mut rng);
-            sim.observe(&s, &mut obs);
-            let _ = sim.goal(&s);
-            let _ = sim.goal_of_observation(&obs);
-        }
-    }
+    targets::tw(text.as_bytes());
 }
 
 fn run(text: &str) {

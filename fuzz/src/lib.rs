@@ -1,7 +1,7 @@
 //! The fuzz targets' bodies, each a function of one byte string that must return without a
 //! panic for every input. `src/bin/*.rs` hands them to AFL++; the main crate's
 //! `tests/fuzz_corpus.rs` includes this file and runs every kept input through them under
-//! `cargo test` (no AFL needed).
+//! `cargo test` (no AFL needed), and `tests/tw_fuzz.rs` its own mutated worlds through `tw`.
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -9,9 +9,9 @@ use tsc::diag::SourceMap;
 use tsc::rng;
 use tsc::sim::{Env, Simulator};
 
-/// The `.tw` front end: parse, check, lower, render the diagnostics; a world that loads is
-/// simulated for 300 steps (a seeded choice among the available primitives), since lowering
-/// promises a world that runs.
+/// The `.tw` front end: parse, check, lower, render the diagnostics (text and JSON); a world
+/// that loads is simulated for 300 steps (a seeded choice among the available primitives),
+/// since lowering promises a world that runs.
 pub fn tw(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
@@ -20,6 +20,9 @@ pub fn tw(data: &[u8]) {
     let file = map.add("fuzz.tw", text);
     let (world, diags) = tsc::world::load_with_warnings(&mut map, file);
     let _ = tsc::diag::render_plain(&map, &diags);
+    for d in &diags {
+        let _ = tsc::diag::to_json(&map, d);
+    }
     let Some(world) = world else {
         return;
     };
