@@ -126,6 +126,14 @@ pub const CODES: &[Code] = &[
                `examples/treasure.tw`.",
     },
     Code {
+        code: "E0008",
+        family: World,
+        title: "the formatter lost its place",
+        text: "`tsc fmt` prints a `.tw` file token by token from its parse tree and found a token \
+               other than the one it expected: a bug of the formatter, not of the file. The file \
+               is left as it was; please report it with the file attached.",
+    },
+    Code {
         code: "E0101",
         family: World,
         title: "unknown kind",

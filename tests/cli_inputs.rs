@@ -34,7 +34,6 @@ fn a_world_where_ppddl_is_expected_is_named_as_such() {
     for args in [
         vec!["plan", "examples/treasure.tw", "examples/vault.tw"],
         vec!["plan", DOMAIN, "examples/treasure.tw"],
-        vec!["fmt", "examples/treasure.tw"],
         vec!["ground", DOMAIN, "examples/treasure.tw"],
         vec![
             "validate",

@@ -182,6 +182,14 @@ fn print_then_parse_gives_the_same_ast() {
             twice.push_str(&ppddl::print::problem(q));
         }
         assert_eq!(printed, twice, "{}", p.display());
+        // and so is what `tsc fmt` prints
+        let fmt = ppddl::format_source(&text, 0).unwrap();
+        assert_eq!(
+            ppddl::format_source(&fmt, 0).unwrap(),
+            fmt,
+            "{}",
+            p.display()
+        );
         checked += 1;
     }
     assert!(checked >= 150, "only {checked} files");

@@ -338,35 +338,31 @@ fn a_semicolon_may_end_anything_and_changes_nothing() {
 #[test]
 fn a_ladder_standing_on_a_solid_tile_is_a_warning() {
     let lever = std::fs::read_to_string("examples/lever.tw").unwrap();
-    let rows = "\"////L///\" \"/      /\"";
-    assert!(lever.contains(rows));
+    let (r0, r1) = ("\"////L///\"", "\"/      /\"");
+    assert!(lever.contains(r0) && lever.contains(r1));
     let dir = std::env::temp_dir().join(format!("tsc-w0305-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let check = |name: &str, with: &str| {
+    let check = |name: &str, with: (&str, &str)| {
         let p = dir.join(name);
-        std::fs::write(&p, lever.replace(rows, with)).unwrap();
+        std::fs::write(&p, lever.replace(r0, with.0).replace(r1, with.1)).unwrap();
         let (code, _, err) = tsc(&["check", p.to_str().unwrap()]);
         assert_eq!(code, 0, "{err}");
         let (denied, _, _) = tsc(&["check", "--deny-warnings", p.to_str().unwrap()]);
         assert_eq!(denied, 1);
         err
     };
-    let line = lever.lines().position(|l| l.contains(rows)).unwrap() + 1;
-    let col = |with: &str, at: &str| {
-        let l = lever.lines().nth(line - 1).unwrap().replace(rows, with);
-        l.find(at).unwrap() + 1
-    };
-    let nowhere = "\"////L///\" \"/  L   /\"";
-    let err = check("nowhere.tw", nowhere);
+    let line = lever.lines().position(|l| l.contains(r1)).unwrap() + 1;
+    let nowhere = "\"/  L   /\"";
+    let err = check("nowhere.tw", (r0, nowhere));
     assert!(
         err.contains("warning[W0305]: the ladder at column 3, row 1 leads nowhere"),
         "{err}"
     );
-    let at = format!("nowhere.tw:{line}:{}", col(nowhere, "/  L") + 3);
+    let l = lever.lines().nth(line - 1).unwrap().replace(r1, nowhere);
+    let at = format!("nowhere.tw:{line}:{}", l.find("/  L").unwrap() + 4);
     assert!(err.contains(&at), "{at}: {err}");
     assert!(err.contains("put the `L` in the wall row"), "{err}");
-    let cut = "\"//L/L///\" \"/ L    /\"";
-    let err = check("cut.tw", cut);
+    let err = check("cut.tw", ("\"//L/L///\"", "\"/ L    /\""));
     assert!(
         err.contains("the ladder at column 2 stands on a solid tile in row 1"),
         "{err}"
@@ -374,4 +370,80 @@ fn a_ladder_standing_on_a_solid_tile_is_a_warning() {
     assert_eq!(err.matches("W0305").count(), 1, "{err}");
     let (code, _, err) = tsc(&["check", "examples/lever.tw", "examples/treasure.tw"]);
     assert_eq!((code, err.as_str()), (0, ""));
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("tsc-twfmt-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `tsc fmt --check` passes on the shipped worlds and modules; on a file that would change it
+/// names it and exits 1, leaving it alone; `--write` rewrites it, after which `--check` passes
+/// and the world simulates as before.
+#[test]
+fn fmt_check_and_write_on_worlds() {
+    let (code, out, err) = tsc(&[
+        "fmt",
+        "--check",
+        "examples/treasure.tw",
+        "examples/vault.tw",
+        "examples/lever.tw",
+        "stdlib/platform.tw",
+        "stdlib/objects.tw",
+    ]);
+    assert_eq!((code, out.as_str(), err.as_str()), (0, "", ""));
+    let d = scratch("write");
+    let w = d.join("w.tw");
+    let messy = std::fs::read_to_string("examples/lever.tw")
+        .unwrap()
+        .replace("\n    ", "\n  ")
+        .replace(" = ", "=");
+    std::fs::write(&w, &messy).unwrap();
+    let ws = w.to_str().unwrap();
+    let (code, out, _) = tsc(&["fmt", "--check", ws]);
+    assert_eq!((code, out.trim()), (1, ws));
+    assert_eq!(std::fs::read_to_string(&w).unwrap(), messy);
+    let (code, printed, err) = tsc(&["fmt", ws]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        printed,
+        std::fs::read_to_string("examples/lever.tw").unwrap()
+    );
+    let (code, _, err) = tsc(&["fmt", "--write", ws]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(&w).unwrap(), printed);
+    assert_eq!(tsc(&["fmt", "--check", ws]).0, 0);
+    let sim = |p: &str| tsc(&["simulate", p, "--seed", "3", "--steps", "50"]).1;
+    assert_eq!(sim(ws), sim("examples/lever.tw"));
+}
+
+/// A world with a syntax error: the check's diagnostic (file, line, column), exit 1, and
+/// `--write` leaves the file as it was. A file that is neither a world nor PPDDL is a usage
+/// error; a PPDDL file with comments is printed but not rewritten (its printer drops them).
+#[test]
+fn fmt_of_broken_or_unknown_files() {
+    let d = scratch("bad");
+    let w = d.join("bad.tw");
+    std::fs::write(&w, "use platform\nmap { cell }\n").unwrap();
+    let ws = w.to_str().unwrap();
+    let (code, _, err) = tsc(&["fmt", "--write", ws]);
+    assert_eq!(code, 1);
+    assert!(err.contains("E0001") && err.contains("bad.tw:2:"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&w).unwrap(),
+        "use platform\nmap { cell }\n"
+    );
+    let t = d.join("notes.txt");
+    std::fs::write(&t, "# notes\n").unwrap();
+    let (code, _, err) = tsc(&["fmt", t.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    let p = d.join("d.ppddl");
+    let text = "; a comment\n(define (domain d) (:requirements :strips) (:predicates (p)) (:action a :effect (p)))\n";
+    std::fs::write(&p, text).unwrap();
+    let (code, _, err) = tsc(&["fmt", "--write", p.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("comments"), "{err}");
+    assert_eq!(std::fs::read_to_string(&p).unwrap(), text);
 }

@@ -156,6 +156,12 @@ fn blank(text: &mut String, a: usize, b: usize) {
     text.replace_range(a..b, &filler);
 }
 
+/// The grammar's parse tree of a text that parses (the formatter prints from it); `None` on a
+/// syntax error.
+pub(crate) fn tree(text: &str) -> Option<Pair<'_, Rule>> {
+    TwParser::parse(Rule::file, text).ok()?.next()
+}
+
 #[allow(clippy::result_large_err)]
 /// Parses one file. A syntax error stops the parse: one diagnostic, at the place it was found.
 pub fn parse(file: FileId, text: &str) -> Result<File, Diagnostic> {
