@@ -29,3 +29,4 @@ pub mod ppddl;
 pub mod refine;
 
 pub mod cli;
+pub mod lsp;

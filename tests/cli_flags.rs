@@ -155,7 +155,7 @@ fn check_json_reports_an_unreadable_file_as_json() {
 fn every_option_has_a_description() {
     let subcommands = [
         "check", "fmt", "ground", "simulate", "discover", "explore", "compile", "plan", "validate",
-        "sweep",
+        "sweep", "serve", "lsp",
     ];
     for sub in subcommands {
         let (code, out, err) = tsc(&[sub, "--help"]);

@@ -11,6 +11,7 @@ pub mod explain;
 pub mod explore;
 pub mod fmt;
 pub mod ground;
+pub mod lsp;
 pub mod output;
 pub mod plan;
 pub mod plan_world;
@@ -39,7 +40,7 @@ pub struct Cli {
 
 /// The examples under each subcommand's `--help`: every line parses (`tests/cli_flags.rs`).
 const EX_CHECK: &str = "Examples:\n  tsc check examples/treasure.tw\n  tsc check examples/vault.tw stdlib/platform.tw --format json\n  tsc check --deny-warnings examples/lever.tw";
-const EX_FMT: &str = "Examples:\n  tsc fmt domain.ppddl";
+const EX_FMT: &str = "Examples:\n  tsc fmt examples/treasure.tw\n  tsc fmt --check examples/*.tw stdlib/*.tw\n  tsc fmt --write world.tw\n  tsc fmt domain.ppddl";
 const EX_SIMULATE: &str = "Examples:\n  tsc simulate examples/treasure.tw --seed 1 --steps 20\n  tsc simulate examples/treasure.tw --script walk.txt --format json\n  tsc simulate examples/treasure.tw --options examples/plans/paper.options --runs 1000";
 const EX_DISCOVER: &str = "Examples:\n  tsc discover examples/treasure.tw --seed 3\n  tsc discover examples/vault.tw --episodes 20 --format json";
 const EX_EXPLORE: &str = "Examples:\n  tsc explore examples/treasure.tw --seed 0 -o exp\n  tsc explore examples/treasure-stock.tw --strategy novelty -o stock-exp";
@@ -49,6 +50,7 @@ const EX_PLAN: &str = "Examples:\n  tsc plan examples/treasure.tw\n  tsc plan ex
 const EX_VALIDATE: &str = "Examples:\n  tsc validate domain.ppddl problem.ppddl t.plan\n  tsc validate domain.ppddl problem.ppddl t.plan --format json";
 const EX_SWEEP: &str = "Examples:\n  tsc sweep examples/treasure.tw examples/vault.tw --seeds 0-4 --rollouts 50\n  tsc sweep examples/lever.tw --seeds 0,2,5-7 --jobs 2 --format json";
 const EX_SERVE: &str = "Examples:\n  tsc serve domain.pddl p01.pddl p02.pddl --port 2323 --rounds 30\n  tsc serve tireworld.pddl --port 0 --seed 1 --log-dir logs --sessions 1";
+const EX_LSP: &str = "Examples:\n  tsc lsp                     # an editor starts it; it speaks the Language Server Protocol on stdin/stdout";
 const EX_EXPLAIN: &str = "Examples:\n  tsc explain E0412\n  tsc explain\n  tsc explain --markdown";
 
 /// A subcommand of `tsc`, with its arguments.
@@ -57,7 +59,7 @@ pub enum Command {
     /// Check `.tw` worlds and PPDDL files (`.ppddl`, `.pddl`) and report every problem found
     #[command(after_help = EX_CHECK)]
     Check(check::Args),
-    /// Print a PPDDL file in canonical form
+    /// Print `.tw` worlds and PPDDL files in canonical form, check that they are, or rewrite them
     #[command(after_help = EX_FMT)]
     Fmt(fmt::Args),
     /// Run a world's primitives and print the state vector at each step
@@ -87,6 +89,9 @@ pub enum Command {
     /// Serve PPDDL problems over the IPPC protocol (as mdpsim does), for any IPPC client
     #[command(after_help = EX_SERVE)]
     Serve(serve::Args),
+    /// A language server for `.tw` worlds and PPDDL over stdio, for editors
+    #[command(after_help = EX_LSP)]
+    Lsp(lsp::Args),
     /// Explain a diagnostic code (`tsc explain E0412`), or list them all
     #[command(after_help = EX_EXPLAIN)]
     Explain(explain::Args),
@@ -121,6 +126,7 @@ pub fn run(cli: Cli) -> u8 {
     match cli.command {
         Command::Check(a) => check::run(a),
         Command::Fmt(a) => fmt::run(a),
+        Command::Lsp(a) => lsp::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Discover(a) => discover::run(a),
         Command::Explore(a) => explore::run(a),

@@ -107,7 +107,8 @@ struct Ck<'a> {
     grid: Vec<u8>,
 }
 
-const BUILTIN_FNS: &[&str] = &[
+/// The functions an expression may call.
+pub const BUILTIN_FNS: &[&str] = &[
     "uniform",
     "normal",
     "chance",
@@ -126,9 +127,14 @@ const BUILTIN_FNS: &[&str] = &[
     "on_map",
     "gone",
 ];
-const BUILTIN_CONSTS: &[&str] = &["width", "height", "cell", "cols", "rows"];
-const AGENT_FIELDS: &[&str] = &["x", "y", "row", "col", "w", "h"];
-const OBJECT_FIELDS: &[&str] = &["x", "y", "col", "row"];
+/// The statements a block may call.
+pub const BUILTIN_STMTS: &[&str] = &["move", "interact", "take", "consume"];
+/// The names every expression can read.
+pub const BUILTIN_CONSTS: &[&str] = &["width", "height", "cell", "cols", "rows"];
+/// The agent's own fields (besides its `var`s).
+pub const AGENT_FIELDS: &[&str] = &["x", "y", "row", "col", "w", "h"];
+/// Every object's fields (besides its kind's states and params).
+pub const OBJECT_FIELDS: &[&str] = &["x", "y", "col", "row"];
 
 fn dup(file: FileId, what: &str, name: &Ident, prev: Option<(FileId, Span)>) -> Diagnostic {
     let mut d = Diagnostic::error("E0003", format!("{what} `{}` is defined twice", name.name)).at(
@@ -2327,7 +2333,7 @@ impl<'a> Ck<'a> {
                     "interact" => w == Where::Effect,
                     "take" | "consume" => w != Where::Start,
                     _ => {
-                        let mut names = vec!["move", "interact", "take", "consume"];
+                        let mut names = BUILTIN_STMTS.to_vec();
                         if BUILTIN_FNS.contains(&n) {
                             self.err(
                                 Diagnostic::error(
