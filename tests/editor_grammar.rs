@@ -78,4 +78,22 @@ fn the_extension_manifest_points_at_the_grammar() {
     let path = g["path"].as_str().unwrap();
     assert!(std::path::Path::new(root).join(path).exists());
     assert_eq!(m["contributes"]["languages"][0]["extensions"][0], ".tw");
+    // the PPDDL grammar, and the script that starts `tsc lsp`
+    let g = &m["contributes"]["grammars"][1];
+    assert_eq!(g["scopeName"], "source.ppddl");
+    assert!(std::path::Path::new(root)
+        .join(g["path"].as_str().unwrap())
+        .exists());
+    let langs = &m["contributes"]["languages"][1]["extensions"];
+    assert_eq!(langs, &serde_json::json!([".ppddl", ".pddl"]));
+    let main = std::fs::read_to_string(format!("{root}/{}", m["main"].as_str().unwrap())).unwrap();
+    assert!(main.contains("args: [\"lsp\"]"), "{main}");
+    for f in [
+        "language-configuration.json",
+        "ppddl-configuration.json",
+        "syntaxes/ppddl.tmLanguage.json",
+    ] {
+        let t = std::fs::read_to_string(format!("{root}/{f}")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&t).unwrap_or_else(|e| panic!("{f}: {e}"));
+    }
 }

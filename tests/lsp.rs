@@ -182,7 +182,10 @@ fn text_at(loc: &lt::Location) -> String {
 }
 
 #[test]
-#[allow(clippy::mutable_key_type, reason = "lsp-types keys a workspace edit by its Uri")]
+#[allow(
+    clippy::mutable_key_type,
+    reason = "lsp-types keys a workspace edit by its Uri"
+)]
 fn a_whole_session_over_stdio() {
     let ws = scratch("session");
     let lever = std::fs::read_to_string("examples/lever.tw").unwrap();

@@ -447,3 +447,36 @@ fn fmt_of_broken_or_unknown_files() {
     assert!(err.contains("comments"), "{err}");
     assert_eq!(std::fs::read_to_string(&p).unwrap(), text);
 }
+
+/// `tsc fmt -` formats standard input to standard output, as editors' format commands want.
+#[test]
+fn fmt_of_standard_input() {
+    use std::io::Write;
+    let run = |input: &str| {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_tsc"))
+            .args(["fmt", "-"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(input.as_bytes())
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        (
+            out.status.code().unwrap(),
+            String::from_utf8(out.stdout).unwrap(),
+            String::from_utf8(out.stderr).unwrap(),
+        )
+    };
+    let lever = std::fs::read_to_string("examples/lever.tw").unwrap();
+    let (code, out, err) = run(&lever.replace("\n    ", "\n "));
+    assert_eq!((code, out.as_str()), (0, lever.as_str()), "{err}");
+    let (code, out, err) = run("map {\n");
+    assert_eq!((code, out.as_str()), (1, ""));
+    assert!(err.contains("<stdin>:2:"), "{err}");
+}

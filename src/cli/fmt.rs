@@ -8,7 +8,8 @@ use std::path::PathBuf;
 /// The arguments of `tsc fmt`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The files: `.tw` worlds and modules, PPDDL domains and problems
+    /// The files: `.tw` worlds and modules, PPDDL domains and problems; `-`: standard input
+    /// (a world or PPDDL by its first characters), printed to standard output
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Print nothing but the files that would change; exit 1 if any would
@@ -29,6 +30,10 @@ pub fn run(args: Args) -> u8 {
     let mut map = SourceMap::new();
     let mut code = 0;
     for path in &args.files {
+        if path.as_os_str() == "-" {
+            code = code.max(stdin(&args));
+            continue;
+        }
         let kind = super::input_kind(path);
         if kind == InputKind::Unknown {
             return super::usage(format!(
@@ -90,4 +95,30 @@ pub fn run(args: Args) -> u8 {
 /// requirement-free names, which cannot hold `;`).
 fn has_ppddl_comment(text: &str) -> bool {
     text.contains(';')
+}
+
+/// Formats standard input to standard output (what editors' format commands expect): 1 when
+/// it does not parse (the diagnostics on stderr, nothing on stdout).
+fn stdin(args: &Args) -> u8 {
+    let mut text = String::new();
+    if let Err(e) = std::io::Read::read_to_string(&mut std::io::stdin(), &mut text) {
+        return super::fail(format!("standard input: {e}"));
+    }
+    let mut map = SourceMap::new();
+    let id = map.add("<stdin>", text.clone());
+    let formatted = match super::sniff(&text) {
+        InputKind::Ppddl => crate::ppddl::format_source(&text, id),
+        _ => crate::world::format::format_source(&text, id),
+    };
+    match formatted {
+        Ok(t) if args.check => u8::from(t != text),
+        Ok(t) => {
+            print!("{t}");
+            0
+        }
+        Err(diags) => {
+            report(&map, &diags, args.format);
+            1
+        }
+    }
 }

@@ -28,7 +28,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use text::Lines;
 
-/// How long an edited document rests before its diagnostics are computed.
+/// How long an edited document rests before its diagnostics are computed (the client may
+/// set another in its initialization options: `{"debounceMs": 50}`).
 pub const DEBOUNCE: Duration = Duration::from_millis(120);
 
 /// Runs the server on stdin and stdout until the client says `exit`.
@@ -125,6 +126,7 @@ struct Server<'c> {
     jobs: Sender<Job>,
     stdlib_dir: Option<PathBuf>,
     shutdown: bool,
+    debounce: Duration,
 }
 
 /// Serves one session on `conn`: initialize, requests and notifications, shutdown, exit.
@@ -132,6 +134,12 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
     let caps = serde_json::to_value(capabilities()).map_err(|e| e.to_string())?;
     let init = conn.initialize(caps).map_err(|e| e.to_string())?;
     let params: lt::InitializeParams = serde_json::from_value(init).unwrap_or_default();
+    let debounce = params
+        .initialization_options
+        .as_ref()
+        .and_then(|o| o.get("debounceMs"))
+        .and_then(serde_json::Value::as_u64)
+        .map_or(DEBOUNCE, |ms| Duration::from_millis(ms.min(10_000)));
     let mut roots: Vec<PathBuf> = params
         .workspace_folders
         .unwrap_or_default()
@@ -158,6 +166,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         jobs,
         stdlib_dir: None,
         shutdown: false,
+        debounce,
     };
     let result = s.run(&done_rx);
     drop(s);
@@ -192,7 +201,7 @@ impl Server<'_> {
         self.docs
             .values()
             .filter_map(|d| d.changed)
-            .map(|t| (t + DEBOUNCE).saturating_duration_since(Instant::now()))
+            .map(|t| (t + self.debounce).saturating_duration_since(Instant::now()))
             .min()
     }
 
@@ -202,7 +211,7 @@ impl Server<'_> {
         let due: Vec<String> = self
             .docs
             .iter()
-            .filter(|(_, d)| d.changed.is_some_and(|t| now >= t + DEBOUNCE))
+            .filter(|(_, d)| d.changed.is_some_and(|t| now >= t + self.debounce))
             .map(|(u, _)| u.clone())
             .collect();
         for uri in due {
