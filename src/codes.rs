@@ -332,6 +332,16 @@ pub const CODES: &[Code] = &[
                ignores the reverse of the primitive it runs; a one-sided pair is usually a slip.",
     },
     Code {
+        code: "E0360",
+        family: World,
+        title: "a drawing that cannot be drawn",
+        text: "`draw SHAPE \"#colour\" [glyph \"G\"] [when CONDITION]` tells `tsc render` how to \
+               draw a tile or the objects of a kind. The shape is one of `fill`, `square`, \
+               `circle`, `diamond`, `ladder`, `bar`; the colour is `#rgb` or `#rrggbb`; a glyph \
+               has one to three characters. A tile has no state, so it is drawn one way: one \
+               `draw`, without `when`.",
+    },
+    Code {
         code: "E0600",
         family: World,
         title: "not assignable",

@@ -30,3 +30,4 @@ pub mod refine;
 
 pub mod cli;
 pub mod lsp;
+pub mod render;

@@ -232,7 +232,7 @@ fn a_syntax_error_gives_the_checks_diagnostics() {
     assert_eq!(d[0].code, "E0001");
 }
 
-/// The PPDDL files of the repository that parse: `tsc fmt`'s text parses to the same domains
+/// The PPDDL files of the repository and of the fuzz corpus that parse: `tsc fmt`'s text parses to the same domains
 /// and problems, and formatting it again changes nothing (the corpus is walked the same way
 /// in `tests/ppddl_corpus.rs`).
 #[test]
@@ -240,12 +240,14 @@ fn the_repositorys_ppddl_formats_to_a_fixed_point_with_the_same_definitions() {
     let mut files = vec![];
     files_in(&root().join("tests/fixtures"), &mut files, true);
     files_in(&root().join("examples"), &mut files, true);
-    let mut n = 0;
-    for p in files {
-        if !p.extension().is_some_and(|e| e == "ppddl" || e == "pddl") {
+    files.retain(|p| p.extension().is_some_and(|e| e == "ppddl" || e == "pddl"));
+    let repo = files.len();
+    files_in(&root().join("fuzz/corpus/ppddl"), &mut files, true);
+    let (mut n, mut fuzz) = (0, 0);
+    for (i, p) in files.iter().enumerate() {
+        let Ok(text) = String::from_utf8(std::fs::read(p).unwrap()) else {
             continue;
-        }
-        let text = std::fs::read_to_string(&p).unwrap();
+        };
         let Ok(parsed) = tsc::ppddl::parse::parse_file(0, &text) else {
             continue;
         };
@@ -263,6 +265,13 @@ fn the_repositorys_ppddl_formats_to_a_fixed_point_with_the_same_definitions() {
             p.display()
         );
         n += 1;
+        fuzz += usize::from(i >= repo);
     }
-    assert!(n >= 20, "only {n} PPDDL files");
+    eprintln!("formatted {n} PPDDL files ({fuzz} of the fuzz corpus)");
+    assert!(
+        n - fuzz >= 20,
+        "only {} PPDDL files of the repository",
+        n - fuzz
+    );
+    assert!(fuzz >= 100, "only {fuzz} PPDDL fuzz inputs parsed");
 }

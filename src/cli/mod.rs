@@ -16,6 +16,7 @@ pub mod output;
 pub mod plan;
 pub mod plan_world;
 pub mod progress;
+pub mod render;
 pub mod serve;
 pub mod simulate;
 pub mod simulate_options;
@@ -51,6 +52,7 @@ const EX_VALIDATE: &str = "Examples:\n  tsc validate domain.ppddl problem.ppddl 
 const EX_SWEEP: &str = "Examples:\n  tsc sweep examples/treasure.tw examples/vault.tw --seeds 0-4 --rollouts 50\n  tsc sweep examples/lever.tw --seeds 0,2,5-7 --jobs 2 --format json";
 const EX_SERVE: &str = "Examples:\n  tsc serve domain.pddl p01.pddl p02.pddl --port 2323 --rounds 30\n  tsc serve tireworld.pddl --port 0 --seed 1 --log-dir logs --sessions 1";
 const EX_LSP: &str = "Examples:\n  tsc lsp                     # an editor starts it; it speaks the Language Server Protocol on stdin/stdout";
+const EX_RENDER: &str = "Examples:\n  tsc render examples/treasure.tw -o treasure.svg\n  tsc render examples/treasure.tw -o treasure.png --seed 1\n  tsc render examples/treasure.tw --state door0.closed=0,agent.x=500 -o open.svg";
 const EX_EXPLAIN: &str = "Examples:\n  tsc explain E0412\n  tsc explain\n  tsc explain --markdown";
 
 /// A subcommand of `tsc`, with its arguments.
@@ -89,6 +91,10 @@ pub enum Command {
     /// Serve PPDDL problems over the IPPC protocol (as mdpsim does), for any IPPC client
     #[command(after_help = EX_SERVE)]
     Serve(serve::Args),
+    /// Draw a world's map (tiles and objects as their `draw` declarations say, the agent, the
+    /// start region) as SVG or PNG
+    #[command(after_help = EX_RENDER)]
+    Render(render::Args),
     /// A language server for `.tw` worlds and PPDDL over stdio, for editors
     #[command(after_help = EX_LSP)]
     Lsp(lsp::Args),
@@ -127,6 +133,7 @@ pub fn run(cli: Cli) -> u8 {
         Command::Check(a) => check::run(a),
         Command::Fmt(a) => fmt::run(a),
         Command::Lsp(a) => lsp::run(a),
+        Command::Render(a) => render::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Discover(a) => discover::run(a),
         Command::Explore(a) => explore::run(a),

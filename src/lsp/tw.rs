@@ -305,6 +305,11 @@ impl Builder {
                     for l in &k.lets {
                         self.expr(f, &l.value, kind);
                     }
+                    for d in &k.draws {
+                        if let Some(w) = &d.when {
+                            self.expr(f, w, kind);
+                        }
+                    }
                     for h in &k.handlers {
                         for ev in &h.events {
                             if let ast::Event::Change(id) = ev {
@@ -743,6 +748,8 @@ pub const KEYWORDS: &[&str] = &[
     "var",
     "at",
     "step",
+    "draw",
+    "glyph",
     "self",
 ];
 

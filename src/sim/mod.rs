@@ -402,6 +402,12 @@ impl Simulator {
         (ax - cx) * (ax - cx) + (ay - cy) * (ay - cy) < r2
     }
 
+    /// The value of expression `id` in state `s`, for a condition without chance (a
+    /// `draw … when`): no random draw is made.
+    pub fn eval_pure(&self, s: &State, id: crate::world::ir::ExprId) -> f64 {
+        self.eval(s, id, &mut Run::pure())
+    }
+
     fn update_solid(&self, s: &mut State, o: usize) {
         let ob = &self.world.objects[o];
         let b = ob.base as usize;

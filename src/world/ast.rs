@@ -88,6 +88,8 @@ pub struct TileDecl {
     pub solid: bool,
     /// `empty`: the tile is open space for gravity (`empty(dx, dy)`, `all_empty(…)`).
     pub empty: bool,
+    /// Its `draw` declarations.
+    pub draws: Vec<DrawDecl>,
 }
 
 /// `kind NAME { … }`: a kind of object, placed by `place`.
@@ -107,6 +109,24 @@ pub struct KindDecl {
     pub lets: Vec<LetDecl>,
     /// `on EVENT, … [when GUARD] { … }` handlers.
     pub handlers: Vec<Handler>,
+    /// Its `draw` declarations, in order.
+    pub draws: Vec<DrawDecl>,
+    /// The whole declaration.
+    pub span: Span,
+}
+
+/// `draw SHAPE "#colour" [glyph "G"] [when CONDITION]`: how the renderer draws a tile or an
+/// object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrawDecl {
+    /// The shape's name.
+    pub shape: Ident,
+    /// The colour as written (without quotes), and its span.
+    pub colour: (String, Span),
+    /// A glyph drawn over the shape (without quotes), and its span.
+    pub glyph: Option<(String, Span)>,
+    /// When it applies (objects only).
+    pub when: Option<Expr>,
     /// The whole declaration.
     pub span: Span,
 }

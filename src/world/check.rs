@@ -54,6 +54,8 @@ enum Where {
 struct KindRef<'a> {
     file: FileId,
     decl: &'a ast::KindDecl,
+    /// Its `draw` declarations, each checked (`None`: reported as wrong).
+    draws: Vec<Option<ir::Draw>>,
 }
 
 #[derive(Default)]
@@ -127,6 +129,23 @@ pub const BUILTIN_FNS: &[&str] = &[
     "on_map",
     "gone",
 ];
+/// A colour `#rgb` or `#rrggbb` as red, green, blue.
+pub fn parse_colour(s: &str) -> Option<[u8; 3]> {
+    let h = s.strip_prefix('#')?;
+    if !h.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    let digit = |i: usize| u8::from_str_radix(&h[i..i + 1], 16).ok();
+    match h.len() {
+        3 => Some([digit(0)? * 17, digit(1)? * 17, digit(2)? * 17]),
+        6 => {
+            let byte = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).ok();
+            Some([byte(0)?, byte(2)?, byte(4)?])
+        }
+        _ => None,
+    }
+}
+
 /// The statements a block may call.
 pub const BUILTIN_STMTS: &[&str] = &["move", "interact", "take", "consume"];
 /// The names every expression can read.
@@ -379,10 +398,36 @@ impl<'a> Ck<'a> {
                         tile_spans.insert(t.name.name.clone(), (f, t.name.span.clone()));
                         self.tile_names
                             .insert(t.name.name.clone(), self.tiles.len() as u8);
+                        for d in t.draws.iter().skip(1) {
+                            self.err(
+                                Diagnostic::error(
+                                    "E0360",
+                                    "a tile is drawn one way: a second `draw`",
+                                )
+                                .at(f, d.span.clone(), "a second `draw` of this tile")
+                                .with_help("keep one `draw` in the tile"),
+                            );
+                        }
+                        let draw = t.draws.first().and_then(|d| {
+                            if let Some(w) = &d.when {
+                                self.err(
+                                    Diagnostic::error(
+                                        "E0360",
+                                        "a tile has no state: its `draw` cannot have `when`",
+                                    )
+                                    .at(f, w.span.clone(), "a condition on a tile")
+                                    .with_help(
+                                        "draw an object of a kind for something that changes",
+                                    ),
+                                );
+                            }
+                            self.draw(f, d)
+                        });
                         self.tiles.push(Tile {
                             name: t.name.name.clone(),
                             solid: t.solid,
                             empty: t.empty,
+                            draw,
                         });
                     }
                     Item::Kind(k) => {
@@ -398,7 +443,12 @@ impl<'a> Ck<'a> {
                         kind_spans.insert(k.name.name.clone(), (f, k.name.span.clone()));
                         self.kind_names
                             .insert(k.name.name.clone(), self.kinds.len());
-                        self.kinds.push(KindRef { file: f, decl: k });
+                        let draws = k.draws.iter().map(|d| self.draw(f, d)).collect();
+                        self.kinds.push(KindRef {
+                            file: f,
+                            decl: k,
+                            draws,
+                        });
                     }
                     Item::Primitive(p) => {
                         if let Some(prev) = prim_spans.get(&p.name.name) {
@@ -1251,6 +1301,18 @@ impl<'a> Ck<'a> {
             self.no_chance(kf, e, v, "a `solid when` condition");
             v.id
         });
+        let mut draws = vec![];
+        for (i, d) in kd.draws.iter().enumerate() {
+            let when = d.when.as_ref().map(|e| {
+                let v = self.expr(kf, ctx, e);
+                self.want(kf, e, v, Ty::Bool, "a `draw … when` condition");
+                self.no_chance(kf, e, v, "a `draw … when` condition");
+                v.id
+            });
+            if let Some(Some(dr)) = self.kinds[k].draws.get(i) {
+                draws.push((dr.clone(), when));
+            }
+        }
         let mut interact = vec![];
         for h in &kd.handlers {
             let guard = h.guard.as_ref().map(|e| {
@@ -1315,8 +1377,67 @@ impl<'a> Ck<'a> {
             radius,
             solid,
             interact,
+            draws,
         });
         out
+    }
+
+    /// Checks a `draw` declaration: a known shape, a colour `#rgb` or `#rrggbb`, a glyph of
+    /// one to three characters.
+    fn draw(&mut self, f: FileId, d: &ast::DrawDecl) -> Option<ir::Draw> {
+        let mut ok = true;
+        let shape = ir::Shape::ALL
+            .iter()
+            .find(|(n, _)| *n == d.shape.name)
+            .map(|(_, s)| *s);
+        if shape.is_none() {
+            let names = ir::Shape::ALL.iter().map(|(n, _)| *n);
+            let help = match crate::diag::did_you_mean(&d.shape.name, names) {
+                Some(c) => format!("did you mean `{c}`?"),
+                None => format!(
+                    "the shapes are {}",
+                    ir::Shape::ALL
+                        .iter()
+                        .map(|(n, _)| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            self.err(
+                Diagnostic::error("E0360", format!("unknown shape `{}`", d.shape.name))
+                    .at(f, d.shape.span.clone(), "no shape of this name")
+                    .with_help(help),
+            );
+            ok = false;
+        }
+        let colour = parse_colour(&d.colour.0);
+        if colour.is_none() {
+            self.err(
+                Diagnostic::error("E0360", format!("`{}` is not a colour", d.colour.0))
+                    .at(f, d.colour.1.clone(), "not `#rgb` or `#rrggbb`")
+                    .with_help("write a colour as hexadecimal red, green and blue: \"#8b5a2b\" or \"#853\""),
+            );
+            ok = false;
+        }
+        if let Some((g, sp)) = &d.glyph {
+            let n = g.chars().count();
+            if n == 0 || n > 3 {
+                self.err(
+                    Diagnostic::error("E0360", format!("a glyph of {n} characters"))
+                        .at(f, sp.clone(), "one to three characters")
+                        .with_help("a glyph is a short mark over the shape, e.g. \"K\""),
+                );
+                ok = false;
+            }
+        }
+        match (ok, shape, colour) {
+            (true, Some(shape), Some(colour)) => Some(ir::Draw {
+                shape,
+                colour,
+                glyph: d.glyph.as_ref().map(|g| g.0.clone()),
+            }),
+            _ => None,
+        }
     }
 
     /// Checks the bodies of kinds that the world does not place, on a stand-in object, so

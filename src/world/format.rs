@@ -349,7 +349,14 @@ impl<'a> Printer<'a> {
                     self.sp();
                     self.lit("{");
                     let words: Vec<Pair<'_, Rule>> = body.clone().into_inner().collect();
-                    self.words(&words);
+                    for w in &words {
+                        self.sp();
+                        if w.as_rule() == Rule::draw_decl {
+                            self.draw(w);
+                        } else {
+                            self.tok(w);
+                        }
+                    }
                     if !words.is_empty() {
                         self.sp();
                     }
@@ -592,12 +599,27 @@ impl<'a> Printer<'a> {
                 self.tok(&kids[1]);
             }
             Rule::string => self.tok(&p),
+            Rule::draw_decl => self.draw(&p),
             Rule::observe_entry => {
                 self.tok(&kids[0]);
                 self.equals_expr(&kids[1]);
             }
             Rule::if_stmt | Rule::assign_stmt | Rule::call_stmt => self.stmt(&p),
             _ => self.broken = Some(self.cursor),
+        }
+    }
+
+    /// `draw SHAPE "#colour" [glyph "G"] [when CONDITION]`.
+    fn draw(&mut self, p: &Pair<'_, Rule>) {
+        for (i, k) in p.clone().into_inner().enumerate() {
+            if i > 0 {
+                self.sp();
+            }
+            if k.as_rule() == Rule::expr {
+                self.expr(&k);
+            } else {
+                self.tok(&k);
+            }
         }
     }
 

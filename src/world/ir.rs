@@ -187,6 +187,56 @@ pub struct Tile {
     pub solid: bool,
     /// It is open space (`empty`, `all_empty`, and so gravity).
     pub empty: bool,
+    /// How `tsc render` draws it (`None`: by the renderer's default for its solidity).
+    pub draw: Option<Draw>,
+}
+
+/// A shape `tsc render` draws in a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// The whole cell.
+    Fill,
+    /// A square inset in the cell.
+    Square,
+    /// A circle in the cell.
+    Circle,
+    /// A diamond in the cell.
+    Diamond,
+    /// Two rails and rungs.
+    Ladder,
+    /// A vertical slab (a door).
+    Bar,
+}
+
+impl Shape {
+    /// Every shape, by its name in the language.
+    pub const ALL: [(&'static str, Shape); 6] = [
+        ("fill", Shape::Fill),
+        ("square", Shape::Square),
+        ("circle", Shape::Circle),
+        ("diamond", Shape::Diamond),
+        ("ladder", Shape::Ladder),
+        ("bar", Shape::Bar),
+    ];
+
+    /// Its name in the language.
+    pub fn name(self) -> &'static str {
+        Shape::ALL
+            .iter()
+            .find(|(_, s)| *s == self)
+            .map_or("fill", |(n, _)| n)
+    }
+}
+
+/// A `draw` declaration: a shape, its colour, a glyph over it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Draw {
+    /// The shape.
+    pub shape: Shape,
+    /// Its colour (red, green, blue).
+    pub colour: [u8; 3],
+    /// Text drawn over it (at most three characters).
+    pub glyph: Option<String>,
 }
 
 /// A placed object.
@@ -208,6 +258,9 @@ pub struct Object {
     pub solid: Option<ExprId>,
     /// Interact handlers: guard (if any) and body.
     pub interact: Vec<(Option<ExprId>, Vec<S>)>,
+    /// Its kind's `draw` declarations with their conditions: the renderer draws the first
+    /// whose condition holds (none: a default circle with the kind's initial).
+    pub draws: Vec<(Draw, Option<ExprId>)>,
 }
 
 /// An action of the agent.

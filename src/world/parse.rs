@@ -337,6 +337,8 @@ fn human(rule: &Rule) -> Option<&'static str> {
         Rule::kw_when => "`when`",
         Rule::reverse_clause | Rule::kw_reverse => "`reverse`",
         Rule::kw_once => "`once`",
+        Rule::draw_decl | Rule::kw_draw => "`draw`",
+        Rule::kw_glyph => "`glyph`",
         Rule::available_clause | Rule::kw_available => "`available`",
         Rule::effect_clause | Rule::kw_effect => "`effect`",
         Rule::cell_decl | Rule::kw_cell => "`cell`",
@@ -520,6 +522,35 @@ fn ident(p: Pair<Rule>) -> Ident {
     }
 }
 
+/// A quoted string's text without its quotes, and the text's span.
+fn unquoted(p: &Pair<Rule>) -> (String, Span) {
+    let s = span(p);
+    let t = p.as_str();
+    (t[1..t.len() - 1].to_string(), s.start + 1..s.end - 1)
+}
+
+fn draw_decl(p: Pair<Rule>) -> DrawDecl {
+    let sp = span(&p);
+    let mut it = p.into_inner();
+    let _ = next(&mut it); // `draw`
+    let shape = ident(next(&mut it));
+    let colour = unquoted(&next(&mut it));
+    let mut d = DrawDecl {
+        shape,
+        colour,
+        glyph: None,
+        when: None,
+        span: sp,
+    };
+    while let Some(k) = it.next() {
+        match k.as_rule() {
+            Rule::kw_glyph => d.glyph = Some(unquoted(&next(&mut it))),
+            _ => d.when = Some(expr(next(&mut it))),
+        }
+    }
+    d
+}
+
 fn item(p: Pair<Rule>) -> Item {
     let sp = span(&p);
     match p.as_rule() {
@@ -528,15 +559,22 @@ fn item(p: Pair<Rule>) -> Item {
             let mut it = p.into_inner();
             let name = ident(next(&mut it));
             let (mut solid, mut empty) = (false, false);
+            let mut draws = vec![];
             if let Some(body) = it.next() {
                 for f in body.into_inner() {
                     match f.as_rule() {
                         Rule::kw_solid => solid = true,
+                        Rule::draw_decl => draws.push(draw_decl(f)),
                         _ => empty = true,
                     }
                 }
             }
-            Item::Tile(TileDecl { name, solid, empty })
+            Item::Tile(TileDecl {
+                name,
+                draws,
+                solid,
+                empty,
+            })
         }
         Rule::kind_decl => {
             let mut it = p.into_inner();
@@ -549,6 +587,7 @@ fn item(p: Pair<Rule>) -> Item {
                 solid: None,
                 lets: vec![],
                 handlers: vec![],
+                draws: vec![],
                 span: sp,
             };
             for ki in it {
@@ -559,6 +598,7 @@ fn item(p: Pair<Rule>) -> Item {
                     Rule::solid_decl => k.solid = Some(expr(nth(ki, 2))),
                     Rule::let_decl => k.lets.push(let_decl(ki)),
                     Rule::on_decl => k.handlers.push(handler(ki)),
+                    Rule::draw_decl => k.draws.push(draw_decl(ki)),
                     r => unreachable!("kind item {r:?}"),
                 }
             }

@@ -1,0 +1,176 @@
+//! `tsc render`: the SVG of small worlds (snapshots), and the PNG decoded: every cell and
+//! object in its declared colour at its place; `--state` and a kind declared in the world.
+
+use tsc::render::{self, cell_origin, Layers, CELL};
+use tsc::sim::env::Env;
+use tsc::sim::{Simulator, State};
+use tsc::world::ir::Shape;
+
+mod cli;
+use cli::tsc;
+
+fn world(path: &str) -> Simulator {
+    let (w, _) = tsc::world::load_path(std::path::Path::new(path)).unwrap();
+    Simulator::new(w)
+}
+
+fn picture(sim: &Simulator, s: &State, title: &str) -> String {
+    let layers = Layers {
+        title: Some(title.into()),
+        starts: render::starts(sim, 0, 20),
+        overlay: String::new(),
+    };
+    render::map_svg(sim, s, &layers)
+}
+
+#[test]
+fn svg_of_small_worlds() {
+    for (name, path) in [
+        ("tiny", "tests/fixtures/worlds/tiny.tw"),
+        ("drawn", "tests/fixtures/render/drawn.tw"),
+    ] {
+        let sim = world(path);
+        let s = sim.reset(&mut tsc::rng::seeded(0));
+        let svg = picture(&sim, &s, path);
+        insta::assert_snapshot!(name, svg);
+    }
+}
+
+/// A point inside a shape drawn in a cell, away from its glyph (fractions of the cell).
+fn inside(shape: Shape) -> (f64, f64) {
+    match shape {
+        Shape::Fill => (0.1, 0.1),
+        Shape::Square => (0.25, 0.25),
+        Shape::Circle => (0.25, 0.5),
+        Shape::Diamond => (0.5, 0.22),
+        Shape::Bar => (0.5, 0.06),
+        Shape::Ladder => (0.25, 0.1),
+    }
+}
+
+struct Png(resvg::tiny_skia::Pixmap);
+
+impl Png {
+    fn of(svg: &str) -> Png {
+        let bytes = render::png(svg).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        Png(resvg::tiny_skia::Pixmap::decode_png(&bytes).unwrap())
+    }
+
+    fn at(&self, x: f64, y: f64) -> [u8; 3] {
+        let p = self.0.pixel(x as u32, y as u32).unwrap();
+        [p.red(), p.green(), p.blue()]
+    }
+}
+
+fn near(a: [u8; 3], b: [u8; 3]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= 2)
+}
+
+/// Every tile and every object of `examples/treasure.tw` at seed 0 is its declared colour at
+/// its cell; the agent is drawn where it stands.
+#[test]
+fn png_cells_and_objects_are_their_declared_colours() {
+    let sim = world("examples/treasure.tw");
+    let s = sim.reset(&mut tsc::rng::seeded(0));
+    let png = Png::of(&picture(&sim, &s, "treasure"));
+    let w = sim.world();
+    let object_cells: Vec<(i32, i32)> = (0..w.objects.len())
+        .map(|o| sim.object_cell(&s, o))
+        .collect();
+    let agent = sim.agent_cell(&s);
+    let mut checked = 0;
+    for r in 0..w.rows {
+        for c in 0..w.cols {
+            if object_cells.contains(&(c, r)) || (c, r) == agent {
+                continue;
+            }
+            let t = w.tile_at_cell(c, r).unwrap();
+            let d = t.draw.clone().expect("the stdlib draws its tiles");
+            let (x, y) = cell_origin(c, r);
+            let (fx, fy) = inside(d.shape);
+            let got = png.at(x + fx * CELL, y + fy * CELL);
+            assert!(
+                near(got, d.colour),
+                "cell ({c}, {r}) `{}`: {got:?}, want {:?}",
+                t.name,
+                d.colour
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 150, "{checked}");
+    for (o, &(c, r)) in object_cells.iter().enumerate() {
+        let d = render::object_draw(&sim, &s, o);
+        let (x, y) = cell_origin(c, r);
+        let (fx, fy) = inside(d.shape);
+        let got = png.at(x + fx * CELL, y + fy * CELL);
+        assert!(
+            near(got, d.colour),
+            "{}: {got:?}, want {:?}",
+            w.objects[o].name,
+            d.colour
+        );
+    }
+    // the closed door and the open one, the lever up and the one down: different colours
+    let colour = |name: &str| {
+        let o = w.object_index(name).unwrap();
+        render::object_draw(&sim, &s, o).colour
+    };
+    assert_ne!(colour("door0"), colour("door1"));
+    assert_ne!(colour("handle0"), colour("handle1"));
+    // the agent
+    let (ax, ay) = render::to_picture(&sim, f64::from(s.x), f64::from(s.y + w.agent_h / 2));
+    assert!(near(png.at(ax, ay), [0x27, 0xae, 0x60]));
+}
+
+#[test]
+fn state_and_kinds_declared_in_the_world() {
+    let sim = world("tests/fixtures/render/drawn.tw");
+    let s = sim.reset(&mut tsc::rng::seeded(0));
+    let crate_at = |png: &Png| {
+        let (x, y) = cell_origin(1, 1);
+        png.at(x + 0.25 * CELL, y + 0.25 * CELL)
+    };
+    let png = Png::of(&picture(&sim, &s, "drawn"));
+    assert!(near(crate_at(&png), [0x12, 0x34, 0x56]));
+    // the world's own tile
+    let (x, y) = cell_origin(2, 1);
+    assert!(near(png.at(x + 3.0, y + 3.0), [0x5a, 0x8f, 0x29]));
+    // a kind without `draw`: the default grey circle
+    let (x, y) = cell_origin(4, 1);
+    assert!(near(
+        png.at(x + 0.25 * CELL, y + 0.5 * CELL),
+        [0x95, 0xa5, 0xa6]
+    ));
+    // the crate open, through the command's --state
+    let dir = std::env::temp_dir().join(format!("tsc-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("open.png");
+    let (code, _, err) = tsc(&[
+        "render",
+        "tests/fixtures/render/drawn.tw",
+        "--state",
+        "c.open=1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let png = Png(resvg::tiny_skia::Pixmap::decode_png(&std::fs::read(&out).unwrap()).unwrap());
+    assert!(near(crate_at(&png), [0xab, 0xcd, 0xef]));
+}
+
+#[test]
+fn render_usage_errors() {
+    let (code, _, err) = tsc(&["render", "examples/treasure.tw", "-o", "x.jpg"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains(".svg") && err.contains(".png"), "{err}");
+    let (code, _, err) = tsc(&["render", "examples/treasure.tw", "--state", "door0.clsed=1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("did you mean `door0.closed`"), "{err}");
+    let (code, out, _) = tsc(&["render", "examples/treasure.tw"]);
+    assert_eq!(code, 0);
+    assert!(out.starts_with("<svg") && out.trim_end().ends_with("</svg>"));
+    // the same seed, the same picture
+    assert_eq!(out, tsc(&["render", "examples/treasure.tw"]).1);
+}
