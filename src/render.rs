@@ -331,3 +331,181 @@ pub fn png(svg: &str) -> Result<Vec<u8>, String> {
     );
     pixmap.encode_png().map_err(|e| format!("PNG: {e}"))
 }
+
+/// Episodes of the pool of states symbols are drawn with ([`pool`]).
+pub const POOL_EPISODES: usize = 40;
+/// Options an episode of the pool runs.
+pub const POOL_OPTIONS: usize = 250;
+
+/// World states to draw learned symbols with: where the discovered options lead from resets.
+pub struct Pool {
+    /// The states.
+    pub states: Vec<State>,
+    /// Their observations.
+    pub observations: Vec<Vec<f64>>,
+}
+
+/// `episodes` runs of `options` options each from resets (seeds `seed`, `seed + 1`, …),
+/// each option chosen at random among those that can start; every state reached.
+pub fn pool(
+    sim: &Simulator,
+    options: &[crate::discover::Opt],
+    seed: u64,
+    episodes: usize,
+    steps: usize,
+) -> Pool {
+    let mut p = Pool {
+        states: vec![],
+        observations: vec![],
+    };
+    for e in 0..episodes as u64 {
+        let mut rng = crate::rng::seeded(seed.wrapping_add(e));
+        let mut s = sim.reset(&mut rng);
+        for _ in 0..steps {
+            let mut obs = vec![];
+            sim.observe(&s, &mut obs);
+            p.states.push(s.clone());
+            p.observations.push(obs);
+            let set = crate::explore::can_start_set(sim, options, &s);
+            if set == 0 {
+                break;
+            }
+            let o = crate::explore::pick(set, &mut rng);
+            crate::discover::execute(sim, options[o], &mut s, &mut rng, 5000);
+        }
+    }
+    p
+}
+
+/// Whether state variable `v` follows the agent: it changes when the agent moves a cell.
+fn follows_agent(sim: &Simulator, pool: &Pool, v: usize) -> bool {
+    let cell = sim.world().cell;
+    pool.states.iter().take(50).any(|s| {
+        let mut a = vec![];
+        let mut b = vec![];
+        sim.observe(s, &mut a);
+        sim.observe(&sim.with_agent(s, s.x + cell, s.y + cell), &mut b);
+        a.get(v) != b.get(v)
+    })
+}
+
+/// What the symbols of a compiled world are drawn with: a pool of states, each state's
+/// grounding ([`crate::abstraction::closed_loop::abstract_observation`]: the symbol of each
+/// factor that holds there), and which state variables follow the agent.
+pub struct Grounded {
+    /// The states.
+    pub pool: Pool,
+    /// Per state of the pool: the symbols that hold.
+    pub symbols: Vec<Vec<usize>>,
+    /// Per state variable: whether it changes when the agent moves.
+    pub follows_agent: Vec<bool>,
+}
+
+/// Grounds every state of `pool` in the compiled model.
+pub fn ground(sim: &Simulator, c: &crate::abstraction::pipeline::Compiled, pool: Pool) -> Grounded {
+    let symbols = pool
+        .observations
+        .iter()
+        .map(|o| crate::abstraction::closed_loop::abstract_observation(c, o))
+        .collect();
+    let follows_agent = (0..c.model.variables.len())
+        .map(|v| follows_agent(sim, &pool, v))
+        .collect();
+    Grounded {
+        pool,
+        symbols,
+        follows_agent,
+    }
+}
+
+/// A learned symbol drawn on the map: where it holds (the states of the pool whose
+/// grounding picks it). A symbol over the agent's position is the region of the cells where
+/// the agent stands in those states; a symbol over objects is the map in one of them, those
+/// objects outlined.
+pub fn symbol_svg(
+    sim: &Simulator,
+    c: &crate::abstraction::pipeline::Compiled,
+    g: &Grounded,
+    symbol: usize,
+) -> String {
+    let pool = &g.pool;
+    let m = &c.model;
+    let sym = &m.symbols.symbols[symbol];
+    let vars = &m.factors[sym.factor].variables;
+    let holders: Vec<usize> = (0..pool.states.len())
+        .filter(|&i| g.symbols[i].contains(&symbol))
+        .collect();
+    let name = c.names.symbols.get(symbol).cloned().unwrap_or_default();
+    let var_names: Vec<&str> = vars.iter().map(|&v| m.variables[v].as_str()).collect();
+    let title = if holders.is_empty() {
+        format!(
+            "{name} over {}: in none of {} sampled states (drawn: a reset)",
+            var_names.join(", "),
+            pool.states.len()
+        )
+    } else {
+        format!(
+            "{name} over {}: {} of {} sampled states",
+            var_names.join(", "),
+            holders.len(),
+            pool.states.len()
+        )
+    };
+    let positional = vars
+        .iter()
+        .any(|&v| g.follows_agent.get(v).copied().unwrap_or(false));
+    let base = holders
+        .first()
+        .map_or_else(|| pool.states[0].clone(), |&i| pool.states[i].clone());
+    let mut overlay = String::new();
+    if positional {
+        let mut cells: Vec<(i32, i32)> = holders
+            .iter()
+            .map(|&i| sim.agent_cell(&pool.states[i]))
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        overlay.push_str("<g class=\"symbol-region\">\n");
+        for (col, row) in cells {
+            let (x, y) = cell_origin(col, row);
+            let _ = writeln!(
+                overlay,
+                r##"<rect x="{x}" y="{y}" width="{CELL}" height="{CELL}" fill="#e74c3c" fill-opacity="0.45" stroke="#c0392b" stroke-width="1"/>"##
+            );
+        }
+        overlay.push_str("</g>\n");
+    }
+    let mut objects: Vec<usize> = vars.iter().flat_map(|&v| sim.observed_objects(v)).collect();
+    objects.sort_unstable();
+    objects.dedup();
+    for o in objects {
+        if sim.object_location(&base, o) != loc::MAP {
+            continue;
+        }
+        let (col, row) = sim.object_cell(&base, o);
+        let (x, y) = cell_origin(col, row);
+        let _ = writeln!(
+            overlay,
+            r##"<rect class="symbol-object" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#f39c12" stroke-width="3"/>"##,
+            x + 1.5,
+            y + 1.5,
+            CELL - 3.0,
+            CELL - 3.0
+        );
+    }
+    let layers = Layers {
+        title: Some(title),
+        starts: vec![],
+        overlay,
+    };
+    let mut svg = map_svg(sim, &base, &layers);
+    if positional {
+        // the region is the picture: the agent of one state would hide a cell of it
+        if let (Some(a), Some(b)) = (svg.find("<rect class=\"agent\""), svg.find("</rect>")) {
+            if a < b {
+                svg.replace_range(a..b + "</rect>".len(), "");
+            }
+        }
+    }
+    svg
+}

@@ -174,3 +174,77 @@ fn render_usage_errors() {
     // the same seed, the same picture
     assert_eq!(out, tsc(&["render", "examples/treasure.tw"]).1);
 }
+
+/// The learned symbols of the Treasure Game drawn where they hold: the lever-up symbol in a
+/// state with the lever up, the gold-held symbol in one without the gold on the map, a row
+/// symbol as the cells the agent stands in; every picture parses as SVG.
+#[test]
+fn symbols_are_drawn_where_they_hold() {
+    let sim = world("examples/treasure.tw");
+    let names = tsc::abstraction::naming::WorldNames::new(sim.world());
+    let config = tsc::abstraction::pipeline::CompileConfig::default();
+    let c = tsc::abstraction::pipeline::compile(
+        &sim,
+        "treasure.tw",
+        &names,
+        &config,
+        0,
+        None,
+        &|_, _, _| {},
+    )
+    .unwrap();
+    let pool = render::pool(
+        &sim,
+        &c.options,
+        0,
+        render::POOL_EPISODES,
+        render::POOL_OPTIONS,
+    );
+    let g = render::ground(&sim, &c, pool);
+    let opt = resvg::usvg::Options::default();
+    let by_name = |n: &str| {
+        c.names
+            .symbols
+            .iter()
+            .position(|x| x == n)
+            .unwrap_or_else(|| panic!("{n}: {:?}", c.names.symbols))
+    };
+    for s in 0..c.model.symbols.symbols.len() {
+        let svg = render::symbol_svg(&sim, &c, &g, s);
+        resvg::usvg::Tree::from_str(&svg, &opt)
+            .unwrap_or_else(|e| panic!("{}: {e}", c.names.symbols[s]));
+    }
+    // the state a symbol is drawn in is one where it holds
+    let first_holder = |s: usize| {
+        (0..g.pool.states.len())
+            .find(|&i| g.symbols[i].contains(&s))
+            .unwrap()
+    };
+    let up = first_holder(by_name("handle0_angle_high"));
+    assert_eq!(
+        sim.state_var(&g.pool.states[up], "handle0", "up"),
+        Some(1.0)
+    );
+    let held = by_name("gold_held");
+    let svg = render::symbol_svg(&sim, &c, &g, held);
+    assert!(
+        !svg.contains("id=\"object-gold\""),
+        "the held gold is not on the map"
+    );
+    let on_map = render::symbol_svg(&sim, &c, &g, by_name("gold_on_map"));
+    assert!(on_map.contains("id=\"object-gold\""));
+    // a row symbol: its region is every cell the agent stands in where it holds, all in row 4
+    let row4 = by_name("agent_row4");
+    let svg = render::symbol_svg(&sim, &c, &g, row4);
+    let region = svg.matches("fill=\"#e74c3c\"").count();
+    let mut cells: Vec<(i32, i32)> = (0..g.pool.states.len())
+        .filter(|&i| g.symbols[i].contains(&row4))
+        .map(|i| sim.agent_cell(&g.pool.states[i]))
+        .collect();
+    cells.sort_unstable();
+    cells.dedup();
+    assert!(!cells.is_empty());
+    assert_eq!(region, cells.len());
+    assert!(cells.iter().all(|&(_, r)| r == 4), "{cells:?}");
+    assert!(!svg.contains("class=\"agent\""));
+}

@@ -23,6 +23,13 @@ pub struct Args {
     /// Resets sampled for the start region drawn around the agent's start (0: none)
     #[arg(long, default_value_t = 200, value_name = "N")]
     pub starts: usize,
+    /// Also compile the world (with `--seed`) and draw each learned symbol where it holds,
+    /// one SVG per symbol in this directory (`SYMBOL.svg`), named as in the domain
+    #[arg(long, value_name = "DIR")]
+    pub symbols: Option<PathBuf>,
+    /// With `--symbols`: write PNG pictures (`SYMBOL.png`) instead of SVG
+    #[arg(long, requires = "symbols")]
+    pub png: bool,
 }
 
 /// Runs `tsc render`: 1 when the world does not load or the picture cannot be written, 2 on
@@ -106,6 +113,14 @@ pub fn run(args: Args) -> u8 {
     } else {
         svg.into_bytes()
     };
+    if let Some(dir) = &args.symbols {
+        if let Err(code) = symbols(&args, &sim, dir) {
+            return code;
+        }
+        if args.out.is_none() {
+            return 0;
+        }
+    }
     match &args.out {
         None => {
             print!("{}", String::from_utf8_lossy(&bytes));
@@ -116,4 +131,62 @@ pub fn run(args: Args) -> u8 {
             Err(e) => super::fail(e),
         },
     }
+}
+
+/// Compiles the world and writes a picture of each symbol into `dir`.
+fn symbols(args: &Args, sim: &crate::sim::Simulator, dir: &std::path::Path) -> Result<(), u8> {
+    if dir.is_file() {
+        return Err(super::usage(format!(
+            "--symbols {}: a file, not a directory",
+            dir.display()
+        )));
+    }
+    let names = crate::abstraction::naming::WorldNames::new(sim.world());
+    let config = crate::abstraction::pipeline::CompileConfig::default();
+    let path = args.world.display().to_string();
+    let c = crate::abstraction::pipeline::compile(
+        sim,
+        &path,
+        &names,
+        &config,
+        args.seed,
+        None,
+        &|_, _, _| {},
+    )
+    .map_err(|e| super::fail(format!("{path}: {e}")))?;
+    let pool = crate::render::pool(
+        sim,
+        &c.options,
+        args.seed,
+        crate::render::POOL_EPISODES,
+        crate::render::POOL_OPTIONS,
+    );
+    let grounded = crate::render::ground(sim, &c, pool);
+    std::fs::create_dir_all(dir).map_err(|e| super::fail(format!("{}: {e}", dir.display())))?;
+    let mut out = super::output::Outputs::new();
+    for s in 0..c.model.symbols.symbols.len() {
+        let svg = crate::render::symbol_svg(sim, &c, &grounded, s);
+        let name = c
+            .names
+            .symbols
+            .get(s)
+            .cloned()
+            .unwrap_or_else(|| format!("s{s}"));
+        if args.png {
+            let png = crate::render::png(&svg).map_err(super::fail)?;
+            out.file(&dir.join(format!("{name}.png")), &png)
+                .map_err(super::fail)?;
+        } else {
+            out.file(&dir.join(format!("{name}.svg")), svg.as_bytes())
+                .map_err(super::fail)?;
+        }
+    }
+    out.commit().map_err(super::fail)?;
+    eprintln!(
+        "{} symbols of `{path}` (seed {}) drawn in `{}`",
+        c.model.symbols.symbols.len(),
+        args.seed,
+        dir.display()
+    );
+    Ok(())
 }

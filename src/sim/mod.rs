@@ -408,6 +408,23 @@ impl Simulator {
         self.eval(s, id, &mut Run::pure())
     }
 
+    /// The objects whose variables the state variable `v` of `observe` reads.
+    pub fn observed_objects(&self, v: usize) -> Vec<usize> {
+        let w = &self.world;
+        let Some(&(_, e)) = w.observe.get(v) else {
+            return vec![];
+        };
+        let mut out: Vec<usize> = memo::reads_of(w, &[e])
+            .into_iter()
+            .filter_map(|sl| w.slot_obj.get(sl as usize).copied())
+            .filter(|&o| o != u32::MAX)
+            .map(|o| o as usize)
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
     fn update_solid(&self, s: &mut State, o: usize) {
         let ob = &self.world.objects[o];
         let b = ob.base as usize;
