@@ -31,3 +31,4 @@ pub mod refine;
 pub mod cli;
 pub mod lsp;
 pub mod render;
+pub mod report;

@@ -59,7 +59,8 @@ fn ink(c: [u8; 3]) -> &'static str {
     }
 }
 
-fn esc(s: &str) -> String {
+/// Text escaped for XML and HTML.
+pub fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -277,7 +278,7 @@ pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
         let (c, r) = sim.object_cell(s, o);
         let (x, y) = cell_origin(c, r);
         let d = object_draw(sim, s, o);
-        let _ = writeln!(out, r#"<g class="object" id="object-{}">"#, esc(&ob.name));
+        let _ = writeln!(out, r#"<g class="object" data-object="{}">"#, esc(&ob.name));
         let _ = writeln!(
             out,
             "<title>{} ({})</title>",
@@ -403,11 +404,26 @@ pub struct Grounded {
 
 /// Grounds every state of `pool` in the compiled model.
 pub fn ground(sim: &Simulator, c: &crate::abstraction::pipeline::Compiled, pool: Pool) -> Grounded {
-    let symbols = pool
-        .observations
-        .iter()
-        .map(|o| crate::abstraction::closed_loop::abstract_observation(c, o))
-        .collect();
+    // Per factor, the symbol of each distinct projection of the observations once (a
+    // position repeats across thousands of states): the same answer as
+    // `abstract_observation` for each state.
+    let mut symbols: Vec<Vec<usize>> = vec![vec![]; pool.observations.len()];
+    for (f, fac) in c.model.factors.iter().enumerate() {
+        let mut seen: std::collections::HashMap<Vec<u64>, Option<usize>> =
+            std::collections::HashMap::new();
+        for (i, o) in pool.observations.iter().enumerate() {
+            let key: Vec<u64> = fac.variables.iter().map(|&v| o[v].to_bits()).collect();
+            let s = *seen
+                .entry(key)
+                .or_insert_with(|| crate::abstraction::closed_loop::factor_symbol(c, f, o));
+            if let Some(s) = s {
+                symbols[i].push(s);
+            }
+        }
+    }
+    for s in &mut symbols {
+        s.sort_unstable();
+    }
     let follows_agent = (0..c.model.variables.len())
         .map(|v| follows_agent(sim, &pool, v))
         .collect();
@@ -457,42 +473,7 @@ pub fn symbol_svg(
     let base = holders
         .first()
         .map_or_else(|| pool.states[0].clone(), |&i| pool.states[i].clone());
-    let mut overlay = String::new();
-    if positional {
-        let mut cells: Vec<(i32, i32)> = holders
-            .iter()
-            .map(|&i| sim.agent_cell(&pool.states[i]))
-            .collect();
-        cells.sort_unstable();
-        cells.dedup();
-        overlay.push_str("<g class=\"symbol-region\">\n");
-        for (col, row) in cells {
-            let (x, y) = cell_origin(col, row);
-            let _ = writeln!(
-                overlay,
-                r##"<rect x="{x}" y="{y}" width="{CELL}" height="{CELL}" fill="#e74c3c" fill-opacity="0.45" stroke="#c0392b" stroke-width="1"/>"##
-            );
-        }
-        overlay.push_str("</g>\n");
-    }
-    let mut objects: Vec<usize> = vars.iter().flat_map(|&v| sim.observed_objects(v)).collect();
-    objects.sort_unstable();
-    objects.dedup();
-    for o in objects {
-        if sim.object_location(&base, o) != loc::MAP {
-            continue;
-        }
-        let (col, row) = sim.object_cell(&base, o);
-        let (x, y) = cell_origin(col, row);
-        let _ = writeln!(
-            overlay,
-            r##"<rect class="symbol-object" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#f39c12" stroke-width="3"/>"##,
-            x + 1.5,
-            y + 1.5,
-            CELL - 3.0,
-            CELL - 3.0
-        );
-    }
+    let overlay = symbol_overlay(sim, c, g, symbol, ("#e74c3c", "#f39c12"));
     let layers = Layers {
         title: Some(title),
         starts: vec![],
@@ -508,4 +489,66 @@ pub fn symbol_svg(
         }
     }
     svg
+}
+
+/// Where a symbol holds, as SVG to lay over the map: the cells the agent stands in (a symbol
+/// over its position) filled in `colours.0`, and the objects its variables read outlined in
+/// `colours.1`, in the first state of the pool where it holds.
+pub fn symbol_overlay(
+    sim: &Simulator,
+    c: &crate::abstraction::pipeline::Compiled,
+    g: &Grounded,
+    symbol: usize,
+    colours: (&str, &str),
+) -> String {
+    let pool = &g.pool;
+    let m = &c.model;
+    let vars = &m.factors[m.symbols.symbols[symbol].factor].variables;
+    let holders: Vec<usize> = (0..pool.states.len())
+        .filter(|&i| g.symbols[i].contains(&symbol))
+        .collect();
+    let positional = vars
+        .iter()
+        .any(|&v| g.follows_agent.get(v).copied().unwrap_or(false));
+    let base = holders
+        .first()
+        .map_or_else(|| pool.states[0].clone(), |&i| pool.states[i].clone());
+    let (fill, stroke) = colours;
+    let mut overlay = String::new();
+    if positional {
+        let mut cells: Vec<(i32, i32)> = holders
+            .iter()
+            .map(|&i| sim.agent_cell(&pool.states[i]))
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        overlay.push_str("<g class=\"symbol-region\">\n");
+        for (col, row) in cells {
+            let (x, y) = cell_origin(col, row);
+            let _ = writeln!(
+                overlay,
+                r#"<rect x="{x}" y="{y}" width="{CELL}" height="{CELL}" fill="{fill}" fill-opacity="0.45" stroke="{fill}" stroke-width="1"/>"#
+            );
+        }
+        overlay.push_str("</g>\n");
+    }
+    let mut objects: Vec<usize> = vars.iter().flat_map(|&v| sim.observed_objects(v)).collect();
+    objects.sort_unstable();
+    objects.dedup();
+    for o in objects {
+        if sim.object_location(&base, o) != loc::MAP {
+            continue;
+        }
+        let (col, row) = sim.object_cell(&base, o);
+        let (x, y) = cell_origin(col, row);
+        let _ = writeln!(
+            overlay,
+            r#"<rect class="symbol-object" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="{stroke}" stroke-width="3"/>"#,
+            x + 1.5,
+            y + 1.5,
+            CELL - 3.0,
+            CELL - 3.0
+        );
+    }
+    overlay
 }

@@ -228,11 +228,11 @@ fn symbols_are_drawn_where_they_hold() {
     let held = by_name("gold_held");
     let svg = render::symbol_svg(&sim, &c, &g, held);
     assert!(
-        !svg.contains("id=\"object-gold\""),
+        !svg.contains("data-object=\"gold\""),
         "the held gold is not on the map"
     );
     let on_map = render::symbol_svg(&sim, &c, &g, by_name("gold_on_map"));
-    assert!(on_map.contains("id=\"object-gold\""));
+    assert!(on_map.contains("data-object=\"gold\""));
     // a row symbol: its region is every cell the agent stands in where it holds, all in row 4
     let row4 = by_name("agent_row4");
     let svg = render::symbol_svg(&sim, &c, &g, row4);

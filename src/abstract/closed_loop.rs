@@ -92,31 +92,34 @@ pub struct Rollout {
 
 /// The symbol of highest density on each factor, for an observation.
 pub fn abstract_observation(c: &Compiled, obs: &[f64]) -> Vec<usize> {
-    let m = &c.model;
-    let mut out = Vec::new();
-    for (f, fac) in m.factors.iter().enumerate() {
-        let x: Vec<f64> = fac
-            .variables
-            .iter()
-            .map(|&v| c.scale.to_model(v, obs[v]))
-            .collect();
-        let best = m.symbols.by_factor[f]
-            .iter()
-            .copied()
-            .map(|s| (m.symbols.symbols[s].density.log_density(&x), s))
-            .fold((f64::NEG_INFINITY, usize::MAX), |a, b| {
-                if b.0 > a.0 {
-                    b
-                } else {
-                    a
-                }
-            });
-        if best.1 != usize::MAX {
-            out.push(best.1);
-        }
-    }
+    let mut out: Vec<usize> = (0..c.model.factors.len())
+        .filter_map(|f| factor_symbol(c, f, obs))
+        .collect();
     out.sort_unstable();
     out
+}
+
+/// The symbol of highest density on factor `f` for an observation (`None`: the factor has
+/// none); it reads only the factor's variables of `obs`.
+pub fn factor_symbol(c: &Compiled, f: usize, obs: &[f64]) -> Option<usize> {
+    let m = &c.model;
+    let x: Vec<f64> = m.factors[f]
+        .variables
+        .iter()
+        .map(|&v| c.scale.to_model(v, obs[v]))
+        .collect();
+    let best = m.symbols.by_factor[f]
+        .iter()
+        .copied()
+        .map(|s| (m.symbols.symbols[s].density.log_density(&x), s))
+        .fold((f64::NEG_INFINITY, usize::MAX), |a, b| {
+            if b.0 > a.0 {
+                b
+            } else {
+                a
+            }
+        });
+    (best.1 != usize::MAX).then_some(best.1)
 }
 
 /// The true symbols after operator `op` was run and `obs` observed (see the module docs);

@@ -17,6 +17,7 @@ pub mod plan;
 pub mod plan_world;
 pub mod progress;
 pub mod render;
+pub mod report;
 pub mod serve;
 pub mod simulate;
 pub mod simulate_options;
@@ -53,6 +54,7 @@ const EX_SWEEP: &str = "Examples:\n  tsc sweep examples/treasure.tw examples/vau
 const EX_SERVE: &str = "Examples:\n  tsc serve domain.pddl p01.pddl p02.pddl --port 2323 --rounds 30\n  tsc serve tireworld.pddl --port 0 --seed 1 --log-dir logs --sessions 1";
 const EX_LSP: &str = "Examples:\n  tsc lsp                     # an editor starts it; it speaks the Language Server Protocol on stdin/stdout";
 const EX_RENDER: &str = "Examples:\n  tsc render examples/treasure.tw -o treasure.svg\n  tsc render examples/treasure.tw -o treasure.png --seed 1\n  tsc render examples/treasure.tw --state door0.closed=0,agent.x=500 -o open.svg";
+const EX_REPORT: &str = "Examples:\n  tsc report examples/treasure.tw -o report.html\n  tsc report examples/vault.tw -o vault.html --seed 3 --rollouts 100";
 const EX_EXPLAIN: &str = "Examples:\n  tsc explain E0412\n  tsc explain\n  tsc explain --markdown";
 
 /// A subcommand of `tsc`, with its arguments.
@@ -95,6 +97,10 @@ pub enum Command {
     /// start region) as SVG or PNG
     #[command(after_help = EX_RENDER)]
     Render(render::Args),
+    /// Compile, plan and run a world, and write one self-contained HTML page of it (the map,
+    /// options, symbols, operators, plan, success rate, timings)
+    #[command(after_help = EX_REPORT)]
+    Report(report::Args),
     /// A language server for `.tw` worlds and PPDDL over stdio, for editors
     #[command(after_help = EX_LSP)]
     Lsp(lsp::Args),
@@ -134,6 +140,7 @@ pub fn run(cli: Cli) -> u8 {
         Command::Fmt(a) => fmt::run(a),
         Command::Lsp(a) => lsp::run(a),
         Command::Render(a) => render::run(a),
+        Command::Report(a) => report::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Discover(a) => discover::run(a),
         Command::Explore(a) => explore::run(a),
