@@ -67,6 +67,8 @@ fn main() {
         rollout: &[],
         start: &s,
         timings: &[],
+        discovery: (&[], 1),
+        rounds: &[],
     };
     let t = Instant::now();
     let page = tsc::report::html(&sim, &c, &g, &facts);

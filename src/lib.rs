@@ -30,5 +30,6 @@ pub mod refine;
 
 pub mod cli;
 pub mod lsp;
+pub mod plots;
 pub mod render;
 pub mod report;

@@ -42,13 +42,17 @@ pub struct Facts<'a> {
     pub start: &'a State,
     /// Seconds per stage (compile stages, plan, rollouts).
     pub timings: &'a [(String, f64)],
+    /// Discovery: the primitive step at which each option was first found, and the steps run.
+    pub discovery: (&'a [u64], u64),
+    /// Per refinement round: the model's goal probability and the world's success rate.
+    pub rounds: &'a [(f64, f64)],
 }
 
 const STYLE: &str = "body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:0 auto;max-width:1100px;padding:1em 1.5em;color:#1b1b1b;line-height:1.45}
 h1{font-size:1.6em;margin-bottom:.2em}h2{border-bottom:1px solid #ddd;padding-bottom:.2em;margin-top:1.6em}
 nav a{margin-right:1em}code,pre{background:#f4f4f4;padding:.1em .3em;border-radius:3px}
 table{border-collapse:collapse;width:100%;font-size:.92em}th,td{text-align:left;padding:.25em .5em;border-bottom:1px solid #eee;vertical-align:top}
-.gallery{display:flex;flex-wrap:wrap;gap:1em}.gallery figure{margin:0;width:330px}.gallery svg{width:100%;height:auto;border:1px solid #ddd}
+.gallery{display:flex;flex-wrap:wrap;gap:1em}.plots svg{width:520px;max-width:100%;height:auto}.gallery figure{margin:0;width:330px}.gallery svg{width:100%;height:auto;border:1px solid #ddd}
 figcaption{font-size:.85em}.op svg{width:300px;height:auto;border:1px solid #ddd}
 .pre{color:#2e86c1}.eff{color:#c0392b}details summary{cursor:pointer}
 #filter{width:100%;padding:.4em;font-size:1em;margin:.5em 0}.figure{max-width:100%;height:auto}";
@@ -86,7 +90,7 @@ pub fn html(sim: &Simulator, c: &Compiled, g: &Grounded, f: &Facts) -> String {
         m.symbols.symbols.len(),
         m.operators.len()
     );
-    out.push_str("<nav><a href=\"#world\">World</a><a href=\"#plan\">Plan</a><a href=\"#options\">Options</a><a href=\"#symbols\">Symbols</a><a href=\"#operators\">Operators</a><a href=\"#timings\">Timings</a></nav>\n");
+    out.push_str("<nav><a href=\"#world\">World</a><a href=\"#plan\">Plan</a><a href=\"#options\">Options</a><a href=\"#symbols\">Symbols</a><a href=\"#operators\">Operators</a><a href=\"#plots\">Plots</a><a href=\"#timings\">Timings</a></nav>\n");
 
     // the world and the rollout drawn on it
     let mut path = String::new();
@@ -286,8 +290,39 @@ pub fn html(sim: &Simulator, c: &Compiled, g: &Grounded, f: &Facts) -> String {
     }
     out.push_str("</tbody></table>\n");
 
+    // the plots
+    out.push_str("<h2 id=\"plots\">Plots</h2>\n<div class=\"gallery plots\">\n");
+    let _ = writeln!(
+        out,
+        "<figure>{}<figcaption>Curiosity: each option's first discovery (the seed paper's Algorithm 1).</figcaption></figure>",
+        crate::plots::curiosity(f.discovery.0, f.discovery.1)
+    );
+    if f.rounds.is_empty() {
+        out.push_str(
+            "<figure><p>No refinement round ran (<code>--refine 0</code>).</p></figure>\n",
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "<figure>{}<figcaption>Each refinement round: what the model predicts and what the world does.</figcaption></figure>",
+            crate::plots::rounds(f.rounds)
+        );
+    }
+    out.push_str("</div>\n");
+
     // the timings
-    out.push_str("<h2 id=\"timings\">Timings</h2>\n<table><thead><tr><th>stage</th><th>seconds</th></tr></thead><tbody>\n");
+    out.push_str("<h2 id=\"timings\">Timings</h2>\n");
+    let stages: Vec<(String, f64)> = c
+        .timings
+        .iter()
+        .map(|t| (t.stage.to_string(), t.seconds))
+        .collect();
+    let _ = writeln!(
+        out,
+        "<figure class=\"plots\">{}<figcaption>The compile's stages (wall seconds; these change from run to run).</figcaption></figure>",
+        crate::plots::stages(&stages)
+    );
+    out.push_str("<table><thead><tr><th>stage</th><th>seconds</th></tr></thead><tbody>\n");
     for (stage, s) in f.timings {
         let _ = writeln!(out, "<tr><td>{}</td><td>{s:.3}</td></tr>", esc(stage));
     }

@@ -97,6 +97,18 @@ fn the_page_is_whole_and_refers_only_to_itself() {
         .filter(|n| n.attribute("id").is_some_and(|i| i.starts_with("symbol-")))
         .count();
     assert!(symbols >= 5, "{symbols}");
+    let plots = doc
+        .descendants()
+        .find(|n| n.attribute("id") == Some("plots"))
+        .and_then(|h| h.next_sibling_element())
+        .expect("the plots follow their heading");
+    let drawn = plots
+        .descendants()
+        .filter(|n| n.tag_name().name() == "svg")
+        .count();
+    // the curiosity curve; `--refine 0` ran no round, and the page says so
+    assert_eq!(drawn, 1, "{drawn} plots");
+    assert!(page.contains("No refinement round ran"));
     assert!(page.contains("10 of 10</b> rollouts") || page.contains(" of 10</b> rollouts"));
     // the same world and seed: the same page but for its timings
     let again = report("tests/fixtures/worlds/tiny.tw", &dir);

@@ -121,6 +121,17 @@ pub fn run(args: Args) -> u8 {
         args.refine
     );
     let world = args.world.display().to_string();
+    let found = crate::discover::discover(
+        sim,
+        &crate::abstraction::pipeline::CompileConfig::default().discover,
+        &mut crate::rng::seeded(args.seed),
+    );
+    let first: Vec<u64> = found.options.iter().map(|o| o.first_step).collect();
+    let rounds: Vec<(f64, f64)> = loaded
+        .rounds
+        .iter()
+        .map(|r| (r.goal_probability, r.world_success))
+        .collect();
     let facts = crate::report::Facts {
         world: &world,
         command: &command,
@@ -131,6 +142,8 @@ pub fn run(args: Args) -> u8 {
         rollout: &steps,
         start: &start,
         timings: &timings,
+        discovery: (&first, found.steps),
+        rounds: &rounds,
     };
     let page = crate::report::html(sim, c, &grounded, &facts);
     if let Err(e) = super::output::write_file(&args.out, page.as_bytes()) {
