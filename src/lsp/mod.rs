@@ -699,7 +699,7 @@ impl Server<'_> {
             .next()
             .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
             && new.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-        if !is_ident || tw::KEYWORDS.contains(&new.as_str()) {
+        if !is_ident || tw::keywords().any(|k| k == new) {
             return Err(format!(
                 "`{new}` is not a name (letters, digits and `_`, not a keyword)"
             ));

@@ -662,7 +662,7 @@ impl Index {
     /// every definition, with what each is.
     pub fn names(&self) -> Vec<(String, String)> {
         let mut out: Vec<(String, String)> = vec![];
-        for k in KEYWORDS {
+        for k in keywords() {
             out.push((k.to_string(), "keyword".into()));
         }
         for f in BUILTIN_FNS {
@@ -706,23 +706,9 @@ impl Index {
     }
 }
 
-/// The words of the language that start items, members, statements and expressions.
-pub const KEYWORDS: &[&str] = &[
-    "use",
-    "tile",
-    "kind",
-    "primitive",
-    "let",
-    "map",
-    "agent",
-    "place",
-    "couple",
-    "set",
-    "start",
-    "goal",
-    "observe",
-    "gravity",
-    "every",
+/// The words of the language besides those that start items ([`crate::world::parse`]'s):
+/// members, clauses, statements and expressions.
+const MEMBER_WORDS: &[&str] = &[
     "if",
     "else",
     "true",
@@ -752,6 +738,14 @@ pub const KEYWORDS: &[&str] = &[
     "glyph",
     "self",
 ];
+
+/// The words of the language: those that start items, members, statements and expressions.
+pub fn keywords() -> impl Iterator<Item = &'static str> {
+    crate::world::parse::ITEM_WORDS
+        .iter()
+        .chain(MEMBER_WORDS)
+        .copied()
+}
 
 /// The `//` lines right above the line at `start`, without their slashes.
 fn doc_comment(text: &str, start: usize) -> String {

@@ -23,7 +23,7 @@
 //! text between two tokens can hold only white space, `;` and comments, so every comment is
 //! found where it was and nothing else can be dropped.
 
-use super::parse::{self, Rule};
+use super::parse::{self, is_infix, Rule};
 use crate::diag::{Diagnostic, FileId};
 use pest::iterators::Pair;
 
@@ -842,24 +842,6 @@ impl<'a> Printer<'a> {
             self.tok(field);
         }
     }
-}
-
-fn is_infix(r: Rule) -> bool {
-    matches!(
-        r,
-        Rule::or_op
-            | Rule::and_op
-            | Rule::eq_op
-            | Rule::ne_op
-            | Rule::le_op
-            | Rule::ge_op
-            | Rule::lt_op
-            | Rule::gt_op
-            | Rule::add_op
-            | Rule::sub_op
-            | Rule::mul_op
-            | Rule::div_op
-    )
 }
 
 /// An assignment or a call: what a one-line block holds.

@@ -357,18 +357,7 @@ fn human(rule: &Rule) -> Option<&'static str> {
         Rule::if_stmt | Rule::assign_stmt | Rule::call_stmt => "a statement",
         Rule::not_op => "`!`",
         Rule::neg_op => "`-`",
-        Rule::or_op
-        | Rule::and_op
-        | Rule::eq_op
-        | Rule::ne_op
-        | Rule::le_op
-        | Rule::ge_op
-        | Rule::lt_op
-        | Rule::gt_op
-        | Rule::add_op
-        | Rule::sub_op
-        | Rule::mul_op
-        | Rule::div_op => "an operator",
+        r if is_infix(*r) => "an operator",
         Rule::type_name => "a type (`bool`, `num` or a kind)",
         _ => return None,
     })
@@ -484,7 +473,8 @@ fn syntax_error(
     d
 }
 
-const ITEM_WORDS: &[&str] = &[
+/// The words that start an item.
+pub(crate) const ITEM_WORDS: &[&str] = &[
     "use",
     "tile",
     "kind",
@@ -977,4 +967,23 @@ fn primary(p: Pair<Rule>) -> Expr {
         r => unreachable!("primary {r:?}"),
     };
     Expr { kind, span: sp }
+}
+
+/// Whether a rule is a binary operator of an expression.
+pub(crate) fn is_infix(r: Rule) -> bool {
+    matches!(
+        r,
+        Rule::or_op
+            | Rule::and_op
+            | Rule::eq_op
+            | Rule::ne_op
+            | Rule::le_op
+            | Rule::ge_op
+            | Rule::lt_op
+            | Rule::gt_op
+            | Rule::add_op
+            | Rule::sub_op
+            | Rule::mul_op
+            | Rule::div_op
+    )
 }
