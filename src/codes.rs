@@ -335,11 +335,12 @@ pub const CODES: &[Code] = &[
         code: "E0360",
         family: World,
         title: "a drawing that cannot be drawn",
-        text: "`draw SHAPE \"#colour\" [glyph \"G\"] [when CONDITION]` tells `tsc render` how to \
-               draw a tile or the objects of a kind. The shape is one of `fill`, `square`, \
-               `circle`, `diamond`, `ladder`, `bar`; the colour is `#rgb` or `#rrggbb`; a glyph \
-               has one to three characters. A tile has no state, so it is drawn one way: one \
-               `draw`, without `when`.",
+        text: "`draw SHAPE \"#colour\" [glyph \"G\"] [hand NUMBER] [when CONDITION]` tells \
+               `tsc render` how to draw a tile or the objects of a kind. The shape is one of \
+               `fill`, `square`, `circle`, `diamond`, `ladder`, `bar`; the colour is `#rgb` or \
+               `#rrggbb`; a glyph has one to three characters; a hand (objects only) is a \
+               number, 0 pointing left, 0.5 up, 1 right. A tile has no state, so it is drawn \
+               one way: one `draw`, without `when` or `hand`.",
     },
     Code {
         code: "E0600",
@@ -426,6 +427,16 @@ pub const CODES: &[Code] = &[
         family: Runs,
         title: "unknown primitive in an option",
         text: "An option of the list names a primitive the world does not declare.",
+    },
+    Code {
+        code: "E0830",
+        family: Runs,
+        title: "a trace that cannot be drawn",
+        text: "The trace given to `tsc render --trace` is not what `tsc plan WORLD --trace` \
+               writes (one JSON object a line, each with its `rollout`), a line of the rollout \
+               drawn lacks the world's states (`world_before`, `world_after`: a trace of an \
+               older tsc) or names a variable the world does not have (a trace of another \
+               world), or the trace holds no option of the rollout asked for.",
     },
     Code {
         code: "E0901",

@@ -145,21 +145,32 @@ fn shape(out: &mut String, d: &Draw, x: f64, y: f64, class: &str) {
 /// The drawing of object `o` in state `s`: its kind's first `draw` whose condition holds,
 /// else a grey circle with the kind's initial.
 pub fn object_draw(sim: &Simulator, s: &State, o: usize) -> Draw {
+    object_drawing(sim, s, o).0
+}
+
+/// [`object_draw`] and the share of a half turn of its hand, if it has one (clamped to 0..=1).
+pub fn object_drawing(sim: &Simulator, s: &State, o: usize) -> (Draw, Option<f64>) {
     let w = sim.world();
     let ob = &w.objects[o];
-    for (d, when) in &ob.draws {
-        if when.is_none_or(|e| sim.eval_pure(s, e) != 0.0) {
-            return d.clone();
+    for d in &ob.draws {
+        if d.when.is_none_or(|e| sim.eval_pure(s, e) != 0.0) {
+            let hand = d
+                .hand
+                .map(|e| sim.eval_pure(s, e))
+                .filter(|h| h.is_finite())
+                .map(|h| h.clamp(0.0, 1.0));
+            return (d.draw.clone(), hand);
         }
     }
-    Draw {
+    let d = Draw {
         shape: Shape::Circle,
         colour: [0x95, 0xa5, 0xa6],
         glyph: w.kinds[ob.kind]
             .chars()
             .next()
             .map(|c| c.to_uppercase().to_string()),
-    }
+    };
+    (d, None)
 }
 
 /// The picture's top left corner of cell (col, row).
@@ -175,6 +186,35 @@ pub fn to_picture(sim: &Simulator, x: f64, y: f64) -> (f64, f64) {
 
 /// The map of the world in state `s` as an SVG document.
 pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
+    let (width, height, body) = map_body(sim, s, layers);
+    format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n{body}</svg>\n"
+    )
+}
+
+/// The map's size in the picture (width, height) and its SVG elements (for a picture that
+/// holds several maps, as [`rollout_svg`]'s).
+fn map_body(sim: &Simulator, s: &State, layers: &Layers) -> (f64, f64, String) {
+    let p = map_parts(sim, s, layers);
+    (
+        p.width,
+        p.height,
+        format!("{}{}{}", p.head, p.tiles, p.rest),
+    )
+}
+
+/// A map's SVG in three parts: what comes before the tiles (background, title, labels),
+/// the tiles (the same in every state of a world), what comes after (start region, objects,
+/// agent, overlay).
+struct MapParts {
+    width: f64,
+    height: f64,
+    head: String,
+    tiles: String,
+    rest: String,
+}
+
+fn map_parts(sim: &Simulator, s: &State, layers: &Layers) -> MapParts {
     let w = sim.world();
     let (cols, rows) = (w.cols, w.rows);
     let title_width = layers
@@ -184,10 +224,6 @@ pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
     let width = (LEFT + f64::from(cols) * CELL + 8.0).max(title_width);
     let height = TOP + f64::from(rows) * CELL + 8.0;
     let mut out = String::new();
-    let _ = writeln!(
-        out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}">"#
-    );
     let _ = writeln!(
         out,
         r##"<rect x="0" y="0" width="{width}" height="{height}" fill="#ffffff"/>"##
@@ -229,6 +265,7 @@ pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
                 .unwrap_or_else(|| tile_default(t.solid, t.empty))
         })
         .unwrap_or_else(|| tile_default(false, true));
+    let head = std::mem::take(&mut out);
     out.push_str("<g class=\"tiles\">\n");
     for r in 0..rows {
         for c in 0..cols {
@@ -247,6 +284,7 @@ pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
         }
     }
     out.push_str("</g>\n");
+    let tiles = std::mem::take(&mut out);
     // the start region: the box around the agent's starts
     if !layers.starts.is_empty() {
         let (aw, ah) = (f64::from(w.agent_w), f64::from(w.agent_h));
@@ -277,7 +315,7 @@ pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
         }
         let (c, r) = sim.object_cell(s, o);
         let (x, y) = cell_origin(c, r);
-        let d = object_draw(sim, s, o);
+        let (d, hand) = object_drawing(sim, s, o);
         let _ = writeln!(out, r#"<g class="object" data-object="{}">"#, esc(&ob.name));
         let _ = writeln!(
             out,
@@ -286,6 +324,20 @@ pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
             esc(&w.kinds[ob.kind])
         );
         shape(&mut out, &d, x, y, "object-shape");
+        if let Some(h) = hand {
+            // From the centre, at h of a half turn from pointing left, over the top.
+            let a = std::f64::consts::PI * (1.0 - h);
+            let (cx, cy) = (x + CELL / 2.0, y + CELL / 2.0);
+            let len = 0.46 * CELL;
+            let _ = writeln!(
+                out,
+                r#"<line class="hand" x1="{cx:.1}" y1="{cy:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="3.5" stroke-linecap="round"/><circle cx="{cx:.1}" cy="{cy:.1}" r="2.5" fill="{}"/>"#,
+                cx + len * a.cos(),
+                cy - len * a.sin(),
+                ink(d.colour),
+                ink(d.colour)
+            );
+        }
         out.push_str("</g>\n");
     }
     out.push_str("</g>\n");
@@ -302,6 +354,232 @@ pub fn map_svg(sim: &Simulator, s: &State, layers: &Layers) -> String {
         s.y
     );
     out.push_str(&layers.overlay);
+    MapParts {
+        width,
+        height,
+        head,
+        tiles,
+        rest: out,
+    }
+}
+
+/// One option of a rollout as drawn: its name, where the agent stood when it began and
+/// where the option left it (world pixels), and whether its outcome surprised the model.
+#[derive(Debug, Clone)]
+pub struct PlanStep {
+    /// The option's name (the task action's).
+    pub name: String,
+    /// The agent's position (x, y) when the option began.
+    pub at: (i32, i32),
+    /// The agent's position when it ended.
+    pub to: (i32, i32),
+    /// The outcome was not one the model predicted.
+    pub surprise: bool,
+}
+
+/// The agent's centre in the picture at world position `at` (its top edge's centre).
+fn agent_centre(sim: &Simulator, at: (i32, i32)) -> (f64, f64) {
+    let w = sim.world();
+    to_picture(sim, f64::from(at.0), f64::from(at.1 + w.agent_h / 2))
+}
+
+/// A rollout drawn over the map: a line through where each option began and where the last
+/// one ended, a numbered circle where each began (orange when its outcome surprised the
+/// model), the option's name as the circle's tooltip.
+pub fn rollout_path(sim: &Simulator, steps: &[PlanStep]) -> String {
+    let mut out = String::new();
+    let mut points: Vec<(f64, f64)> = steps.iter().map(|s| agent_centre(sim, s.at)).collect();
+    if let Some(last) = steps.last() {
+        points.push(agent_centre(sim, last.to));
+    }
+    if points.len() > 1 {
+        let pts: Vec<String> = points
+            .iter()
+            .map(|(x, y)| format!("{x:.1},{y:.1}"))
+            .collect();
+        let _ = writeln!(
+            out,
+            r##"<polyline class="path" points="{}" fill="none" stroke="#8e44ad" stroke-width="2.5" stroke-linejoin="round" stroke-opacity="0.8"/>"##,
+            pts.join(" ")
+        );
+    }
+    for (i, ((x, y), s)) in points.iter().zip(steps).enumerate() {
+        let colour = if s.surprise { SURPRISE } else { "#8e44ad" };
+        let _ = writeln!(
+            out,
+            r##"<g class="plan-step"><circle cx="{x:.1}" cy="{y:.1}" r="7" fill="{colour}" stroke="#ffffff" stroke-width="1.5"/><text x="{x:.1}" y="{:.1}" font-family="DejaVu Sans, sans-serif" font-size="8" text-anchor="middle" fill="#ffffff">{}</text><title>{}. {}{}</title></g>"##,
+            y + 2.8,
+            i + 1,
+            i + 1,
+            esc(&s.name),
+            if s.surprise {
+                " (a surprise to the model)"
+            } else {
+                ""
+            }
+        );
+    }
+    out
+}
+
+/// The colour of a surprise: an option whose outcome the model did not predict.
+pub const SURPRISE: &str = "#e67e22";
+
+/// How [`rollout_svg`] lays its frames out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Frames {
+    /// Side by side, [`STRIP_COLUMNS`] a row, each captioned.
+    Strip,
+    /// One after the other in one place, [`FRAME_SECONDS`] each, looping (SVG animation,
+    /// which browsers play; a still rasteriser shows the first frame).
+    Animation,
+}
+
+/// Frames a row of a strip.
+pub const STRIP_COLUMNS: usize = 4;
+/// Seconds a frame of an animation shows.
+pub const FRAME_SECONDS: f64 = 0.8;
+
+/// A rollout as frames: the world at its start (`start`), then after each option
+/// (`states[i]` after `steps[i]`), each with the path so far, captioned with the option's
+/// number and name; a frame whose option surprised the model has an orange border.
+pub fn rollout_svg(
+    sim: &Simulator,
+    start: &State,
+    steps: &[PlanStep],
+    states: &[State],
+    title: &str,
+    frames: Frames,
+) -> String {
+    const CAPTION: f64 = 20.0;
+    const GAP: f64 = 10.0;
+    let n = states.len().min(steps.len()) + 1;
+    let frame = |i: usize| -> (f64, f64, String, String) {
+        let s = if i == 0 { start } else { &states[i - 1] };
+        let p = map_parts(
+            sim,
+            s,
+            &Layers {
+                title: None,
+                starts: Vec::new(),
+                overlay: rollout_path(sim, &steps[..i]),
+            },
+        );
+        let (w, h) = (p.width, p.height);
+        let caption = if i == 0 {
+            "start".to_string()
+        } else {
+            let st = &steps[i - 1];
+            format!(
+                "{i}. {}{}",
+                st.name,
+                if st.surprise { " (surprise)" } else { "" }
+            )
+        };
+        let surprise = i > 0 && steps[i - 1].surprise;
+        let mut g = String::new();
+        let _ = writeln!(
+            g,
+            r##"<text x="{LEFT}" y="14" font-family="DejaVu Sans, sans-serif" font-size="12" fill="{}">{}</text>"##,
+            if surprise { SURPRISE } else { "#1b1b1b" },
+            esc(&caption)
+        );
+        let _ = writeln!(g, r#"<g transform="translate(0,{CAPTION})">"#);
+        g.push_str(&p.head);
+        g.push_str("<use href=\"#rollout-tiles\"/>\n");
+        g.push_str(&p.rest);
+        if surprise {
+            let _ = writeln!(
+                g,
+                r#"<rect class="surprise" x="1.5" y="1.5" width="{}" height="{}" fill="none" stroke="{SURPRISE}" stroke-width="3"/>"#,
+                w - 3.0,
+                h - 3.0
+            );
+        }
+        g.push_str("</g>\n");
+        (w, h + CAPTION, g, p.tiles)
+    };
+    let first = frame(0);
+    let (fw, fh) = (first.0, first.1);
+    // The tiles do not change: drawn once, used by every frame.
+    let tiles = &first.3;
+    let head = 24.0;
+    let mut out = String::new();
+    let (width, height) = match frames {
+        Frames::Strip => {
+            let cols = n.min(STRIP_COLUMNS);
+            let rows = n.div_ceil(STRIP_COLUMNS);
+            (cols as f64 * (fw + GAP), head + rows as f64 * (fh + GAP))
+        }
+        Frames::Animation => (fw, head + fh),
+    };
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}">"#
+    );
+    let _ = write!(
+        out,
+        "<defs>\n{}</defs>\n",
+        tiles.replacen(
+            "<g class=\"tiles\">",
+            "<g id=\"rollout-tiles\" class=\"tiles\">",
+            1
+        )
+    );
+    let _ = writeln!(
+        out,
+        r##"<rect x="0" y="0" width="{width}" height="{height}" fill="#ffffff"/>"##
+    );
+    let _ = writeln!(
+        out,
+        r##"<text x="{LEFT}" y="16" font-family="DejaVu Sans, sans-serif" font-size="13" fill="#1b1b1b">{}</text>"##,
+        esc(title)
+    );
+    let total = n as f64 * FRAME_SECONDS;
+    for i in 0..n {
+        let body = if i == 0 { first.2.clone() } else { frame(i).2 };
+        match frames {
+            Frames::Strip => {
+                let (c, r) = (i % STRIP_COLUMNS, i / STRIP_COLUMNS);
+                let _ = writeln!(
+                    out,
+                    r#"<g class="frame" data-frame="{i}" transform="translate({},{})">"#,
+                    c as f64 * (fw + GAP),
+                    head + r as f64 * (fh + GAP)
+                );
+            }
+            Frames::Animation => {
+                // Shown from i/n to (i+1)/n of the loop: the first frame is the one a still
+                // picture shows.
+                let shown = if i == 0 { "visible" } else { "hidden" };
+                let (values, times) = match (i, i + 1 == n) {
+                    (0, true) => ("visible".to_string(), "0".to_string()),
+                    (0, false) => (
+                        "visible;hidden".to_string(),
+                        format!("0;{:.6}", 1.0 / n as f64),
+                    ),
+                    (_, true) => (
+                        "hidden;visible".to_string(),
+                        format!("0;{:.6}", i as f64 / n as f64),
+                    ),
+                    _ => (
+                        "hidden;visible;hidden".to_string(),
+                        format!(
+                            "0;{:.6};{:.6}",
+                            i as f64 / n as f64,
+                            (i + 1) as f64 / n as f64
+                        ),
+                    ),
+                };
+                let _ = writeln!(
+                    out,
+                    r#"<g class="frame" data-frame="{i}" visibility="{shown}" transform="translate(0,{head})"><animate attributeName="visibility" values="{values}" keyTimes="{times}" calcMode="discrete" dur="{total:.1}s" repeatCount="indefinite"/>"#
+                );
+            }
+        }
+        out.push_str(&body);
+        out.push_str("</g>\n");
+    }
     out.push_str("</svg>\n");
     out
 }

@@ -10,17 +10,7 @@ use crate::render::{self, esc, Grounded, Layers};
 use crate::sim::{Simulator, State};
 use std::fmt::Write as _;
 
-/// One option of the rollout drawn: where the agent stood when it began, and whether its
-/// outcome surprised the model.
-#[derive(Debug, Clone)]
-pub struct PlanStep {
-    /// The option's name (the task action's).
-    pub name: String,
-    /// The agent's position (world pixels) when the option began.
-    pub at: (i32, i32),
-    /// The outcome was not one the model predicted.
-    pub surprise: bool,
-}
+pub use crate::render::PlanStep;
 
 /// What the page reports beyond the compiled model.
 pub struct Facts<'a> {
@@ -70,7 +60,6 @@ fn svg_body(svg: &str) -> &str {
 pub fn html(sim: &Simulator, c: &Compiled, g: &Grounded, f: &Facts) -> String {
     let m = &c.model;
     let names = &c.names;
-    let w = sim.world();
     let mut out = String::new();
     let title = format!("tsc report: {}", f.world);
     let _ = write!(
@@ -93,39 +82,7 @@ pub fn html(sim: &Simulator, c: &Compiled, g: &Grounded, f: &Facts) -> String {
     out.push_str("<nav><a href=\"#world\">World</a><a href=\"#plan\">Plan</a><a href=\"#options\">Options</a><a href=\"#symbols\">Symbols</a><a href=\"#operators\">Operators</a><a href=\"#plots\">Plots</a><a href=\"#timings\">Timings</a></nav>\n");
 
     // the world and the rollout drawn on it
-    let mut path = String::new();
-    let points: Vec<(f64, f64)> = f
-        .rollout
-        .iter()
-        .map(|s| render::to_picture(sim, f64::from(s.at.0), f64::from(s.at.1 + w.agent_h / 2)))
-        .collect();
-    if points.len() > 1 {
-        let pts: Vec<String> = points
-            .iter()
-            .map(|(x, y)| format!("{x:.1},{y:.1}"))
-            .collect();
-        let _ = writeln!(
-            path,
-            r##"<polyline points="{}" fill="none" stroke="#8e44ad" stroke-width="2.5" stroke-linejoin="round" stroke-opacity="0.8"/>"##,
-            pts.join(" ")
-        );
-    }
-    for (i, ((x, y), s)) in points.iter().zip(f.rollout).enumerate() {
-        let colour = if s.surprise { "#e67e22" } else { "#8e44ad" };
-        let _ = writeln!(
-            path,
-            r##"<g class="plan-step"><circle cx="{x:.1}" cy="{y:.1}" r="7" fill="{colour}" stroke="#ffffff" stroke-width="1.5"/><text x="{x:.1}" y="{:.1}" font-family="DejaVu Sans, sans-serif" font-size="8" text-anchor="middle" fill="#ffffff">{}</text><title>{}. {}{}</title></g>"##,
-            y + 2.8,
-            i + 1,
-            i + 1,
-            esc(&s.name),
-            if s.surprise {
-                " (a surprise to the model)"
-            } else {
-                ""
-            }
-        );
-    }
+    let path = render::rollout_path(sim, f.rollout);
     let map = render::map_svg(
         sim,
         f.start,

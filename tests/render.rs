@@ -41,7 +41,8 @@ fn inside(shape: Shape) -> (f64, f64) {
     match shape {
         Shape::Fill => (0.1, 0.1),
         Shape::Square => (0.25, 0.25),
-        Shape::Circle => (0.25, 0.5),
+        // below the centre (a hand turns over the top), left of the glyph
+        Shape::Circle => (0.28, 0.62),
         Shape::Diamond => (0.5, 0.22),
         Shape::Bar => (0.5, 0.06),
         Shape::Ladder => (0.25, 0.1),
@@ -173,6 +174,211 @@ fn render_usage_errors() {
     assert!(out.starts_with("<svg") && out.trim_end().ends_with("</svg>"));
     // the same seed, the same picture
     assert_eq!(out, tsc(&["render", "examples/treasure.tw"]).1);
+}
+
+/// A lever's hand points at its angle: 0 left, 0.5 up, 1 right (stdlib `draw … hand angle`).
+#[test]
+fn a_lever_hand_points_at_its_angle() {
+    let sim = world("examples/treasure.tw");
+    let s0 = sim.reset(&mut tsc::rng::seeded(0));
+    let slot = sim.slot_index("handle0.angle").unwrap();
+    for (angle, want) in [(0.0, (-1.0, 0.0)), (0.5, (0.0, 1.0)), (1.0, (1.0, 0.0))] {
+        let mut s = s0.clone();
+        s.slots[slot] = angle;
+        let svg = picture(&sim, &s, "hand");
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let g = doc
+            .descendants()
+            .find(|n| n.attribute("data-object") == Some("handle0"))
+            .unwrap();
+        let line = g
+            .descendants()
+            .find(|n| n.attribute("class") == Some("hand"))
+            .expect("the lever has a hand");
+        let f = |a: &str| line.attribute(a).unwrap().parse::<f64>().unwrap();
+        let (dx, dy) = (f("x2") - f("x1"), f("y1") - f("y2"));
+        let len = (dx * dx + dy * dy).sqrt();
+        assert!(
+            (dx / len - want.0).abs() < 0.02 && (dy / len - want.1).abs() < 0.02,
+            "angle {angle}: hand ({dx}, {dy})"
+        );
+    }
+    // a kind without `hand` has none
+    let svg = picture(&sim, &s0, "hand");
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let key = doc
+        .descendants()
+        .find(|n| n.attribute("data-object") == Some("key"))
+        .unwrap();
+    assert!(!key
+        .descendants()
+        .any(|n| n.attribute("class") == Some("hand")));
+}
+
+/// The translation of a `transform="translate(x,y)"` attribute.
+fn translation(n: roxmltree::Node) -> (f64, f64) {
+    let t = n.attribute("transform").unwrap_or("translate(0,0)");
+    let inner = t.trim_start_matches("translate(").trim_end_matches(')');
+    let (x, y) = inner.split_once(',').unwrap();
+    (x.parse().unwrap(), y.parse().unwrap())
+}
+
+/// A rollout of a trace drawn: as many frames as the rollout's options and one, each with
+/// the agent where the trace's `world_after` has it (the first where `world_before` of the
+/// first option has it), the surprises framed; the strip as PNG has the agent's colour at
+/// those places; the animation loops over the frames.
+#[test]
+fn a_rollout_of_a_trace_is_drawn_frame_by_frame() {
+    let dir = std::env::temp_dir().join(format!("tsc-render-trace-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("t.jsonl");
+    let t = trace.to_str().unwrap();
+    let (code, _, err) = tsc(&[
+        "plan",
+        "examples/lever.tw",
+        "--rollouts",
+        "2",
+        "--trace",
+        t,
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .filter(|v: &serde_json::Value| v["rollout"] == 1 && v.get("action").is_some())
+        .collect();
+    assert!(!lines.is_empty());
+    let sim = world("examples/lever.tw");
+    let w = sim.world();
+    let agent_at = |v: &serde_json::Value| -> (f64, f64) {
+        let (x, y) = (
+            v["agent.x"].as_f64().unwrap(),
+            v["agent.y"].as_f64().unwrap(),
+        );
+        render::to_picture(&sim, x - f64::from(w.agent_w) / 2.0, y)
+    };
+    let mut want: Vec<(f64, f64)> = vec![agent_at(&lines[0]["world_before"])];
+    want.extend(lines.iter().map(|v| agent_at(&v["world_after"])));
+    let surprises: Vec<bool> = std::iter::once(false)
+        .chain(lines.iter().map(|v| v["surprise"].as_bool().unwrap()))
+        .collect();
+    for (strip, out) in [(false, "a.svg"), (true, "s.svg")] {
+        let o = dir.join(out);
+        let mut args = vec![
+            "render",
+            "examples/lever.tw",
+            "--trace",
+            t,
+            "--rollout",
+            "1",
+            "-o",
+            o.to_str().unwrap(),
+        ];
+        if strip {
+            args.push("--strip");
+        }
+        let (code, _, err) = tsc(&args);
+        assert_eq!(code, 0, "{err}");
+        let svg = std::fs::read_to_string(&o).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let frames: Vec<_> = doc
+            .descendants()
+            .filter(|n| n.attribute("class") == Some("frame"))
+            .collect();
+        assert_eq!(frames.len(), want.len(), "{out}");
+        for (i, f) in frames.iter().enumerate() {
+            let agent = f
+                .descendants()
+                .find(|n| n.attribute("class") == Some("agent"))
+                .unwrap();
+            let got: (f64, f64) = (
+                agent.attribute("x").unwrap().parse().unwrap(),
+                agent.attribute("y").unwrap().parse().unwrap(),
+            );
+            assert!(
+                (got.0 - want[i].0).abs() < 0.06 && (got.1 - want[i].1).abs() < 0.06,
+                "{out} frame {i}: agent at {got:?}, want {:?}",
+                want[i]
+            );
+            let framed = f
+                .descendants()
+                .any(|n| n.attribute("class") == Some("surprise"));
+            assert_eq!(framed, surprises[i], "{out} frame {i}");
+            // the path so far: one numbered circle per option before the frame's state
+            let steps = f
+                .descendants()
+                .filter(|n| n.attribute("class") == Some("plan-step"))
+                .count();
+            assert_eq!(steps, i, "{out} frame {i}");
+            let animated = f.children().any(|n| n.has_tag_name("animate"));
+            assert_eq!(animated, !strip && want.len() > 1, "{out} frame {i}");
+        }
+        if strip {
+            // the PNG of the strip: the agent's colour at each frame's agent
+            let png = Png::of(&svg);
+            for (i, f) in frames.iter().enumerate() {
+                let (fx, fy) = translation(*f);
+                let inner = f
+                    .children()
+                    .find(|n| n.has_tag_name("g"))
+                    .map(translation)
+                    .unwrap();
+                // Four points near the agent's corners: the path ends at its centre and a
+                // numbered circle may sit there, but a line through the centre crosses at
+                // most two of them and the circle none.
+                let k = CELL / f64::from(w.cell);
+                let (aw, ah) = (f64::from(w.agent_w) * k, f64::from(w.agent_h) * k);
+                let green = [(0.2, 0.15), (0.8, 0.15), (0.2, 0.85), (0.8, 0.85)]
+                    .iter()
+                    .filter(|(a, b)| {
+                        let x = fx + inner.0 + want[i].0 + a * aw;
+                        let y = fy + inner.1 + want[i].1 + b * ah;
+                        near(png.at(x, y), [0x27, 0xae, 0x60])
+                    })
+                    .count();
+                assert!(
+                    green >= 3,
+                    "frame {i}: {green} of 4 points in the agent's colour"
+                );
+            }
+        }
+    }
+    // bad traces: not JSON at line 2, another world's, a rollout it does not hold
+    let bad = dir.join("bad.jsonl");
+    let first = text.lines().next().unwrap();
+    std::fs::write(&bad, format!("{first}\n{{\"rollout\": 0, \"action\": \n")).unwrap();
+    let (code, _, err) = tsc(&[
+        "render",
+        "examples/lever.tw",
+        "--trace",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("E0830") && err.contains("bad.jsonl:2:"),
+        "{err}"
+    );
+    let (code, _, err) = tsc(&["render", "examples/treasure.tw", "--trace", t]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("is not a variable of the world"), "{err}");
+    let (code, _, err) = tsc(&[
+        "render",
+        "examples/lever.tw",
+        "--trace",
+        t,
+        "--rollout",
+        "9",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("no option of rollout 9") && err.contains("its rollouts are 0, 1"),
+        "{err}"
+    );
+    let (code, _, err) = tsc(&["render", "examples/lever.tw", "--rollout", "1"]);
+    assert_eq!(code, 2, "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The learned symbols of the Treasure Game drawn where they hold: the lever-up symbol in a

@@ -180,6 +180,8 @@ pub fn next_symbols(
 pub struct Step<'a, S> {
     /// The world's state before the option ran (where the refinement loop explores again).
     pub state_before: &'a S,
+    /// The world's state after it.
+    pub state_after: &'a S,
     /// 1 for the rollout's first option.
     pub index: usize,
     /// The true symbols before the option ran.
@@ -378,6 +380,7 @@ pub fn rollout<E: Env>(
         }
         observe(&Step {
             state_before: &start,
+            state_after: &s,
             index: r.options,
             before: &before,
             action: a,

@@ -40,6 +40,7 @@ pub struct WorldArgs<'a> {
 
 /// One line of the trace: an option run of rollout `rollout`.
 fn trace_line(
+    sim: &crate::sim::Simulator,
     c: &crate::abstraction::pipeline::Compiled,
     task: &Task,
     rollout: usize,
@@ -56,6 +57,8 @@ fn trace_line(
         .map(|(n, &v)| (n.clone(), json!(v)))
         .collect();
     json!({
+        "world_before": world_state(sim, step.state_before),
+        "world_after": world_state(sim, step.state_after),
         "rollout": rollout,
         "option": step.index,
         "before": names(step.before),
@@ -66,6 +69,21 @@ fn trace_line(
         "surprise": step.surprise,
         "observation": observation,
     })
+}
+
+/// The world's whole state by name (`agent.x`, `agent.y` in pixels, then every slot as
+/// `tsc simulate` and `tsc render --state` name it): what `tsc render --trace` draws.
+fn world_state(sim: &crate::sim::Simulator, s: &crate::sim::State) -> serde_json::Value {
+    use crate::sim::env::Env;
+    let mut values = Vec::new();
+    sim.full_state(s, &mut values);
+    let map: serde_json::Map<String, serde_json::Value> = sim
+        .full_state_names()
+        .into_iter()
+        .zip(values)
+        .map(|(n, v)| (n, json!(v)))
+        .collect();
+    serde_json::Value::Object(map)
 }
 
 #[expect(
@@ -126,7 +144,7 @@ pub fn run(a: &WorldArgs) -> u8 {
     let trace = std::cell::RefCell::new(trace);
     let mut observe = |r: usize, step: &closed_loop::Step<crate::sim::State>| {
         if let Some(w) = trace.borrow_mut().as_mut() {
-            let line = trace_line(c, &task, r, step);
+            let line = trace_line(sim, c, &task, r, step);
             if let Err(e) = writeln!(w, "{line}") {
                 trace_error.get_or_insert(e);
             }

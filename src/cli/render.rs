@@ -30,6 +30,17 @@ pub struct Args {
     /// With `--symbols`: write PNG pictures (`SYMBOL.png`) instead of SVG
     #[arg(long, requires = "symbols")]
     pub png: bool,
+    /// Draw a rollout of this trace (`tsc plan WORLD --trace FILE`) instead of one state: the
+    /// world at the start and after each option, with the path so far, surprises in orange;
+    /// an animated SVG, or a strip of frames with `--strip` or a `.png` output
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["state", "symbols"])]
+    pub trace: Option<PathBuf>,
+    /// With `--trace`: which rollout of the trace (its `rollout` number)
+    #[arg(long, default_value_t = 0, requires = "trace", value_name = "N")]
+    pub rollout: usize,
+    /// With `--trace`: the frames side by side rather than an animation
+    #[arg(long, requires = "trace")]
+    pub strip: bool,
 }
 
 /// Runs `tsc render`: 1 when the world does not load or the picture cannot be written, 2 on
@@ -71,6 +82,28 @@ pub fn run(args: Args) -> u8 {
         }
     };
     let sim = crate::sim::Simulator::new(world);
+    if let Some(trace) = &args.trace {
+        let frames = if args.strip || png {
+            crate::render::Frames::Strip
+        } else {
+            crate::render::Frames::Animation
+        };
+        let (start, steps, states) = match read_trace(&mut map, trace, &sim, args.rollout) {
+            Ok(x) => x,
+            Err(d) => {
+                report(&map, &[d], super::Format::Text);
+                return 1;
+            }
+        };
+        let title = format!(
+            "{}: rollout {} ({} options)",
+            args.world.display(),
+            args.rollout,
+            steps.len()
+        );
+        let svg = crate::render::rollout_svg(&sim, &start, &steps, &states, &title, frames);
+        return write_picture(args.out.as_deref(), svg, png);
+    }
     let mut rng = crate::rng::seeded(args.seed);
     let mut s = sim.reset(&mut rng);
     if let Some(spec) = &args.state {
@@ -105,14 +138,6 @@ pub fn run(args: Args) -> u8 {
         overlay: String::new(),
     };
     let svg = crate::render::map_svg(&sim, &s, &layers);
-    let bytes = if png {
-        match crate::render::png(&svg) {
-            Ok(b) => b,
-            Err(e) => return super::fail(e),
-        }
-    } else {
-        svg.into_bytes()
-    };
     if let Some(dir) = &args.symbols {
         if let Err(code) = symbols(&args, &sim, dir) {
             return code;
@@ -121,7 +146,20 @@ pub fn run(args: Args) -> u8 {
             return 0;
         }
     }
-    match &args.out {
+    write_picture(args.out.as_deref(), svg, png)
+}
+
+/// Writes `svg` (as PNG when `png`) to `out`, or to standard output.
+fn write_picture(out: Option<&std::path::Path>, svg: String, png: bool) -> u8 {
+    let bytes = if png {
+        match crate::render::png(&svg) {
+            Ok(b) => b,
+            Err(e) => return super::fail(e),
+        }
+    } else {
+        svg.into_bytes()
+    };
+    match out {
         None => {
             print!("{}", String::from_utf8_lossy(&bytes));
             0
@@ -130,6 +168,166 @@ pub fn run(args: Args) -> u8 {
             Ok(()) => 0,
             Err(e) => super::fail(e),
         },
+    }
+}
+
+/// A rollout of a trace that `tsc render --trace` draws: the state it started in, its
+/// options and the state after each.
+type TraceRollout = (
+    crate::sim::State,
+    Vec<crate::render::PlanStep>,
+    Vec<crate::sim::State>,
+);
+
+/// Reads rollout `rollout` of a trace as `tsc plan WORLD --trace` writes it: its option
+/// lines, in order, each with the world's state before and after (`world_before`,
+/// `world_after`). A line that is not JSON, a line of the rollout without the world's
+/// states (a trace of an older tsc) or with a variable the world does not have, and a
+/// rollout the trace does not hold are errors (E0830) at the line.
+#[expect(
+    clippy::result_large_err,
+    reason = "one diagnostic, returned once, to be printed"
+)]
+fn read_trace(
+    map: &mut SourceMap,
+    path: &std::path::Path,
+    sim: &crate::sim::Simulator,
+    rollout: usize,
+) -> Result<TraceRollout, crate::diag::Diagnostic> {
+    use crate::diag::Diagnostic;
+    let id = map.read(path).map_err(|e| Diagnostic::error("E0000", e))?;
+    let text = map.text(id).to_string();
+    let names = sim.full_state_names();
+    let mut start = None;
+    let mut steps = Vec::new();
+    let mut states = Vec::new();
+    let mut rollouts = std::collections::BTreeSet::new();
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let here = offset;
+        offset += line.len();
+        let content = line.trim_end();
+        if content.trim().is_empty() {
+            continue;
+        }
+        // The span of `needle` in the line (its first character when it is not there).
+        let at_text = |d: Diagnostic, after: &str, needle: &str, m: &str| {
+            let from = content.find(after).unwrap_or(0);
+            let (a, len) = content[from..]
+                .find(needle)
+                .map_or((0, 1), |a| (from + a, needle.len()));
+            d.at(id, here + a..here + a + len, m.to_string())
+        };
+        let at = |d: Diagnostic, m: &str| at_text(d, "", "", m);
+        let v: serde_json::Value = match serde_json::from_str(content) {
+            Ok(v) => v,
+            Err(e) => {
+                let col = here + e.column().saturating_sub(1).min(content.len());
+                return Err(Diagnostic::error("E0830", format!("not a line of a trace: {e}"))
+                    .at(id, col..(col + 1).min(here + content.len()), "here")
+                    .with_help("a trace is what `tsc plan WORLD --trace FILE` writes: one JSON object a line"));
+            }
+        };
+        let Some(r) = v.get("rollout").and_then(serde_json::Value::as_u64) else {
+            return Err(at(
+                Diagnostic::error("E0830", "a trace line without its `rollout` number"),
+                "this line",
+            ));
+        };
+        rollouts.insert(r);
+        if r != rollout as u64 || v.get("action").is_none() {
+            continue;
+        }
+        #[expect(
+            clippy::result_large_err,
+            reason = "one diagnostic, returned once, to be printed"
+        )]
+        let state = |key: &str| -> Result<crate::sim::State, Diagnostic> {
+            let Some(obj) = v.get(key).and_then(serde_json::Value::as_object) else {
+                return Err(at(
+                    Diagnostic::error("E0830", format!("a trace line without `{key}`")),
+                    "this line",
+                )
+                .with_help("traces of tsc before the world's states were traced cannot be drawn: run `tsc plan WORLD --trace FILE` again"));
+            };
+            let mut values = vec![f64::NAN; names.len()];
+            for (name, x) in obj {
+                let Some(i) = names.iter().position(|n| n == name) else {
+                    return Err(at_text(
+                        Diagnostic::error(
+                            "E0830",
+                            format!("`{name}` in `{key}` is not a variable of the world"),
+                        ),
+                        &format!("\"{key}\""),
+                        &format!("\"{name}\""),
+                        "not in the world",
+                    )
+                    .with_help("draw a trace with the world that made it"));
+                };
+                values[i] = x.as_f64().unwrap_or(f64::NAN);
+            }
+            if let Some(i) = values.iter().position(|x| !x.is_finite()) {
+                return Err(at(
+                    Diagnostic::error(
+                        "E0830",
+                        format!("`{key}` lacks a number for `{}`", names[i]),
+                    ),
+                    "this line",
+                ));
+            }
+            Ok(crate::sim::State {
+                x: values[0] as i32,
+                y: values[1] as i32,
+                slots: values[2..].to_vec(),
+            })
+        };
+        let before = state("world_before")?;
+        let after = state("world_after")?;
+        let surprise = v
+            .get("surprise")
+            .and_then(serde_json::Value::as_bool)
+            .unwrap_or(false);
+        let name = v
+            .get("action")
+            .and_then(serde_json::Value::as_str)
+            .unwrap_or("?")
+            .to_string();
+        steps.push(crate::render::PlanStep {
+            name,
+            at: (before.x, before.y),
+            to: (after.x, after.y),
+            surprise,
+        });
+        start.get_or_insert(before);
+        states.push(after);
+    }
+    match start {
+        Some(s) => Ok((s, steps, states)),
+        None => {
+            let held: Vec<String> = rollouts.iter().map(u64::to_string).collect();
+            let mut d = Diagnostic::error(
+                "E0830",
+                format!("the trace holds no option of rollout {rollout}"),
+            )
+            .at(id, 0..text.len().min(1), "in this trace");
+            d = if held.is_empty() {
+                d.with_help("the trace is empty")
+            } else {
+                d.with_help(format!("its rollouts are {}", compact(&held)))
+            };
+            Err(d)
+        }
+    }
+}
+
+/// `0, 1, 2, …, 9` as `0–9` when the numbers run on; else the list.
+fn compact(held: &[String]) -> String {
+    let nums: Vec<u64> = held.iter().filter_map(|h| h.parse().ok()).collect();
+    match (nums.first(), nums.last()) {
+        (Some(a), Some(b)) if nums.len() > 2 && b - a + 1 == nums.len() as u64 => {
+            format!("{a}–{b}")
+        }
+        _ => held.join(", "),
     }
 }
 

@@ -81,6 +81,7 @@ pub fn run(args: Args) -> u8 {
             steps.push(crate::report::PlanStep {
                 name: task.actions[step.action].name.clone(),
                 at: (step.state_before.x, step.state_before.y),
+                to: (step.state_after.x, step.state_after.y),
                 surprise: step.surprise,
             });
         }

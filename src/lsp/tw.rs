@@ -736,6 +736,7 @@ const MEMBER_WORDS: &[&str] = &[
     "step",
     "draw",
     "glyph",
+    "hand",
     "self",
 ];
 

@@ -115,7 +115,7 @@ pub struct KindDecl {
     pub span: Span,
 }
 
-/// `draw SHAPE "#colour" [glyph "G"] [when CONDITION]`: how the renderer draws a tile or an
+/// `draw SHAPE "#colour" [glyph "G"] [hand NUMBER] [when CONDITION]`: how the renderer draws a tile or an
 /// object.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrawDecl {
@@ -125,6 +125,8 @@ pub struct DrawDecl {
     pub colour: (String, Span),
     /// A glyph drawn over the shape (without quotes), and its span.
     pub glyph: Option<(String, Span)>,
+    /// `hand EXPR`: a hand at that share of a half turn (objects only).
+    pub hand: Option<Expr>,
     /// When it applies (objects only).
     pub when: Option<Expr>,
     /// The whole declaration.

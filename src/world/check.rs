@@ -409,6 +409,16 @@ impl<'a> Ck<'a> {
                             );
                         }
                         let draw = t.draws.first().and_then(|d| {
+                            if let Some(h) = &d.hand {
+                                self.err(
+                                    Diagnostic::error(
+                                        "E0360",
+                                        "a tile has no state: its `draw` cannot have `hand`",
+                                    )
+                                    .at(f, h.span.clone(), "a hand on a tile")
+                                    .with_help("draw an object of a kind for something that turns"),
+                                );
+                            }
                             if let Some(w) = &d.when {
                                 self.err(
                                     Diagnostic::error(
@@ -1309,8 +1319,18 @@ impl<'a> Ck<'a> {
                 self.no_chance(kf, e, v, "a `draw … when` condition");
                 v.id
             });
+            let hand = d.hand.as_ref().map(|e| {
+                let v = self.expr(kf, ctx, e);
+                self.want(kf, e, v, Ty::Num, "a `draw … hand`");
+                self.no_chance(kf, e, v, "a `draw … hand`");
+                v.id
+            });
             if let Some(Some(dr)) = self.kinds[k].draws.get(i) {
-                draws.push((dr.clone(), when));
+                draws.push(ir::ObjectDraw {
+                    draw: dr.clone(),
+                    when,
+                    hand,
+                });
             }
         }
         let mut interact = vec![];

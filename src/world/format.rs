@@ -609,7 +609,7 @@ impl<'a> Printer<'a> {
         }
     }
 
-    /// `draw SHAPE "#colour" [glyph "G"] [when CONDITION]`.
+    /// `draw SHAPE "#colour" [glyph "G"] [hand NUMBER] [when CONDITION]`.
     fn draw(&mut self, p: &Pair<'_, Rule>) {
         for (i, k) in p.clone().into_inner().enumerate() {
             if i > 0 {

@@ -239,6 +239,17 @@ pub struct Draw {
     pub glyph: Option<String>,
 }
 
+/// A `draw` declaration of an object's kind, for this object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectDraw {
+    /// The drawing.
+    pub draw: Draw,
+    /// When it applies (`None`: always).
+    pub when: Option<ExprId>,
+    /// `hand EXPR`: a hand at that share of a half turn (0 left, 0.5 up, 1 right).
+    pub hand: Option<ExprId>,
+}
+
 /// A placed object.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Object {
@@ -260,7 +271,7 @@ pub struct Object {
     pub interact: Vec<(Option<ExprId>, Vec<S>)>,
     /// Its kind's `draw` declarations with their conditions: the renderer draws the first
     /// whose condition holds (none: a default circle with the kind's initial).
-    pub draws: Vec<(Draw, Option<ExprId>)>,
+    pub draws: Vec<ObjectDraw>,
 }
 
 /// An action of the agent.

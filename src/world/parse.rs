@@ -339,6 +339,7 @@ fn human(rule: &Rule) -> Option<&'static str> {
         Rule::kw_once => "`once`",
         Rule::draw_decl | Rule::kw_draw => "`draw`",
         Rule::kw_glyph => "`glyph`",
+        Rule::kw_hand => "`hand`",
         Rule::available_clause | Rule::kw_available => "`available`",
         Rule::effect_clause | Rule::kw_effect => "`effect`",
         Rule::cell_decl | Rule::kw_cell => "`cell`",
@@ -529,12 +530,14 @@ fn draw_decl(p: Pair<Rule>) -> DrawDecl {
         shape,
         colour,
         glyph: None,
+        hand: None,
         when: None,
         span: sp,
     };
     while let Some(k) = it.next() {
         match k.as_rule() {
             Rule::kw_glyph => d.glyph = Some(unquoted(&next(&mut it))),
+            Rule::kw_hand => d.hand = Some(expr(next(&mut it))),
             _ => d.when = Some(expr(next(&mut it))),
         }
     }
@@ -941,7 +944,13 @@ fn expr(p: Pair<Rule>) -> Expr {
 }
 
 fn primary(p: Pair<Rule>) -> Expr {
-    let sp = span(&p);
+    let mut sp = span(&p);
+    if p.as_rule() == Rule::path {
+        // `x` alone: the rule's span holds the blank space its optional `.field` skipped.
+        if let Some(last) = p.clone().into_inner().last() {
+            sp.end = last.as_span().end();
+        }
+    }
     let kind = match p.as_rule() {
         Rule::number => ExprKind::Num(p.as_str().parse().unwrap_or(f64::NAN)),
         Rule::bool_lit => ExprKind::Bool(p.as_str() == "true"),
