@@ -680,6 +680,18 @@ pub struct Grounded {
     pub follows_agent: Vec<bool>,
 }
 
+/// The symbols of a compile grounded in the pool of states its options reach from resets
+/// ([`pool`] of [`POOL_EPISODES`] × [`POOL_OPTIONS`], seeds from `seed`): what `tsc render
+/// --symbols` and `tsc report` draw.
+pub fn grounded(
+    sim: &Simulator,
+    c: &crate::abstraction::pipeline::Compiled,
+    seed: u64,
+) -> Grounded {
+    let pool = pool(sim, &c.options, seed, POOL_EPISODES, POOL_OPTIONS);
+    ground(sim, c, pool)
+}
+
 /// Grounds every state of `pool` in the compiled model.
 pub fn ground(sim: &Simulator, c: &crate::abstraction::pipeline::Compiled, pool: Pool) -> Grounded {
     // Per factor, the symbol of each distinct projection of the observations once (a

@@ -269,15 +269,12 @@ pub fn html(sim: &Simulator, c: &Compiled, g: &Grounded, f: &Facts) -> String {
 
     // the timings
     out.push_str("<h2 id=\"timings\">Timings</h2>\n");
-    let stages: Vec<(String, f64)> = c
-        .timings
-        .iter()
-        .map(|t| (t.stage.to_string(), t.seconds))
-        .collect();
+    // The compile's stages come first in the timings.
+    let stages = &f.timings[..c.timings.len().min(f.timings.len())];
     let _ = writeln!(
         out,
         "<figure class=\"plots\">{}<figcaption>The compile's stages (wall seconds; these change from run to run).</figcaption></figure>",
-        crate::plots::stages(&stages)
+        crate::plots::stages(stages)
     );
     out.push_str("<table><thead><tr><th>stage</th><th>seconds</th></tr></thead><tbody>\n");
     for (stage, s) in f.timings {

@@ -399,14 +399,7 @@ fn symbols_are_drawn_where_they_hold() {
         &|_, _, _| {},
     )
     .unwrap();
-    let pool = render::pool(
-        &sim,
-        &c.options,
-        0,
-        render::POOL_EPISODES,
-        render::POOL_OPTIONS,
-    );
-    let g = render::ground(&sim, &c, pool);
+    let g = render::grounded(&sim, &c, 0);
     let opt = resvg::usvg::Options::default();
     let by_name = |n: &str| {
         c.names

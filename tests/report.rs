@@ -109,7 +109,29 @@ fn the_page_is_whole_and_refers_only_to_itself() {
     // the curiosity curve; `--refine 0` ran no round, and the page says so
     assert_eq!(drawn, 1, "{drawn} plots");
     assert!(page.contains("No refinement round ran"));
-    assert!(page.contains("10 of 10</b> rollouts") || page.contains(" of 10</b> rollouts"));
+    // the world's success is what `tsc plan WORLD` measures with the same seed and rollouts
+    let (code, out, err) = tsc(&[
+        "plan",
+        "tests/fixtures/worlds/tiny.tw",
+        "--rollouts",
+        "10",
+        "--refine",
+        "0",
+        "--format",
+        "json",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let plan: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let reached = (plan["world_success_rate"].as_f64().unwrap() * 10.0).round() as u32;
+    assert!(
+        page.contains(&format!("<b>{reached} of 10</b> rollouts")),
+        "the page does not say {reached} of 10"
+    );
+    // the plan the page shows is the plan's
+    for step in plan["plan"].as_array().unwrap() {
+        assert!(page.contains(step.as_str().unwrap()), "{step}");
+    }
     // the same world and seed: the same page but for its timings
     let again = report("tests/fixtures/worlds/tiny.tw", &dir);
     let cut = |p: &str| p[..p.find("id=\"timings\"").unwrap()].to_string();

@@ -81,6 +81,9 @@ impl Default for CompileConfig {
 pub struct Compiled {
     /// The options, discovered or read back from the given experience.
     pub options: Vec<Opt>,
+    /// The discovery run they came from (when each was first found, how many runs ended as
+    /// it); `None` when the experience was given.
+    pub discovery: Option<crate::discover::Discovery>,
     /// The experience learned from, in the world's units.
     pub experience: Experience,
     /// The model, in the units of [`Compiled::scale`].
@@ -354,6 +357,7 @@ pub fn compile<E: Env + Sync>(
     // gets its turn (below).
     let mut may_retry = false;
     let mut explored_by = None;
+    let mut discovery = None;
     let (options, mut experience) = match experience {
         Some(exp) => {
             let opts = crate::explore::options_of(&exp, env.primitives())
@@ -371,9 +375,10 @@ pub fn compile<E: Env + Sync>(
         None => {
             let t = Instant::now();
             progress("discover", 0, 1);
-            let opts =
-                crate::discover::discover(env, &config.discover, &mut crate::rng::seeded(seed))
-                    .opts();
+            let found =
+                crate::discover::discover(env, &config.discover, &mut crate::rng::seeded(seed));
+            let opts = found.opts();
+            discovery = Some(found);
             timings.push(StageTime {
                 stage: "discover",
                 seconds: t.elapsed().as_secs_f64(),
@@ -553,6 +558,7 @@ pub fn compile<E: Env + Sync>(
     Ok(Compiled {
         explored_by,
         options,
+        discovery,
         experience,
         model,
         scale,

@@ -352,14 +352,7 @@ fn symbols(args: &Args, sim: &crate::sim::Simulator, dir: &std::path::Path) -> R
         &|_, _, _| {},
     )
     .map_err(|e| super::fail(format!("{path}: {e}")))?;
-    let pool = crate::render::pool(
-        sim,
-        &c.options,
-        args.seed,
-        crate::render::POOL_EPISODES,
-        crate::render::POOL_OPTIONS,
-    );
-    let grounded = crate::render::ground(sim, &c, pool);
+    let grounded = crate::render::grounded(sim, &c, args.seed);
     std::fs::create_dir_all(dir).map_err(|e| super::fail(format!("{}: {e}", dir.display())))?;
     let mut out = super::output::Outputs::new();
     for s in 0..c.model.symbols.symbols.len() {

@@ -92,14 +92,7 @@ pub fn run(args: Args) -> u8 {
     };
     let run = crate::refine::run_in_world(sim, c, &task, &final_cfg, &mut observe, &mut |_, _| {});
     let t1 = std::time::Instant::now();
-    let pool = crate::render::pool(
-        sim,
-        &c.options,
-        args.seed,
-        crate::render::POOL_EPISODES,
-        crate::render::POOL_OPTIONS,
-    );
-    let grounded = crate::render::ground(sim, c, pool);
+    let grounded = crate::render::grounded(sim, c, args.seed);
     let start = sim.reset(&mut crate::rng::seeded(args.seed));
     let mut timings: Vec<(String, f64)> = c
         .timings
@@ -122,12 +115,10 @@ pub fn run(args: Args) -> u8 {
         args.refine
     );
     let world = args.world.display().to_string();
-    let found = crate::discover::discover(
-        sim,
-        &crate::abstraction::pipeline::CompileConfig::default().discover,
-        &mut crate::rng::seeded(args.seed),
-    );
-    let first: Vec<u64> = found.options.iter().map(|o| o.first_step).collect();
+    // The compile's own discovery run (a report always discovers: it reads no experience).
+    let (first, steps_run): (Vec<u64>, u64) = c.discovery.as_ref().map_or((vec![], 0), |d| {
+        (d.options.iter().map(|o| o.first_step).collect(), d.steps)
+    });
     let rounds: Vec<(f64, f64)> = loaded
         .rounds
         .iter()
@@ -143,7 +134,7 @@ pub fn run(args: Args) -> u8 {
         rollout: &steps,
         start: &start,
         timings: &timings,
-        discovery: (&first, found.steps),
+        discovery: (&first, steps_run),
         rounds: &rounds,
     };
     let page = crate::report::html(sim, c, &grounded, &facts);

@@ -127,6 +127,18 @@ struct Server<'c> {
     stdlib_dir: Option<PathBuf>,
     shutdown: bool,
     debounce: Duration,
+    /// What the scans of the disk for a problem's domain found, so that a hover or a
+    /// completion does not read the folder's PPDDL files again.
+    scan: std::cell::RefCell<DomainScan>,
+}
+
+/// The disk scans of [`Server::domain_for`]: where each domain was found (checked again on
+/// use: the file may have changed), and the problem versions whose scan found nothing (a new
+/// version scans again).
+#[derive(Default)]
+struct DomainScan {
+    found: HashMap<String, PathBuf>,
+    missing: std::collections::HashSet<(String, i32)>,
 }
 
 /// Serves one session on `conn`: initialize, requests and notifications, shutdown, exit.
@@ -167,6 +179,7 @@ pub fn serve(conn: &Connection) -> Result<(), String> {
         stdlib_dir: None,
         shutdown: false,
         debounce,
+        scan: Default::default(),
     };
     let result = s.run(&done_rx);
     drop(s);
@@ -408,6 +421,42 @@ impl Server<'_> {
                 return Some((u.clone(), d.text.clone()));
             }
         }
+        // A file found before, if it still defines the domain.
+        let known = self.scan.borrow().found.get(&name).cloned();
+        if let Some(f) = known {
+            if let Ok(t) = std::fs::read_to_string(&f) {
+                if ppddl::defined_domains(&t).contains(&name) {
+                    return Some((text::path_uri(&f), t));
+                }
+            }
+            self.scan.borrow_mut().found.remove(&name);
+        }
+        let version = self.docs.get(uri).map_or(-1, |d| d.version);
+        if self
+            .scan
+            .borrow()
+            .missing
+            .contains(&(uri.to_string(), version))
+        {
+            return None;
+        }
+        let found = self.scan_disk(uri, &name);
+        let mut scan = self.scan.borrow_mut();
+        match &found {
+            Some((f, _)) => {
+                scan.found.insert(name, f.clone());
+            }
+            None => {
+                scan.missing.retain(|(u, _)| u != uri);
+                scan.missing.insert((uri.to_string(), version));
+            }
+        }
+        found.map(|(f, t)| (text::path_uri(&f), t))
+    }
+
+    /// The first PPDDL file (and its text) that defines domain `name`: in the problem's folder,
+    /// then the workspace's, two levels down, 2,000 files at most.
+    fn scan_disk(&self, uri: &str, name: &str) -> Option<(PathBuf, String)> {
         let mut dirs: Vec<PathBuf> = vec![];
         if let Some(p) = text::uri_path(uri).and_then(|p| p.parent().map(Path::to_path_buf)) {
             dirs.push(p);
@@ -423,8 +472,8 @@ impl Server<'_> {
                 let Ok(t) = std::fs::read_to_string(&f) else {
                     continue;
                 };
-                if ppddl::defined_domains(&t).contains(&name) {
-                    return Some((text::path_uri(&f), t));
+                if ppddl::defined_domains(&t).iter().any(|d| d == name) {
+                    return Some((f, t));
                 }
             }
         }

@@ -652,8 +652,11 @@ pub fn refine<E: Env + Sync>(
         }));
         crate::explore::change_masks(&mut exp, config.explore.change_tolerance);
         let t = Instant::now();
+        let discovery = compiled.discovery.take();
         compiled = pipeline::compile(env, name, names, config, seed, Some(exp), progress)
             .map_err(RefineError::Compile)?;
+        // The options are the first compile's: so is the run that found them.
+        compiled.discovery = discovery;
         compile_s = t.elapsed().as_secs_f64();
         task = ground(&compiled).map_err(|(m, d)| RefineError::Ground(m, d))?;
         round += 1;
