@@ -597,6 +597,11 @@ pub fn starts(sim: &Simulator, seed: u64, n: usize) -> Vec<(i32, i32)> {
 
 /// An SVG document as PNG bytes (resvg; text in the system's fonts, where there are any).
 pub fn png(svg: &str) -> Result<Vec<u8>, String> {
+    pixmap(svg)?.encode_png().map_err(|e| format!("PNG: {e}"))
+}
+
+/// An SVG document drawn by resvg.
+fn pixmap(svg: &str) -> Result<resvg::tiny_skia::Pixmap, String> {
     let mut opt = resvg::usvg::Options::default();
     opt.fontdb_mut().load_system_fonts();
     let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| format!("the SVG: {e}"))?;
@@ -608,7 +613,16 @@ pub fn png(svg: &str) -> Result<Vec<u8>, String> {
         resvg::tiny_skia::Transform::default(),
         &mut pixmap.as_mut(),
     );
-    pixmap.encode_png().map_err(|e| format!("PNG: {e}"))
+    Ok(pixmap)
+}
+
+/// An SVG document drawn into pixels: (height, width, RGBA bytes row by row), for arrays
+/// (the Python package's `render()`).
+pub fn rgba(svg: &str) -> Result<(u32, u32, Vec<u8>), String> {
+    let p = pixmap(svg)?;
+    let (w, h) = (p.width(), p.height());
+    // The map is opaque (a white background), so premultiplied is plain RGBA.
+    Ok((h, w, p.take()))
 }
 
 /// Episodes of the pool of states symbols are drawn with ([`pool`]).

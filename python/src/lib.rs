@@ -1,0 +1,327 @@
+//! `tsc._tsc`: the Rust side of the Python package `tsc` (distribution `tsc-worlds`).
+//!
+//! A [`World`] is a checked `.tw` world; a [`Sim`] runs one episode of it at a time, with its
+//! own random stream, as `tsc simulate` does; [`compile`] is `tsc compile` on a world file.
+//! The Python package (`tsc/__init__.py`) builds the Gymnasium environment on [`Sim`].
+//! Work that takes long (a compile) runs with the GIL released.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+use tsc::diag::{Diagnostic, SourceMap};
+use tsc::sim::env::Env;
+use tsc::sim::{Simulator, State};
+
+create_exception!(
+    _tsc,
+    DiagnosticError,
+    PyValueError,
+    "A world or file that does not check: `str(e)` is the diagnostics as `tsc check` renders \
+     them; `e.diagnostics` lists them as dicts (code, severity, message, file, line, column, \
+     help, notes)."
+);
+
+/// The diagnostics as a Python exception: rendered as `tsc check` renders them, and as dicts.
+fn diagnostics_error(py: Python<'_>, map: &SourceMap, diags: &[Diagnostic]) -> PyErr {
+    let text = tsc::diag::render_plain(map, diags);
+    let err = DiagnosticError::new_err(text.trim_end().to_string());
+    let list: Vec<String> = diags
+        .iter()
+        .map(|d| tsc::diag::to_json(map, d).to_string())
+        .collect();
+    let attach = || -> PyResult<()> {
+        let json = py.import("json")?;
+        let items = PyList::empty(py);
+        for j in &list {
+            items.append(json.call_method1("loads", (j,))?)?;
+        }
+        err.value(py).setattr("diagnostics", items)?;
+        Ok(())
+    };
+    match attach() {
+        Ok(()) => err,
+        Err(e) => e,
+    }
+}
+
+/// A `.tw` world, checked.
+#[pyclass(module = "tsc._tsc", frozen)]
+struct World {
+    sim: Simulator,
+    name: String,
+}
+
+#[pymethods]
+impl World {
+    /// Loads and checks the world in file `path`; raises `DiagnosticError` when it does not
+    /// check.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<World> {
+        match tsc::world::load_path(&path) {
+            Ok((w, _)) => Ok(World {
+                sim: Simulator::new(w),
+                name: path.display().to_string(),
+            }),
+            Err((map, diags)) => Err(diagnostics_error(py, &map, &diags)),
+        }
+    }
+
+    /// Checks a world given as text (`name` is the file name its diagnostics give).
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "<string>"))]
+    fn from_source(py: Python<'_>, text: &str, name: &str) -> PyResult<World> {
+        let mut map = SourceMap::new();
+        let id = map.add(name, text);
+        match tsc::world::load(&mut map, id) {
+            Ok(w) => Ok(World {
+                sim: Simulator::new(w),
+                name: name.to_string(),
+            }),
+            Err(diags) => Err(diagnostics_error(py, &map, &diags)),
+        }
+    }
+
+    /// The file it was read from (or the name given to `from_source`).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The primitives' names, in the action numbering of [`Sim`].
+    #[getter]
+    fn primitives(&self) -> Vec<String> {
+        self.sim
+            .primitives()
+            .iter()
+            .map(|p| p.name.clone())
+            .collect()
+    }
+
+    /// The observed variables' names (the `observe` block), in order.
+    #[getter]
+    fn observation_names(&self) -> Vec<String> {
+        self.sim.variables().to_vec()
+    }
+
+    /// The names of the world's whole state (`agent.x`, `agent.y`, then every slot).
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        self.sim.full_state_names()
+    }
+
+    /// A simulator of this world: one episode at a time, its own random stream.
+    fn simulator(&self) -> Sim {
+        Sim {
+            sim: self.sim.clone(),
+            state: None,
+            rng: tsc::rng::seeded(0),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "World({:?}: {} primitives, {} observed variables)",
+            self.name,
+            self.sim.primitives().len(),
+            self.sim.variables().len()
+        )
+    }
+}
+
+/// One run of a world: reset, then primitive steps, as `tsc simulate` runs them.
+#[pyclass(module = "tsc._tsc")]
+struct Sim {
+    sim: Simulator,
+    state: Option<State>,
+    rng: tsc::rng::Rng,
+}
+
+impl Sim {
+    fn state(&self) -> PyResult<&State> {
+        self.state
+            .as_ref()
+            .ok_or_else(|| PyRuntimeError::new_err("call reset() before step()"))
+    }
+
+    fn observation(&self, s: &State) -> Vec<f64> {
+        let mut obs = Vec::new();
+        self.sim.observe(s, &mut obs);
+        obs
+    }
+}
+
+#[pymethods]
+impl Sim {
+    /// Starts an episode from a reset drawn with a fresh random stream of `seed` (the stream
+    /// `tsc simulate --seed` uses); returns the observation.
+    fn reset(&mut self, seed: u64) -> Vec<f64> {
+        self.rng = tsc::rng::seeded(seed);
+        let s = self.sim.reset(&mut self.rng);
+        let obs = self.observation(&s);
+        self.state = Some(s);
+        obs
+    }
+
+    /// Runs primitive `action` for one step when it is available (an unavailable one leaves
+    /// the state as it is); returns (observation, goal reached, it ran).
+    fn step(&mut self, action: usize) -> PyResult<(Vec<f64>, bool, bool)> {
+        let n = self.sim.primitives().len();
+        if action >= n {
+            return Err(PyIndexError::new_err(format!(
+                "action {action}: the world has {n} primitives"
+            )));
+        }
+        let mut s = self.state()?.clone();
+        let ran = self.sim.available(&s) & (1 << action) != 0;
+        if ran {
+            self.sim.step(&mut s, action, &mut self.rng);
+        }
+        let obs = self.observation(&s);
+        let goal = self.sim.goal(&s);
+        self.state = Some(s);
+        Ok((obs, goal, ran))
+    }
+
+    /// `n` steps of the random policy of [`Sim::random_action`], stopping at the goal or
+    /// where no primitive is available; returns the steps run and whether the goal holds.
+    fn run_random(&mut self, py: Python<'_>, n: u64) -> PyResult<(u64, bool)> {
+        let mut s = self.state()?.clone();
+        let (sim, rng) = (&self.sim, &mut self.rng);
+        let (steps, goal, s) = py.allow_threads(move || {
+            let mut steps = 0;
+            while steps < n {
+                if sim.goal(&s) {
+                    break;
+                }
+                let av = sim.available(&s);
+                if av == 0 {
+                    break;
+                }
+                let k = tsc::rng::below(rng, u64::from(av.count_ones())) as u32;
+                sim.step(&mut s, nth_bit(av, k), rng);
+                steps += 1;
+            }
+            let goal = sim.goal(&s);
+            (steps, goal, s)
+        });
+        self.state = Some(s);
+        Ok((steps, goal))
+    }
+
+    /// The available primitives, as a bit mask (bit i: primitive i).
+    fn available(&self) -> PyResult<u64> {
+        Ok(self.sim.available(self.state()?))
+    }
+
+    /// A primitive chosen uniformly among the available ones from this run's random stream,
+    /// as `tsc simulate --policy random` chooses (`None` when none is available).
+    fn random_action(&mut self) -> PyResult<Option<usize>> {
+        let av = self.sim.available(self.state()?);
+        if av == 0 {
+            return Ok(None);
+        }
+        let k = tsc::rng::below(&mut self.rng, u64::from(av.count_ones())) as u32;
+        Ok(Some(nth_bit(av, k)))
+    }
+
+    /// The observation of the current state.
+    fn observe(&self) -> PyResult<Vec<f64>> {
+        Ok(self.observation(self.state()?))
+    }
+
+    /// Whether the world's goal holds.
+    fn goal(&self) -> PyResult<bool> {
+        Ok(self.sim.goal(self.state()?))
+    }
+
+    /// The world's whole state (the names of `World.state_names`).
+    fn full_state(&self) -> PyResult<Vec<f64>> {
+        let mut v = Vec::new();
+        self.sim.full_state(self.state()?, &mut v);
+        Ok(v)
+    }
+
+    /// The current state drawn as `tsc render` draws it: (height, width, RGBA bytes).
+    fn render_rgba<'py>(&self, py: Python<'py>) -> PyResult<(u32, u32, Bound<'py, PyBytes>)> {
+        let s = self.state()?;
+        let layers = tsc::render::Layers::default();
+        let svg = tsc::render::map_svg(&self.sim, s, &layers);
+        let (h, w, data) = tsc::render::rgba(&svg).map_err(PyRuntimeError::new_err)?;
+        Ok((h, w, PyBytes::new(py, &data)))
+    }
+}
+
+/// The index of the `k`-th set bit of `set` (0-based).
+fn nth_bit(set: tsc::sim::env::PrimSet, k: u32) -> usize {
+    let mut left = set;
+    for _ in 0..k {
+        left &= left - 1;
+    }
+    left.trailing_zeros() as usize
+}
+
+/// `tsc compile PATH --seed SEED`: the domain and problem text, byte for byte as `tsc
+/// compile` writes them, with what was learned (options, symbols, operators, counts).
+/// Raises `DiagnosticError` when the world does not check, `RuntimeError` when it does not
+/// compile (the message says why).
+#[pyfunction]
+#[pyo3(signature = (path, seed = 0))]
+fn compile(py: Python<'_>, path: std::path::PathBuf, seed: u64) -> PyResult<Py<PyDict>> {
+    let (world, _) = match tsc::world::load_path(&path) {
+        Ok(x) => x,
+        Err((map, diags)) => return Err(diagnostics_error(py, &map, &diags)),
+    };
+    let name = path.display().to_string();
+    let result = py.allow_threads(|| {
+        let sim = Simulator::new(world);
+        let names = tsc::abstraction::naming::WorldNames::new(sim.world());
+        let config = tsc::abstraction::pipeline::CompileConfig {
+            style: tsc::abstraction::naming::Style::Readable,
+            ..Default::default()
+        };
+        tsc::abstraction::pipeline::compile(&sim, &name, &names, &config, seed, None, &|_, _, _| {})
+            .map(|c| {
+                let options: Vec<String> = c.model.options.clone();
+                let symbols: Vec<String> = c.names.symbols.clone();
+                let operators: Vec<String> = c.names.operators.clone();
+                (
+                    c.emitted.domain,
+                    c.emitted.problem,
+                    options,
+                    symbols,
+                    operators,
+                    c.experience.transitions.len(),
+                )
+            })
+            .map_err(|e| format!("{name}: {e}"))
+    });
+    let (domain, problem, options, symbols, operators, transitions) =
+        result.map_err(PyRuntimeError::new_err)?;
+    let d = PyDict::new(py);
+    d.set_item("world", &name)?;
+    d.set_item("seed", seed)?;
+    d.set_item("domain", domain)?;
+    d.set_item("problem", problem)?;
+    d.set_item("options", options)?;
+    d.set_item("symbols", symbols)?;
+    d.set_item("operators", operators)?;
+    d.set_item("transitions", transitions)?;
+    Ok(d.unbind())
+}
+
+/// The version of tsc this package was built from.
+#[pyfunction]
+fn version() -> &'static str {
+    env!("CARGO_PKG_VERSION")
+}
+
+#[pymodule]
+fn _tsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<World>()?;
+    m.add_class::<Sim>()?;
+    m.add_function(wrap_pyfunction!(compile, m)?)?;
+    m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add("DiagnosticError", m.py().get_type::<DiagnosticError>())?;
+    Ok(())
+}

@@ -1,0 +1,130 @@
+"""The Python package against the command line: the same worlds, the same numbers."""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import subprocess
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import tsc
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+EXAMPLES = sorted((ROOT / "examples").glob("*.tw"))
+
+
+def tsc_bin() -> str:
+    """The `tsc` binary of this checkout: $TSC_BIN (as `cargo test` sets it), else the
+    release build."""
+    b = os.environ.get("TSC_BIN") or str(ROOT / "target" / "release" / "tsc")
+    if not pathlib.Path(b).exists():
+        pytest.skip(f"no tsc binary at {b}: build it (cargo build --release) or set TSC_BIN")
+    return b
+
+
+def run(*args: str) -> str:
+    p = subprocess.run([tsc_bin(), *args], capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode == 0, p.stderr
+    return p.stdout
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_check_env_on_every_example(path):
+    env = tsc.make_env(str(path))
+    with warnings.catch_warnings():
+        # The observe block declares no bounds: Gymnasium warns of the unbounded Box.
+        warnings.simplefilter("ignore", UserWarning)
+        check_env(env, skip_render_check=True)
+    assert env.action_space.n == len(env.world.primitives)
+    obs, info = env.reset(seed=3)
+    assert obs.dtype == np.float32 and obs.shape == env.observation_space.shape
+    assert info["action_mask"].shape == (env.action_space.n,)
+
+
+@pytest.mark.parametrize("name", ["treasure.tw", "lever.tw", "vault.tw"])
+def test_random_episode_equals_tsc_simulate(name):
+    world = str(ROOT / "examples" / name)
+    seed, steps = 7, 300
+    lines = [
+        json.loads(l)
+        for l in run("simulate", world, "--seed", str(seed), "--steps", str(steps),
+                     "--format", "json").splitlines()
+    ]
+    env = tsc.make_env(world)
+    prims = env.world.primitives
+    obs, info = env.reset(seed=seed)
+    names = env.world.observation_names
+    first = lines[0]
+    assert np.array_equal(obs, np.array([first["state"][n] for n in names], dtype=np.float32))
+    assert info["goal"] == first["goal"]
+    for line in lines[1:]:
+        a = env.random_action()
+        assert a is not None
+        assert prims[a] == line["primitive"], f"step {line['step']}"
+        obs, reward, terminated, truncated, info = env.step(a)
+        want = np.array([line["state"][n] for n in names], dtype=np.float32)
+        assert np.array_equal(obs, want), f"step {line['step']}: {obs} != {want}"
+        assert terminated == line["goal"] and reward == (1.0 if line["goal"] else 0.0)
+        assert info["ran"]
+    assert len(lines) == steps + 1
+
+
+def test_compile_is_byte_identical_to_tsc_compile(tmp_path):
+    world = str(ROOT / "examples" / "lever.tw")
+    out = tmp_path / "d.ppddl"
+    run("compile", world, "--seed", "2", "-o", str(out), "--quiet")
+    got = tsc.compile(world, seed=2)
+    assert got["domain"] == out.read_text()
+    assert got["problem"] == (tmp_path / "d.problem.ppddl").read_text()
+    assert got["domain"].count("(:action") == len(got["operators"])
+    assert len(got["options"]) > 0 and len(got["symbols"]) > 0
+    assert got["transitions"] > 0
+
+
+def test_a_broken_world_raises_its_diagnostics():
+    with pytest.raises(tsc.DiagnosticError) as e:
+        tsc.World.from_source("use platform\nmap {\n    cell 0\n}\n", "broken.tw")
+    diags = e.value.diagnostics
+    assert diags and all(d["file"] == "broken.tw" for d in diags)
+    assert all(d["code"].startswith("E") and d["line"] >= 1 and d["column"] >= 1 for d in diags)
+    assert "broken.tw:" in str(e.value) and diags[0]["code"] in str(e.value)
+    with pytest.raises(tsc.DiagnosticError):
+        tsc.World.load(str(ROOT / "tests" / "fixtures" / "tw" / "draw_bad.tw"))
+    with pytest.raises(tsc.DiagnosticError):
+        tsc.compile(str(ROOT / "tests" / "fixtures" / "tw" / "draw_bad.tw"))
+
+
+def test_gymnasium_make_and_render():
+    env = gymnasium.make("tsc/World-v0", path=str(ROOT / "examples" / "lever.tw"),
+                         render_mode="rgb_array")
+    env.reset(seed=0)
+    img = env.render()
+    assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
+    # the agent is drawn in its green somewhere
+    green = np.all(np.abs(img.astype(int) - [0x27, 0xAE, 0x60]) <= 2, axis=2)
+    assert green.sum() > 50
+    # an unavailable primitive is a wasted step: the state stays
+    raw = env.unwrapped
+    mask = raw._mask()
+    if (mask == 0).any():
+        a = int(np.flatnonzero(mask == 0)[0])
+        before = raw._sim.full_state()
+        _, _, _, _, info = env.step(a)
+        assert not info["ran"] and raw._sim.full_state() == before
+
+
+def test_random_runs_in_rust_reach_a_goal_and_are_deterministic():
+    env = tsc.make_env(str(ROOT / "examples" / "lever.tw"))
+    results = []
+    for _ in range(2):
+        env.reset(seed=11)
+        results.append(env.run_random(200_000))
+    assert results[0] == results[1]
+    steps, goal = results[0]
+    assert goal and 0 < steps < 200_000

@@ -1,0 +1,35 @@
+"""tsc from Python: `.tw` worlds as Gymnasium environments, and the compiler's passes.
+
+The work is done in Rust (the extension module ``tsc._tsc``); this package adds the
+Gymnasium environment on top of it.
+
+    >>> import tsc
+    >>> env = tsc.make_env("examples/treasure.tw", seed=0)
+    >>> obs, info = env.reset(seed=0)
+    >>> info["action_mask"]            # the primitives available here
+    >>> out = tsc.compile("examples/treasure.tw", seed=0)
+    >>> out["domain"][:40]             # the PPDDL domain, as `tsc compile` writes it
+"""
+
+from __future__ import annotations
+
+from ._tsc import DiagnosticError, Sim, World, compile, version
+from .env import WorldEnv, make_env
+
+__all__ = [
+    "DiagnosticError",
+    "Sim",
+    "World",
+    "WorldEnv",
+    "compile",
+    "make_env",
+    "version",
+]
+
+try:  # Gymnasium's registry: gymnasium.make("tsc/World-v0", path=...)
+    import gymnasium as _gym
+
+    if "tsc/World-v0" not in _gym.registry:
+        _gym.register(id="tsc/World-v0", entry_point="tsc.env:WorldEnv")
+except ImportError:  # pragma: no cover - gymnasium is a dependency
+    pass

@@ -1,0 +1,107 @@
+"""A `.tw` world as a Gymnasium environment.
+
+Actions are the world's primitives (``Discrete``, in the order of ``World.primitives``).
+``info["action_mask"]`` marks the ones available in the current state (an ``int8`` array); an
+unavailable primitive leaves the state as it is, as a wasted step. The observation is the
+world's ``observe`` block (``Box``, ``float32``). The episode terminates, with reward 1, when
+the world's goal holds; every other step gives 0. ``render()`` draws the state as
+``tsc render`` does (``render_mode="rgb_array"``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+
+from ._tsc import World
+
+
+class WorldEnv(gym.Env):
+    """The world in ``path`` (or a checked :class:`tsc.World`) as a Gymnasium environment."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
+
+    def __init__(
+        self,
+        path: Optional[str] = None,
+        world: Optional[World] = None,
+        render_mode: Optional[str] = None,
+        max_episode_steps: Optional[int] = None,
+    ):
+        if world is None:
+            if path is None:
+                raise ValueError("WorldEnv needs a path or a world")
+            world = World.load(str(path))
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r}: only 'rgb_array' is drawn")
+        self.world = world
+        self.render_mode = render_mode
+        self.max_episode_steps = max_episode_steps
+        self._sim = world.simulator()
+        n = len(world.primitives)
+        self.action_space = gym.spaces.Discrete(n)
+        # The observe block's bounds are not declared in the language: the space is unbounded.
+        k = len(world.observation_names)
+        self.observation_space = gym.spaces.Box(
+            low=-np.inf, high=np.inf, shape=(k,), dtype=np.float32
+        )
+        self._steps = 0
+        self._started = False
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _mask(self) -> np.ndarray:
+        av = self._sim.available()
+        n = self.action_space.n
+        return np.array([(av >> i) & 1 for i in range(n)], dtype=np.int8)
+
+    def _obs(self, values) -> np.ndarray:
+        return np.asarray(values, dtype=np.float32)
+
+    # -- the Env interface -----------------------------------------------------------------
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        if seed is None:
+            # Gymnasium's generator, seeded or not, picks the run's stream.
+            seed = int(self.np_random.integers(0, 2**63 - 1))
+        obs = self._sim.reset(int(seed))
+        self._steps = 0
+        self._started = True
+        return self._obs(obs), {"action_mask": self._mask(), "goal": self._sim.goal()}
+
+    def step(self, action):
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        obs, goal, ran = self._sim.step(int(action))
+        self._steps += 1
+        truncated = (
+            self.max_episode_steps is not None and self._steps >= self.max_episode_steps
+        )
+        info: dict[str, Any] = {"action_mask": self._mask(), "ran": ran, "goal": goal}
+        return self._obs(obs), (1.0 if goal else 0.0), bool(goal), bool(truncated), info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        h, w, data = self._sim.render_rgba()
+        return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
+
+    # -- beyond Gymnasium ------------------------------------------------------------------
+    def random_action(self) -> Optional[int]:
+        """A primitive chosen uniformly among the available ones from the run's own random
+        stream, as ``tsc simulate --policy random`` chooses (``None`` when none is)."""
+        return self._sim.random_action()
+
+    def run_random(self, n: int):
+        """``n`` steps of :meth:`random_action`, in Rust (stopping at the goal or where no
+        primitive is available): ``(steps run, goal reached)``."""
+        return self._sim.run_random(int(n))
+
+
+def make_env(path: str, seed: Optional[int] = None, **kwargs) -> WorldEnv:
+    """The world in ``path`` as a Gymnasium environment (reset once with ``seed`` when given)."""
+    env = WorldEnv(path=path, **kwargs)
+    if seed is not None:
+        env.reset(seed=seed)
+    return env
