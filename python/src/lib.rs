@@ -209,6 +209,52 @@ impl Sim {
         Ok((steps, goal))
     }
 
+    /// Runs `actions` in turn as [`Sim::step`] does, stopping after the step that reaches the
+    /// goal; returns the steps' observations (float32, row by row), goal flags and ran flags
+    /// (one byte a step each), and the steps run. The batched way to step from Python.
+    fn step_many<'py>(&mut self, py: Python<'py>, actions: Vec<usize>) -> PyResult<Batch<'py>> {
+        let n = self.sim.primitives().len();
+        if let Some(&a) = actions.iter().find(|&&a| a >= n) {
+            return Err(PyIndexError::new_err(format!(
+                "action {a}: the world has {n} primitives"
+            )));
+        }
+        let mut s = self.state()?.clone();
+        let (sim, rng) = (&self.sim, &mut self.rng);
+        let (obs, goals, ran, s) = py.allow_threads(move || {
+            let k = sim.variables().len();
+            let mut obs: Vec<u8> = Vec::with_capacity(actions.len() * k * 4);
+            let mut goals = Vec::with_capacity(actions.len());
+            let mut ran = Vec::with_capacity(actions.len());
+            let mut o = Vec::with_capacity(k);
+            for &a in &actions {
+                let runs = sim.available(&s) & (1 << a) != 0;
+                if runs {
+                    sim.step(&mut s, a, rng);
+                }
+                sim.observe(&s, &mut o);
+                for &x in &o {
+                    obs.extend_from_slice(&(x as f32).to_ne_bytes());
+                }
+                let g = sim.goal(&s);
+                goals.push(u8::from(g));
+                ran.push(u8::from(runs));
+                if g {
+                    break;
+                }
+            }
+            (obs, goals, ran, s)
+        });
+        self.state = Some(s);
+        let steps = goals.len();
+        Ok((
+            PyBytes::new(py, &obs),
+            PyBytes::new(py, &goals),
+            PyBytes::new(py, &ran),
+            steps,
+        ))
+    }
+
     /// The available primitives, as a bit mask (bit i: primitive i).
     fn available(&self) -> PyResult<u64> {
         Ok(self.sim.available(self.state()?))
@@ -251,6 +297,14 @@ impl Sim {
         Ok((h, w, PyBytes::new(py, &data)))
     }
 }
+
+/// What [`Sim::step_many`] returns: observations (float32 bytes), goal flags, ran flags, steps.
+type Batch<'py> = (
+    Bound<'py, PyBytes>,
+    Bound<'py, PyBytes>,
+    Bound<'py, PyBytes>,
+    usize,
+);
 
 /// The index of the `k`-th set bit of `set` (0-based).
 fn nth_bit(set: tsc::sim::env::PrimSet, k: u32) -> usize {

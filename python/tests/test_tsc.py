@@ -128,3 +128,22 @@ def test_random_runs_in_rust_reach_a_goal_and_are_deterministic():
     assert results[0] == results[1]
     steps, goal = results[0]
     assert goal and 0 < steps < 200_000
+
+
+def test_step_many_is_step_after_step():
+    world = str(ROOT / "examples" / "treasure.tw")
+    a = tsc.make_env(world)
+    b = tsc.make_env(world)
+    a.reset(seed=5)
+    b.reset(seed=5)
+    rng = np.random.default_rng(1)
+    actions = rng.integers(0, a.action_space.n, size=2000).tolist()
+    obs, term, ran = a.step_many(actions)
+    assert obs.shape[1] == len(a.world.observation_names) and len(term) == len(ran) == len(obs)
+    for i, act in enumerate(actions[: len(obs)]):
+        o, r, t, _, info = b.step(act)
+        assert np.array_equal(o, obs[i]) and t == term[i] and info["ran"] == ran[i], i
+    assert ran.any() and not ran.all()
+    assert np.array_equal(a.action_mask(), b.action_mask())
+    with pytest.raises(IndexError):
+        a.step_many([99])

@@ -49,12 +49,11 @@ class WorldEnv(gym.Env):
         )
         self._steps = 0
         self._started = False
+        self._bits = np.left_shift(1, np.arange(n, dtype=np.int64))
 
     # -- helpers ---------------------------------------------------------------------------
     def _mask(self) -> np.ndarray:
-        av = self._sim.available()
-        n = self.action_space.n
-        return np.array([(av >> i) & 1 for i in range(n)], dtype=np.int8)
+        return (np.bitwise_and(self._sim.available(), self._bits) != 0).astype(np.int8)
 
     def _obs(self, values) -> np.ndarray:
         return np.asarray(values, dtype=np.float32)
@@ -92,6 +91,26 @@ class WorldEnv(gym.Env):
         """A primitive chosen uniformly among the available ones from the run's own random
         stream, as ``tsc simulate --policy random`` chooses (``None`` when none is)."""
         return self._sim.random_action()
+
+    def step_many(self, actions):
+        """Runs ``actions`` in turn as :meth:`step` does, in one call, stopping after the step
+        that reaches the goal: ``(observations (steps, k) float32, terminated (steps,) bool,
+        ran (steps,) bool)``; ``info["action_mask"]`` of the last state is ``action_mask()``."""
+        if not self._started:
+            raise RuntimeError("call reset() before step_many()")
+        acts = np.asarray(actions, dtype=np.int64).tolist()
+        obs, goals, ran, steps = self._sim.step_many(acts)
+        self._steps += steps
+        k = self.observation_space.shape[0]
+        return (
+            np.frombuffer(obs, dtype=np.float32).reshape(steps, k),
+            np.frombuffer(goals, dtype=np.uint8).astype(bool),
+            np.frombuffer(ran, dtype=np.uint8).astype(bool),
+        )
+
+    def action_mask(self) -> np.ndarray:
+        """The primitives available in the current state (``int8``, 1: available)."""
+        return self._mask()
 
     def run_random(self, n: int):
         """``n`` steps of :meth:`random_action`, in Rust (stopping at the goal or where no
