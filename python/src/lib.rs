@@ -110,6 +110,29 @@ impl World {
         self.sim.full_state_names()
     }
 
+    /// Option discovery (the seed paper's Algorithm 1) as `tsc discover --seed SEED` and the
+    /// compile run it: per option, a dict of its primitive, the primitive whose becoming
+    /// available stops it (`None`: it runs to its end), the runs that ended as it and the
+    /// primitive step it was first found at.
+    #[pyo3(signature = (seed = 0))]
+    fn discover<'py>(&self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyList>> {
+        let config = tsc::abstraction::pipeline::CompileConfig::default().discover;
+        let sim = &self.sim;
+        let found =
+            py.allow_threads(|| tsc::discover::discover(sim, &config, &mut tsc::rng::seeded(seed)));
+        let prims = self.sim.primitives();
+        let out = PyList::empty(py);
+        for f in &found.options {
+            let d = PyDict::new(py);
+            d.set_item("primitive", &prims[f.opt.primitive].name)?;
+            d.set_item("until", f.opt.until.map(|u| prims[u].name.clone()))?;
+            d.set_item("found", f.found)?;
+            d.set_item("first_step", f.first_step)?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
     /// A simulator of this world: one episode at a time, its own random stream.
     fn simulator(&self) -> Sim {
         Sim {
@@ -181,6 +204,32 @@ impl Sim {
         let goal = self.sim.goal(&s);
         self.state = Some(s);
         Ok((obs, goal, ran))
+    }
+
+    /// Runs the option o(`primitive`, `until`) to its end, as `tsc simulate --options` runs
+    /// one: `primitive` repeated while it is available, until `until` becomes newly available
+    /// (`None`: until it stops), at most `step_cap` steps. Returns (observation, goal reached,
+    /// how it ended: `until`, `unavailable`, `once`, `cap` or `cannot-start`, steps).
+    #[pyo3(signature = (primitive, until = None, step_cap = tsc::discover::DEFAULT_STEP_CAP))]
+    fn run_option(
+        &mut self,
+        primitive: usize,
+        until: Option<usize>,
+        step_cap: usize,
+    ) -> PyResult<(Vec<f64>, bool, &'static str, usize)> {
+        let n = self.sim.primitives().len();
+        if let Some(a) = std::iter::once(primitive).chain(until).find(|&a| a >= n) {
+            return Err(PyIndexError::new_err(format!(
+                "primitive {a}: the world has {n} primitives"
+            )));
+        }
+        let mut s = self.state()?.clone();
+        let opt = tsc::discover::Opt::new(primitive, until);
+        let run = tsc::discover::execute(&self.sim, opt, &mut s, &mut self.rng, step_cap);
+        let obs = self.observation(&s);
+        let goal = self.sim.goal(&s);
+        self.state = Some(s);
+        Ok((obs, goal, run.ended.as_str(), run.steps))
     }
 
     /// `n` steps of the random policy of [`Sim::random_action`], stopping at the goal or

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import re
 import subprocess
 import warnings
 
@@ -147,3 +148,58 @@ def test_step_many_is_step_after_step():
     assert np.array_equal(a.action_mask(), b.action_mask())
     with pytest.raises(IndexError):
         a.step_many([99])
+
+
+def paper_plan():
+    """The seed paper's 33-option plan, examples/plans/paper.options, as (p, t) pairs."""
+    plan = []
+    for line in (ROOT / "examples" / "plans" / "paper.options").read_text().splitlines():
+        line = line.split("#")[0].strip()
+        if line:
+            p, t = (x.strip() for x in line.strip("()").split(","))
+            plan.append((p, None if t == "{}" else t))
+    return plan
+
+
+def test_the_options_wrapper_runs_the_paper_plan_as_tsc_simulate_does():
+    world = str(ROOT / "examples" / "treasure.tw")
+    plan = paper_plan()
+    assert len(plan) == 33
+    distinct = sorted(set(plan), key=str)
+    env = tsc.OptionsEnv(path=world, options=distinct)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        check_env(env, skip_render_check=True)
+    reached = 0
+    for seed in range(8):
+        env.reset(seed=seed)
+        goal, steps, broke = False, 0, False
+        for o in plan:
+            _, reward, goal, _, info = env.step(distinct.index(o))
+            steps += info["primitive_steps"]
+            if info["ended"] == "cannot-start":
+                broke = True
+                break
+        p = subprocess.run(
+            [tsc_bin(), "simulate", world, "--options",
+             str(ROOT / "examples" / "plans" / "paper.options"), "--seed", str(seed)],
+            capture_output=True, text=True, cwd=ROOT,
+        )
+        assert (p.returncode == 0) == goal, f"seed {seed}: {p.stdout}"
+        assert f"ended after {steps} primitive steps" in p.stdout, f"seed {seed}: {p.stdout}"
+        assert ("the run broke" in p.stdout) == broke
+        reached += goal
+    assert reached > 0
+
+
+def test_discovered_options_are_tsc_discover_s():
+    world = str(ROOT / "examples" / "treasure.tw")
+    found = tsc.discover(world, seed=0)
+    assert len(found) == 11  # the paper's 11 options on its map
+    env = gymnasium.make("tsc/Options-v0", path=world)
+    assert env.action_space.n == len(found)
+    out = run("discover", world, "--seed", "0")
+    for o in found:
+        name = f"({o['primitive']}, {o['until'] or '{}'})"
+        line = re.escape(name) + rf"\s+found\s+{o['found']}\s+first at step {o['first_step']}\b"
+        assert re.search(line, out), f"{name}: {o}"

@@ -14,14 +14,16 @@ Gymnasium environment on top of it.
 from __future__ import annotations
 
 from ._tsc import DiagnosticError, Sim, World, compile, version
-from .env import WorldEnv, make_env
+from .env import OptionsEnv, WorldEnv, discover, make_env
 
 __all__ = [
     "DiagnosticError",
+    "OptionsEnv",
     "Sim",
     "World",
     "WorldEnv",
     "compile",
+    "discover",
     "make_env",
     "version",
 ]
@@ -31,5 +33,7 @@ try:  # Gymnasium's registry: gymnasium.make("tsc/World-v0", path=...)
 
     if "tsc/World-v0" not in _gym.registry:
         _gym.register(id="tsc/World-v0", entry_point="tsc.env:WorldEnv")
+    if "tsc/Options-v0" not in _gym.registry:
+        _gym.register(id="tsc/Options-v0", entry_point="tsc.env:OptionsEnv")
 except ImportError:  # pragma: no cover - gymnasium is a dependency
     pass

@@ -118,6 +118,83 @@ class WorldEnv(gym.Env):
         return self._sim.run_random(int(n))
 
 
+class OptionsEnv(gym.Env):
+    """The world with options as its actions: each step runs one option o(p, t) to its end
+    (``p`` repeated while available, until ``t`` becomes newly available; ``t`` ``None``: until
+    ``p`` stops), as ``tsc simulate --options`` runs them, from the run's own random stream.
+
+    ``options`` lists ``(p, t)`` by primitive name; by default the ones option discovery finds
+    with ``discovery_seed`` (``tsc.discover``). ``info["action_mask"]`` marks the options that
+    can start (their primitive is available); one that cannot start is a wasted step
+    (``info["ended"] == "cannot-start"``). Reward 1 and termination when the goal holds.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(
+        self,
+        path: Optional[str] = None,
+        world: Optional[World] = None,
+        options=None,
+        discovery_seed: int = 0,
+        render_mode: Optional[str] = None,
+        max_episode_options: Optional[int] = None,
+    ):
+        self._inner = WorldEnv(path=path, world=world, render_mode=render_mode)
+        self.world = self._inner.world
+        self.render_mode = render_mode
+        prims = self.world.primitives
+        if options is None:
+            options = [(o["primitive"], o["until"]) for o in self.world.discover(discovery_seed)]
+        index = {p: i for i, p in enumerate(prims)}
+        self.options = []
+        for p, t in options:
+            for name in (p,) if t is None else (p, t):
+                if name not in index:
+                    raise ValueError(f"option ({p}, {t}): the world has no primitive {name!r}")
+            self.options.append((p, t))
+        self._ids = [(index[p], None if t is None else index[t]) for p, t in self.options]
+        self.action_space = gym.spaces.Discrete(len(self.options))
+        self.observation_space = self._inner.observation_space
+        self.max_episode_options = max_episode_options
+        self._count = 0
+
+    def _mask(self) -> np.ndarray:
+        av = self._inner._sim.available()
+        return np.array([(av >> p) & 1 for p, _ in self._ids], dtype=np.int8)
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        if seed is None:
+            seed = int(self.np_random.integers(0, 2**63 - 1))
+        obs, info = self._inner.reset(seed=int(seed))
+        self._count = 0
+        info["action_mask"] = self._mask()
+        return obs, info
+
+    def step(self, action):
+        p, t = self._ids[int(action)]
+        obs, goal, ended, steps = self._inner._sim.run_option(p, t)
+        self._count += 1
+        truncated = (
+            self.max_episode_options is not None and self._count >= self.max_episode_options
+        )
+        info = {"action_mask": self._mask(), "ended": ended, "primitive_steps": steps,
+                "goal": goal}
+        return (np.asarray(obs, dtype=np.float32), 1.0 if goal else 0.0, bool(goal),
+                bool(truncated), info)
+
+    def render(self):
+        return self._inner.render()
+
+
+def discover(world, seed: int = 0):
+    """Option discovery on ``world`` (a path or a :class:`tsc.World`) as ``tsc discover``: a
+    list of dicts (``primitive``, ``until``, ``found``, ``first_step``)."""
+    w = world if isinstance(world, World) else World.load(str(world))
+    return w.discover(seed)
+
+
 def make_env(path: str, seed: Optional[int] = None, **kwargs) -> WorldEnv:
     """The world in ``path`` as a Gymnasium environment (reset once with ``seed`` when given)."""
     env = WorldEnv(path=path, **kwargs)
