@@ -413,6 +413,85 @@ fn compile(py: Python<'_>, path: std::path::PathBuf, seed: u64) -> PyResult<Py<P
     Ok(d.unbind())
 }
 
+/// `tsc plan PATH --format json` as a dict: compile (refining `refine` rounds), plan with the
+/// bundled planner, run the policy's options in the world `rollouts` times; the same keys and
+/// values as the command prints (the seconds aside). Raises `DiagnosticError` when the world
+/// does not check, `RuntimeError` when it does not compile or ground.
+#[pyfunction]
+#[pyo3(signature = (path, seed = 0, rollouts = tsc::cli::plan::ROLLOUTS, refine = tsc::cli::plan::REFINE, time_limit = 60.0, max_options = 200))]
+fn plan(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    seed: u64,
+    rollouts: usize,
+    refine: usize,
+    time_limit: f64,
+    max_options: usize,
+) -> PyResult<PyObject> {
+    if !(time_limit.is_finite() && time_limit > 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "time_limit {time_limit}: a positive number of seconds"
+        )));
+    }
+    let (world, _) = match tsc::world::load_path(&path) {
+        Ok(x) => x,
+        Err((map, diags)) => return Err(diagnostics_error(py, &map, &diags)),
+    };
+    let name = path.display().to_string();
+    let summary = py.allow_threads(|| -> Result<String, String> {
+        let t0 = std::time::Instant::now();
+        let rcfg = tsc::refine::RefineConfig {
+            rounds: refine,
+            ..tsc::refine::RefineConfig::default()
+        };
+        let run_cfg = tsc::refine::RunConfig {
+            rollouts,
+            seed,
+            time_limit,
+            max_options,
+            emit_policy: false,
+        };
+        let refining = (refine > 0).then_some(tsc::cli::compile::Refining {
+            refine: &rcfg,
+            run: &run_cfg,
+        });
+        let loaded = tsc::cli::compile::compile_loaded(
+            Simulator::new(world),
+            &name,
+            seed,
+            None,
+            tsc::abstraction::naming::Style::Readable,
+            refining,
+            &|_, _, _| {},
+        )
+        .map_err(|b| match b.1 {
+            tsc::refine::RefineError::Compile(e) => format!("{name}: {e}"),
+            tsc::refine::RefineError::Ground(..) => {
+                format!("{name}: the compiled domain does not ground (a bug of tsc)")
+            }
+        })?;
+        let compile_s = t0.elapsed().as_secs_f64();
+        let task = tsc::refine::ground(&loaded.compiled)
+            .map_err(|_| format!("{name}: the compiled domain does not ground (a bug of tsc)"))?;
+        let cfg = tsc::refine::RunConfig {
+            time_limit: (time_limit - loaded.planning_s).max(0.0),
+            ..run_cfg.clone()
+        };
+        let run = tsc::refine::run_in_world(
+            &loaded.sim,
+            &loaded.compiled,
+            &task,
+            &cfg,
+            &mut |_, _| {},
+            &mut |_, _| {},
+        );
+        Ok(tsc::cli::plan_world::summary_json(&name, &loaded, &run, compile_s).to_string())
+    });
+    let text = summary.map_err(PyRuntimeError::new_err)?;
+    let json = py.import("json")?;
+    Ok(json.call_method1("loads", (text,))?.unbind())
+}
+
 /// The version of tsc this package was built from.
 #[pyfunction]
 fn version() -> &'static str {
@@ -424,6 +503,7 @@ fn _tsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<World>()?;
     m.add_class::<Sim>()?;
     m.add_function(wrap_pyfunction!(compile, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add("DiagnosticError", m.py().get_type::<DiagnosticError>())?;
     Ok(())

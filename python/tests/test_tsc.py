@@ -203,3 +203,20 @@ def test_discovered_options_are_tsc_discover_s():
         name = f"({o['primitive']}, {o['until'] or '{}'})"
         line = re.escape(name) + rf"\s+found\s+{o['found']}\s+first at step {o['first_step']}\b"
         assert re.search(line, out), f"{name}: {o}"
+
+
+def test_plan_is_tsc_plan_s_json():
+    world = str(ROOT / "examples" / "lever.tw")
+    want = json.loads(run("plan", world, "--rollouts", "20", "--seed", "1", "--format", "json",
+                          "--quiet"))
+    got = tsc.plan(world, seed=1, rollouts=20)
+    for d in (want, got):
+        for k in ("compile_s", "plan_s", "rollouts_s"):
+            d.pop(k)
+        for r in d["refine"]:
+            for k in [k for k in r if k.endswith("_s")]:
+                r.pop(k)
+    assert got == want
+    assert got["world_success_rate"] > 0.9 and got["plan"]
+    with pytest.raises(ValueError):
+        tsc.plan(world, time_limit=0)

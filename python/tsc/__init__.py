@@ -13,7 +13,7 @@ Gymnasium environment on top of it.
 
 from __future__ import annotations
 
-from ._tsc import DiagnosticError, Sim, World, compile, version
+from ._tsc import DiagnosticError, Sim, World, compile, plan, version
 from .env import OptionsEnv, WorldEnv, discover, make_env
 
 __all__ = [
@@ -25,6 +25,7 @@ __all__ = [
     "compile",
     "discover",
     "make_env",
+    "plan",
     "version",
 ]
 

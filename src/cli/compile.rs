@@ -139,42 +139,60 @@ pub fn load_and_compile(
         None => None,
     };
     let sim = Simulator::new(world);
+    let reporter = super::progress::Reporter::new();
+    let progress = |stage: &str, done: usize, total: usize| reporter.update(stage, done, total);
+    let name = world_path.display().to_string();
+    match compile_loaded(sim, &name, seed, experience, style, refining, &progress) {
+        Ok(l) => Ok(l),
+        Err(b) => match *b {
+            (_, crate::refine::RefineError::Ground(map, diags)) => {
+                eprintln!("error: the compiled domain does not ground (a bug of `tsc compile`)");
+                super::report(&map, &diags, format);
+                Err(1)
+            }
+            (sim, crate::refine::RefineError::Compile(e)) => {
+                Err(compile_error(&map, sim.world(), e, format))
+            }
+        },
+    }
+}
+
+/// Compiles a loaded world named `name` as `tsc compile` and `tsc plan WORLD` do (from
+/// `experience` when given, refining when `refining` says so); on failure, the simulator
+/// back with the error (its diagnostics need the world). Shared with the Python package.
+pub fn compile_loaded(
+    sim: Simulator,
+    name: &str,
+    seed: u64,
+    experience: Option<crate::explore::Experience>,
+    style: Style,
+    refining: Option<Refining>,
+    progress: crate::abstraction::Progress,
+) -> Result<Loaded, Box<(Simulator, crate::refine::RefineError)>> {
     let config = CompileConfig {
         style,
         ..CompileConfig::default()
     };
     let names = WorldNames::new(sim.world());
-    let reporter = super::progress::Reporter::new();
-    let progress = |stage: &str, done: usize, total: usize| reporter.update(stage, done, total);
-    let name = world_path.display().to_string();
     let result = match &refining {
-        None => pipeline::compile(&sim, &name, &names, &config, seed, experience, &progress)
+        None => pipeline::compile(&sim, name, &names, &config, seed, experience, progress)
             .map(|c| (c, Vec::new(), 0.0, false))
             .map_err(crate::refine::RefineError::Compile),
         Some(r) => crate::refine::refine(
-            &sim, &name, &names, &config, seed, experience, r.refine, r.run, &progress,
+            &sim, name, &names, &config, seed, experience, r.refine, r.run, progress,
         )
         .map(|r| (r.compiled, r.rounds, r.planning_s, r.time_capped)),
     };
+    drop(names);
     match result {
-        Ok((c, rounds, planning_s, time_capped)) => {
-            drop(names);
-            Ok(Loaded {
-                sim,
-                compiled: c,
-                rounds,
-                planning_s,
-                time_capped,
-            })
-        }
-        Err(crate::refine::RefineError::Ground(map, diags)) => {
-            eprintln!("error: the compiled domain does not ground (a bug of `tsc compile`)");
-            super::report(&map, &diags, format);
-            Err(1)
-        }
-        Err(crate::refine::RefineError::Compile(e)) => {
-            Err(compile_error(&map, sim.world(), e, format))
-        }
+        Ok((c, rounds, planning_s, time_capped)) => Ok(Loaded {
+            sim,
+            compiled: c,
+            rounds,
+            planning_s,
+            time_capped,
+        }),
+        Err(e) => Err(Box::new((sim, e))),
     }
 }
 

@@ -71,6 +71,35 @@ fn trace_line(
     })
 }
 
+/// What `tsc plan WORLD --format json` prints of a compile (`loaded`) and its final run:
+/// the plan, the model's goal probability, the world's success, the timings, the rounds.
+/// Shared with the Python package's `tsc.plan`.
+pub fn summary_json<S>(
+    world: &str,
+    loaded: &super::compile::Loaded,
+    run: &crate::refine::WorldRun<S>,
+    compile_s: f64,
+) -> serde_json::Value {
+    let r3 = |x: f64| (x * 1000.0).round() / 1000.0;
+    json!({
+        "world": world,
+        "plan": run.plan,
+        "model_goal_probability": run.goal_probability,
+        "model_goal_probability_exact": run.exact,
+        "rollouts": run.rollouts,
+        "world_success_rate": run.success_rate(),
+        "starved_rollouts": run.starved,
+        "mean_options": run.mean_options(),
+        "observations_read_afresh": run.rereads,
+        "compile_s": r3(compile_s),
+        "plan_s": r3(run.plan_s),
+        "rollouts_s": r3(run.run_s),
+        "planning_work_units": run.work,
+        "time_capped": loaded.time_capped || run.time_capped,
+        "refine": super::compile::rounds_json(&loaded.rounds),
+    })
+}
+
 /// The world's whole state by name (`agent.x`, `agent.y` in pixels, then every slot as
 /// `tsc simulate` and `tsc render --state` name it): what `tsc render --trace` draws.
 fn world_state(sim: &crate::sim::Simulator, s: &crate::sim::State) -> serde_json::Value {
@@ -173,8 +202,7 @@ pub fn run(a: &WorldArgs) -> u8 {
     reporter.finish();
     let mut trace = trace.into_inner();
     let trace_error = trace_error.or(end_error);
-    let (plan, successes, plan_s, run_s, rereads) =
-        (&run.plan, run.successes, run.plan_s, run.run_s, run.rereads);
+    let (plan, successes, plan_s, run_s) = (&run.plan, run.successes, run.plan_s, run.run_s);
     if let Some(e) = trace_error.or_else(|| trace.as_mut().and_then(|w| w.flush().err())) {
         return super::fail(format!(
             "cannot write `{}`: {e}",
@@ -207,26 +235,9 @@ pub fn run(a: &WorldArgs) -> u8 {
     let capped = loaded.time_capped || run.time_capped;
     let rate = run.success_rate();
     let mean_options = run.mean_options();
-    let r3 = |x: f64| (x * 1000.0).round() / 1000.0;
     match a.format {
         Format::Json => {
-            let v = json!({
-                "world": a.world.display().to_string(),
-                "plan": plan,
-                "model_goal_probability": run.goal_probability,
-                "model_goal_probability_exact": run.exact,
-                "rollouts": a.rollouts,
-                "world_success_rate": rate,
-                "starved_rollouts": run.starved,
-                "mean_options": mean_options,
-                "observations_read_afresh": rereads,
-                "compile_s": r3(compile_s),
-                "plan_s": r3(plan_s),
-                "rollouts_s": r3(run_s),
-                "planning_work_units": run.work,
-                "time_capped": capped,
-                "refine": super::compile::rounds_json(&loaded.rounds),
-            });
+            let v = summary_json(&a.world.display().to_string(), &loaded, &run, compile_s);
             println!("{v}");
         }
         Format::Text => {
