@@ -195,15 +195,17 @@ impl Sim {
                 "action {action}: the world has {n} primitives"
             )));
         }
-        let mut s = self.state()?.clone();
-        let ran = self.sim.available(&s) & (1 << action) != 0;
+        // In place: a step a call is the hot path.
+        let Some(s) = self.state.as_mut() else {
+            return Err(PyRuntimeError::new_err("call reset() before step()"));
+        };
+        let ran = self.sim.available(s) & (1 << action) != 0;
         if ran {
-            self.sim.step(&mut s, action, &mut self.rng);
+            self.sim.step(s, action, &mut self.rng);
         }
-        let obs = self.observation(&s);
-        let goal = self.sim.goal(&s);
-        self.state = Some(s);
-        Ok((obs, goal, ran))
+        let mut obs = Vec::new();
+        self.sim.observe(s, &mut obs);
+        Ok((obs, self.sim.goal(s), ran))
     }
 
     /// Runs the option o(`primitive`, `until`) to its end, as `tsc simulate --options` runs

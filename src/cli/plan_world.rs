@@ -71,6 +71,44 @@ fn trace_line(
     })
 }
 
+/// The world compiled as `tsc plan WORLD` and `tsc report` start (refining `refine` rounds,
+/// each run as `run_cfg` says) and its task grounded, with the compile's seconds; on failure
+/// the diagnostics are reported in `format` and the exit code is the error.
+pub fn compile_and_ground(
+    world: &Path,
+    seed: u64,
+    from_experience: Option<&Path>,
+    format: Format,
+    refine: usize,
+    run_cfg: &crate::refine::RunConfig,
+) -> Result<(super::compile::Loaded, Task, f64), u8> {
+    let t0 = Instant::now();
+    let rcfg = crate::refine::RefineConfig {
+        rounds: refine,
+        ..crate::refine::RefineConfig::default()
+    };
+    let loaded = super::compile::load_and_compile(
+        world,
+        seed,
+        from_experience,
+        Style::Readable,
+        format,
+        (refine > 0).then_some(super::compile::Refining {
+            refine: &rcfg,
+            run: run_cfg,
+        }),
+    )?;
+    let compile_s = t0.elapsed().as_secs_f64();
+    match crate::refine::ground(&loaded.compiled) {
+        Ok(task) => Ok((loaded, task, compile_s)),
+        Err((map, d)) => {
+            eprintln!("error: the compiled domain does not ground (a bug of `tsc compile`)");
+            super::report(&map, &d, format);
+            Err(1)
+        }
+    }
+}
+
 /// What `tsc plan WORLD --format json` prints of a compile (`loaded`) and its final run:
 /// the plan, the model's goal probability, the world's success, the timings, the rounds.
 /// Shared with the Python package's `tsc.plan`.
@@ -133,11 +171,6 @@ pub fn run(a: &WorldArgs) -> u8 {
         Some(Ok(f)) => Some(std::io::BufWriter::new(f)),
         Some(Err(e)) => return super::fail(e),
     };
-    let t0 = Instant::now();
-    let rcfg = crate::refine::RefineConfig {
-        rounds: a.refine,
-        ..crate::refine::RefineConfig::default()
-    };
     let run_cfg = crate::refine::RunConfig {
         rollouts: a.rollouts,
         seed: a.seed,
@@ -145,30 +178,18 @@ pub fn run(a: &WorldArgs) -> u8 {
         max_options: a.max_options,
         emit_policy: false,
     };
-    let loaded = match super::compile::load_and_compile(
+    let (loaded, task, compile_s) = match compile_and_ground(
         a.world,
         a.seed,
         a.from_experience,
-        Style::Readable,
         a.format,
-        (a.refine > 0).then_some(super::compile::Refining {
-            refine: &rcfg,
-            run: &run_cfg,
-        }),
+        a.refine,
+        &run_cfg,
     ) {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let compile_s = t0.elapsed().as_secs_f64();
     let (sim, c) = (&loaded.sim, &loaded.compiled);
-    let task = match crate::refine::ground(c) {
-        Ok(t) => t,
-        Err((map, d)) => {
-            eprintln!("error: the compiled domain does not ground (a bug of `tsc compile`)");
-            super::report(&map, &d, a.format);
-            return 1;
-        }
-    };
     let mut trace_error: Option<std::io::Error> = None;
     let trace = std::cell::RefCell::new(trace);
     let mut observe = |r: usize, step: &closed_loop::Step<crate::sim::State>| {

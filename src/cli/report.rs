@@ -2,7 +2,6 @@
 //! and write one self-contained HTML page of it all (`crate::report`).
 
 use crate::abstraction::closed_loop;
-use crate::abstraction::naming::Style;
 use crate::sim::env::Env;
 use std::path::PathBuf;
 
@@ -39,11 +38,6 @@ pub fn run(args: Args) -> u8 {
     {
         return code;
     }
-    let t0 = std::time::Instant::now();
-    let rcfg = crate::refine::RefineConfig {
-        rounds: args.refine,
-        ..crate::refine::RefineConfig::default()
-    };
     let run_cfg = crate::refine::RunConfig {
         rollouts: args.rollouts,
         seed: args.seed,
@@ -51,30 +45,18 @@ pub fn run(args: Args) -> u8 {
         max_options: 200,
         emit_policy: false,
     };
-    let loaded = match super::compile::load_and_compile(
+    let (loaded, task, compile_s) = match super::plan_world::compile_and_ground(
         &args.world,
         args.seed,
         None,
-        Style::Readable,
         super::Format::Text,
-        (args.refine > 0).then_some(super::compile::Refining {
-            refine: &rcfg,
-            run: &run_cfg,
-        }),
+        args.refine,
+        &run_cfg,
     ) {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let compile_s = t0.elapsed().as_secs_f64();
     let (sim, c) = (&loaded.sim, &loaded.compiled);
-    let task = match crate::refine::ground(c) {
-        Ok(t) => t,
-        Err((map, d)) => {
-            eprintln!("error: the compiled domain does not ground (a bug of `tsc compile`)");
-            super::report(&map, &d, super::Format::Text);
-            return 1;
-        }
-    };
     let mut steps: Vec<crate::report::PlanStep> = vec![];
     let mut observe = |r: usize, step: &closed_loop::Step<crate::sim::State>| {
         if r == 0 {
