@@ -75,12 +75,24 @@ fn python_package_tests() {
             "maturin>=1.7,<2",
             "gymnasium>=0.29",
             "numpy>=1.22",
+            "pandas>=1.5",
+            "pyarrow>=10",
             "pytest>=7",
         ]),
         "pip install of the test dependencies",
     ) {
-        skip("pip could not install maturin, gymnasium, numpy and pytest (no package index?)");
+        skip("pip could not install maturin, gymnasium, numpy, pandas, pyarrow and pytest (no package index?)");
         return;
+    }
+    // Ray, for the sweep example's Ray test: optional (it has no wheel for every platform);
+    // without it that one test skips, and says so in pytest's summary (`-rs`).
+    if !ok(
+        Command::new(&py).args(["-m", "pip", "install", "-q", "ray"]),
+        "pip install ray",
+    ) {
+        eprintln!(
+            "NOTE: Ray could not be installed; the Ray sweep test is skipped (see pytest's summary)"
+        );
     }
     // The venv's `maturin` on PATH: the build backend runs it by name.
     let path = std::env::join_paths(
@@ -102,7 +114,7 @@ fn python_package_tests() {
     );
     assert!(built, "the Python package did not build (see above)");
     let status = Command::new(&py)
-        .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
+        .args(["-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider"])
         .arg(root.join("python").join("tests"))
         .current_dir(&root)
         .env("TSC_BIN", env!("CARGO_BIN_EXE_tsc"))

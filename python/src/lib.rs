@@ -8,10 +8,15 @@
 use pyo3::create_exception;
 use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyList};
+use pyo3::types::{PyBytes, PyList};
 use tsc::diag::{Diagnostic, SourceMap};
 use tsc::sim::env::Env;
 use tsc::sim::{Simulator, State};
+
+mod gym;
+mod passes;
+
+use passes::{Compiled, Experience, GymWorld, Source};
 
 create_exception!(
     _tsc,
@@ -23,7 +28,7 @@ create_exception!(
 );
 
 /// The diagnostics as a Python exception: rendered as `tsc check` renders them, and as dicts.
-fn diagnostics_error(py: Python<'_>, map: &SourceMap, diags: &[Diagnostic]) -> PyErr {
+pub(crate) fn diagnostics_error(py: Python<'_>, map: &SourceMap, diags: &[Diagnostic]) -> PyErr {
     let text = tsc::diag::render_plain(map, diags);
     let err = DiagnosticError::new_err(text.trim_end().to_string());
     let list: Vec<String> = diags
@@ -120,17 +125,33 @@ impl World {
         let sim = &self.sim;
         let found =
             py.allow_threads(|| tsc::discover::discover(sim, &config, &mut tsc::rng::seeded(seed)));
-        let prims = self.sim.primitives();
-        let out = PyList::empty(py);
-        for f in &found.options {
-            let d = PyDict::new(py);
-            d.set_item("primitive", &prims[f.opt.primitive].name)?;
-            d.set_item("until", f.opt.until.map(|u| prims[u].name.clone()))?;
-            d.set_item("found", f.found)?;
-            d.set_item("first_step", f.first_step)?;
-            out.append(d)?;
-        }
-        Ok(out)
+        passes::options_list(py, &self.sim, &found)
+    }
+
+    /// Exploration as `tsc explore --seed SEED` runs it (its defaults): `options` (labels
+    /// or the dicts of [`World::discover`]; default: discovery's), `episodes` of
+    /// `options_per_episode` option runs, up to `batches` batches while the goal is not
+    /// reached. [`Experience::save`] writes what `tsc explore -o` writes.
+    #[pyo3(signature = (options = None, seed = 0, episodes = 40, options_per_episode = 1000, batches = tsc::abstraction::pipeline::EXPLORE_BATCHES))]
+    fn explore(
+        &self,
+        py: Python<'_>,
+        options: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+        episodes: usize,
+        options_per_episode: usize,
+        batches: usize,
+    ) -> PyResult<Experience> {
+        passes::explore(
+            py,
+            Source::Tw(std::sync::Arc::new(self.sim.clone())),
+            &self.name,
+            options,
+            seed,
+            episodes,
+            options_per_episode,
+            batches,
+        )
     }
 
     /// A simulator of this world: one episode at a time, its own random stream.
@@ -366,53 +387,57 @@ fn nth_bit(set: tsc::sim::env::PrimSet, k: u32) -> usize {
     left.trailing_zeros() as usize
 }
 
-/// `tsc compile PATH --seed SEED`: the domain and problem text, byte for byte as `tsc
-/// compile` writes them, with what was learned (options, symbols, operators, counts).
-/// Raises `DiagnosticError` when the world does not check, `RuntimeError` when it does not
+/// `tsc compile`: of a world file (a path), a `World`, a `GymWorld`, or an `Experience`
+/// (compiled in `world` when given, else in the world it was gathered in; `seed` defaults to
+/// the experience's). A `Compiled`: the domain and problem byte for byte as `tsc compile`
+/// writes them, with what was learned; it reads as a mapping too (`c["domain"]`). Raises
+/// `DiagnosticError` when a world file does not check, `RuntimeError` when it does not
 /// compile (the message says why).
 #[pyfunction]
-#[pyo3(signature = (path, seed = 0))]
-fn compile(py: Python<'_>, path: std::path::PathBuf, seed: u64) -> PyResult<Py<PyDict>> {
-    let (world, _) = match tsc::world::load_path(&path) {
-        Ok(x) => x,
-        Err((map, diags)) => return Err(diagnostics_error(py, &map, &diags)),
-    };
-    let name = path.display().to_string();
-    let result = py.allow_threads(|| {
-        let sim = Simulator::new(world);
-        let names = tsc::abstraction::naming::WorldNames::new(sim.world());
-        let config = tsc::abstraction::pipeline::CompileConfig {
-            style: tsc::abstraction::naming::Style::Readable,
-            ..Default::default()
-        };
-        tsc::abstraction::pipeline::compile(&sim, &name, &names, &config, seed, None, &|_, _, _| {})
-            .map(|c| {
-                let options: Vec<String> = c.model.options.clone();
-                let symbols: Vec<String> = c.names.symbols.clone();
-                let operators: Vec<String> = c.names.operators.clone();
-                (
-                    c.emitted.domain,
-                    c.emitted.problem,
-                    options,
-                    symbols,
-                    operators,
-                    c.experience.transitions.len(),
-                )
-            })
-            .map_err(|e| format!("{name}: {e}"))
-    });
-    let (domain, problem, options, symbols, operators, transitions) =
-        result.map_err(PyRuntimeError::new_err)?;
-    let d = PyDict::new(py);
-    d.set_item("world", &name)?;
-    d.set_item("seed", seed)?;
-    d.set_item("domain", domain)?;
-    d.set_item("problem", problem)?;
-    d.set_item("options", options)?;
-    d.set_item("symbols", symbols)?;
-    d.set_item("operators", operators)?;
-    d.set_item("transitions", transitions)?;
-    Ok(d.unbind())
+#[pyo3(signature = (source, seed = None, world = None))]
+fn compile(
+    py: Python<'_>,
+    source: &Bound<'_, PyAny>,
+    seed: Option<u64>,
+    world: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Compiled> {
+    if let Ok(exp) = source.downcast::<Experience>() {
+        let w = world.map(|w| world_source(py, w)).transpose()?;
+        return passes::compile_experience(py, &exp.borrow(), w, seed);
+    }
+    if world.is_some() {
+        return Err(PyValueError::new_err(
+            "world= goes with an experience: tsc.compile(experience, world=...)",
+        ));
+    }
+    let (src, name) = world_source(py, source)?;
+    passes::compile(py, src, &name, seed.unwrap_or(0), None)
+}
+
+/// A world given from Python: a path to a `.tw` file, a `World` or a `GymWorld`.
+fn world_source(py: Python<'_>, w: &Bound<'_, PyAny>) -> PyResult<(Source, String)> {
+    if let Ok(g) = w.downcast::<GymWorld>() {
+        return Ok(passes::gym_source(&g.borrow()));
+    }
+    if let Ok(tw) = w.downcast::<World>() {
+        let tw = tw.borrow();
+        return Ok((
+            Source::Tw(std::sync::Arc::new(tw.sim.clone())),
+            tw.name.clone(),
+        ));
+    }
+    let path: std::path::PathBuf = w.extract().map_err(|_| {
+        PyValueError::new_err(
+            "a world is a path to a .tw file, a tsc.World or a tsc.GymWorld (a gymnasium.Env goes through tsc.GymWorld(env, goal=...))",
+        )
+    })?;
+    match tsc::world::load_path(&path) {
+        Ok((w, _)) => Ok((
+            Source::Tw(std::sync::Arc::new(Simulator::new(w))),
+            path.display().to_string(),
+        )),
+        Err((map, diags)) => Err(diagnostics_error(py, &map, &diags)),
+    }
 }
 
 /// `tsc plan PATH --format json` as a dict: compile (refining `refine` rounds), plan with the
@@ -504,6 +529,9 @@ fn version() -> &'static str {
 fn _tsc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<World>()?;
     m.add_class::<Sim>()?;
+    m.add_class::<Experience>()?;
+    m.add_class::<Compiled>()?;
+    m.add_class::<GymWorld>()?;
     m.add_function(wrap_pyfunction!(compile, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;

@@ -9,21 +9,31 @@ Gymnasium environment on top of it.
     >>> info["action_mask"]            # the primitives available here
     >>> out = tsc.compile("examples/treasure.tw", seed=0)
     >>> out["domain"][:40]             # the PPDDL domain, as `tsc compile` writes it
+    >>> exp = tsc.explore("examples/treasure.tw", seed=0)
+    >>> exp.to_pandas()                # the experience as a DataFrame (tsc explore's columns)
+
+A Gymnasium environment of your own goes through the same passes: ``tsc.GymWorld(env,
+goal=...)`` (see ``python/examples/key_door_env.py``).
 """
 
 from __future__ import annotations
 
-from ._tsc import DiagnosticError, Sim, World, compile, plan, version
-from .env import OptionsEnv, WorldEnv, discover, make_env
+from ._tsc import Compiled, DiagnosticError, Experience, GymWorld, Sim, World, version
+from .env import OptionsEnv, WorldEnv, make_env
+from .passes import compile, discover, explore, plan
 
 __all__ = [
+    "Compiled",
     "DiagnosticError",
+    "Experience",
+    "GymWorld",
     "OptionsEnv",
     "Sim",
     "World",
     "WorldEnv",
     "compile",
     "discover",
+    "explore",
     "make_env",
     "plan",
     "version",

@@ -188,13 +188,6 @@ class OptionsEnv(gym.Env):
         return self._inner.render()
 
 
-def discover(world, seed: int = 0):
-    """Option discovery on ``world`` (a path or a :class:`tsc.World`) as ``tsc discover``: a
-    list of dicts (``primitive``, ``until``, ``found``, ``first_step``)."""
-    w = world if isinstance(world, World) else World.load(str(world))
-    return w.discover(seed)
-
-
 def make_env(path: str, seed: Optional[int] = None, **kwargs) -> WorldEnv:
     """The world in ``path`` as a Gymnasium environment (reset once with ``seed`` when given)."""
     env = WorldEnv(path=path, **kwargs)

@@ -143,6 +143,23 @@ fn initiation_header(vars: &[String], idents: &[String]) -> Vec<String> {
     h
 }
 
+/// The column names of the three tables `exp` is written as, in order: `transitions.csv`,
+/// `initiation.csv`, `starts.csv` (for readers that build tables of their own, as the Python
+/// package's data frames do).
+pub fn column_names(exp: &Experience) -> [Vec<String>; 3] {
+    let idents: Vec<String> = exp.options.iter().map(|l| ident_of(l)).collect();
+    [
+        transition_header(&exp.variables, &idents),
+        initiation_header(&exp.variables, &idents),
+        starts_header(&exp.variables),
+    ]
+}
+
+/// The option's name as the tables write it: `go_left_until_go_up`.
+pub fn option_ident(label: &str) -> String {
+    ident_of(label)
+}
+
 fn starts_header(vars: &[String]) -> Vec<String> {
     let mut h = vec!["episode".to_string()];
     h.extend(vars.iter().cloned());
