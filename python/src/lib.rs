@@ -109,6 +109,14 @@ impl World {
         self.sim.variables().to_vec()
     }
 
+    /// Per observed variable, its least and greatest possible value (possibly infinite), from
+    /// an interval analysis of the world (`tsc::world::bounds`): the `Box` bounds of the
+    /// Gymnasium environment.
+    #[getter]
+    fn observation_bounds(&self) -> Vec<(f64, f64)> {
+        tsc::world::bounds::observed_bounds(self.sim.world())
+    }
+
     /// The names of the world's whole state (`agent.x`, `agent.y`, then every slot).
     #[getter]
     fn state_names(&self) -> Vec<String> {

@@ -231,3 +231,29 @@ def test_the_key_door_example_runs_as_a_script():
     )
     assert p.returncode == 0, p.stderr
     assert "20 of 20 rollouts in the environment reached the treasure" in p.stdout, p.stdout
+
+
+def test_the_notebook_example_runs_as_a_script():
+    p = subprocess.run(
+        [sys.executable, str(EXAMPLES / "notebook.py")], capture_output=True, text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    assert "world success 1.00 over 20 rollouts" in p.stdout, p.stdout
+
+
+def test_the_observation_space_is_bounded_by_the_world():
+    env = tsc.make_env(str(ROOT / "examples" / "treasure.tw"))
+    space = env.observation_space
+    # Positions as shares of the map, angles, bits: all finite, and the positions within 0..1.
+    assert np.isfinite(space.low).all() and np.isfinite(space.high).all()
+    names = env.unwrapped.world.observation_names
+    assert space.low[names.index("playerx")] == 0 and space.high[names.index("playerx")] == 1
+    assert space.low[names.index("bolt_locked")] == 0 and space.high[names.index("bolt_locked")] == 1
+    # Every observation of a long random run lies within them.
+    obs, info = env.reset(seed=5)
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        assert space.contains(obs), obs
+        obs, _, terminated, _, info = env.step(rng.choice(np.flatnonzero(info["action_mask"])))
+        if terminated:
+            obs, info = env.reset()

@@ -42,10 +42,13 @@ class WorldEnv(gym.Env):
         self._sim = world.simulator()
         n = len(world.primitives)
         self.action_space = gym.spaces.Discrete(n)
-        # The observe block's bounds are not declared in the language: the space is unbounded.
-        k = len(world.observation_names)
+        # Bounds from the world: an interval analysis of the observe block over every value
+        # the world's statements can give a slot (infinite where a value is unbounded).
+        bounds = np.array(world.observation_bounds, dtype=np.float64).reshape(-1, 2)
         self.observation_space = gym.spaces.Box(
-            low=-np.inf, high=np.inf, shape=(k,), dtype=np.float32
+            low=bounds[:, 0].astype(np.float32),
+            high=bounds[:, 1].astype(np.float32),
+            dtype=np.float32,
         )
         self._steps = 0
         self._started = False

@@ -7,6 +7,7 @@
 //! seed paper's rules (Sartor et al.).
 
 pub mod ast;
+pub mod bounds;
 pub mod check;
 pub mod format;
 pub mod ir;
