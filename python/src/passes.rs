@@ -480,6 +480,88 @@ impl Compiled {
         self.c.experience.transitions.len()
     }
 
+    /// The symbols as dicts: `name`, `variables` (the observed variables it is over) and, per
+    /// variable, the `mean`, `min` and `max` of its density's kernel centres in the world's
+    /// units; `start` whether the start state has it.
+    fn symbol_table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let m = &self.c.model;
+        let out = PyList::empty(py);
+        for (i, sym) in m.symbols.symbols.iter().enumerate() {
+            let d = PyDict::new(py);
+            d.set_item("name", &self.c.names.symbols[i])?;
+            let vars = &sym.density.variables;
+            d.set_item(
+                "variables",
+                vars.iter()
+                    .map(|&v| m.variables[v].clone())
+                    .collect::<Vec<_>>(),
+            )?;
+            let summary = sym.density.summary();
+            let at = |k: usize, x: f64| self.c.scale.to_world(vars[k], x);
+            d.set_item(
+                "mean",
+                summary
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| at(k, s.0))
+                    .collect::<Vec<_>>(),
+            )?;
+            d.set_item(
+                "min",
+                summary
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| at(k, s.1))
+                    .collect::<Vec<_>>(),
+            )?;
+            d.set_item(
+                "max",
+                summary
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| at(k, s.2))
+                    .collect::<Vec<_>>(),
+            )?;
+            d.set_item("start", m.init.contains(&i))?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
+    /// The operators as dicts: `name`, `option` (its label), `precondition` (symbol names),
+    /// `applicability`, and `outcomes`: each a dict of `probability`, `add` and `delete`
+    /// (symbol names), `reward`, `failure`.
+    fn operator_table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let m = &self.c.model;
+        let names = |ids: &[usize]| -> Vec<String> {
+            ids.iter()
+                .map(|&s| self.c.names.symbols[s].clone())
+                .collect()
+        };
+        let out = PyList::empty(py);
+        for (i, op) in m.operators.iter().enumerate() {
+            let d = PyDict::new(py);
+            d.set_item("name", &self.c.names.operators[i])?;
+            let option = m.partitioning.partitions[op.partition].option;
+            d.set_item("option", &m.options[option])?;
+            d.set_item("precondition", names(&op.precondition))?;
+            d.set_item("applicability", op.applicability)?;
+            let outcomes = PyList::empty(py);
+            for o in &op.outcomes {
+                let od = PyDict::new(py);
+                od.set_item("probability", o.probability)?;
+                od.set_item("add", names(&o.add))?;
+                od.set_item("delete", names(&o.delete))?;
+                od.set_item("reward", o.reward)?;
+                od.set_item("failure", o.failure)?;
+                outcomes.append(od)?;
+            }
+            d.set_item("outcomes", outcomes)?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
     /// The experience it learned from.
     fn experience(&self) -> Experience {
         Experience {

@@ -257,3 +257,29 @@ def test_the_observation_space_is_bounded_by_the_world():
         obs, _, terminated, _, info = env.step(rng.choice(np.flatnonzero(info["action_mask"])))
         if terminated:
             obs, info = env.reset()
+
+
+def test_symbols_and_operators_as_python_objects_are_the_domain_s():
+    c = tsc.compile(str(ROOT / "examples" / "lever.tw"), seed=0)
+    syms = c.symbol_table()
+    assert [s["name"] for s in syms] == c.symbols
+    for s in syms:
+        assert s["variables"] and len(s["mean"]) == len(s["variables"])
+        assert all(lo <= m <= hi for lo, m, hi in zip(s["min"], s["mean"], s["max"]))
+    # The start's symbols are the problem's :init.
+    init = c.problem[c.problem.index("(:init"):c.problem.index("(:goal")]
+    for s in syms:
+        assert (f"({s['name']})" in init) == s["start"], s["name"]
+    ops = c.operator_table()
+    assert [o["name"] for o in ops] == c.operators
+    actions = c.domain.split("(:action ")[1:]
+    by_name = {a.split()[0]: a for a in actions}
+    for o in ops:
+        text = by_name[o["name"]]
+        pre = text[text.index(":precondition"):text.index(":effect")]
+        for s in o["precondition"]:
+            assert f"({s})" in pre, (o["name"], s)
+        assert abs(sum(x["probability"] for x in o["outcomes"]) - 1) < 1e-9, o
+        for x in o["outcomes"]:
+            for s in x["add"]:
+                assert f"({s})" in text[text.index(":effect"):], (o["name"], s)
