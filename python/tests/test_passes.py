@@ -283,3 +283,19 @@ def test_symbols_and_operators_as_python_objects_are_the_domain_s():
         for x in o["outcomes"]:
             for s in x["add"]:
                 assert f"({s})" in text[text.index(":effect"):], (o["name"], s)
+
+
+@pytest.mark.parametrize("slip", [0.0, 0.2])
+def test_a_plane_of_rooms_with_a_gate_reaches_its_target(slip):
+    from rooms_env import PRIMITIVES as ROOM_PRIMITIVES
+    from rooms_env import Rooms, at_target
+
+    for seed in range(3):
+        world = tsc.GymWorld(
+            Rooms(slip), goal=at_target, primitives=ROOM_PRIMITIVES, variables=["x", "y", "gate"],
+            once=["press"], reverse=[("north", "south"), ("east", "west")],
+        )
+        model = tsc.compile(world, seed=seed)
+        result = model.plan(seed=seed, rollouts=50)
+        assert result["world_success_rate"] >= 0.95, (slip, seed, result)
+        assert any(a.startswith("press") for a in result["plan"]), result["plan"]
