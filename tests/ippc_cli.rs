@@ -230,9 +230,62 @@ fn bad_clients_lose_their_session_and_a_good_one_is_served_meanwhile() {
         .contains("<end-session>"));
 }
 
+/// `tsc serve WORLD.tw`: the rounds run in the world. A client given the domain and problem of
+/// `tsc compile WORLD --seed S` plays them; each action runs its option in the simulator, so a
+/// round's reward is minus the primitive steps its options took: whole numbers (the model's
+/// outcomes carry mean rewards, such as -16.37).
 #[test]
-fn serve_refuses_a_world_and_a_bad_time_limit() {
-    let (code, _, err) = tsc(&["serve", "examples/treasure.tw"]);
+fn a_world_is_served_and_its_rounds_run_in_the_world() {
+    let dir = std::env::temp_dir().join(format!("tsc-serve-world-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let domain = dir.join("lever.ppddl");
+    let d = domain.to_str().expect("a UTF-8 path");
+    let (code, _, err) = tsc(&[
+        "compile",
+        "examples/lever.tw",
+        "--seed",
+        "2",
+        "--quiet",
+        "-o",
+        d,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let problem = dir.join("lever.problem.ppddl");
+    let (mut child, addr, mut out) = serve(&[
+        "examples/lever.tw",
+        "--seed",
+        "2",
+        "--rounds",
+        "6",
+        "--sessions",
+        "1",
+    ]);
+    let p = problem.to_str().expect("a UTF-8 path");
+    let (code, remote, err) = tsc(&["plan", d, p, "--server", &addr]);
+    assert_eq!(code, 0, "{err}");
+    let line = remote
+        .lines()
+        .find(|l| l.starts_with("server "))
+        .unwrap_or_else(|| panic!("no server line in {remote}"));
+    assert!(line.contains("6 of 6 rounds reached the goal"), "{line}");
+    let avg: f64 = line
+        .rsplit("metric average ")
+        .next()
+        .and_then(|x| x.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no metric in {line}"));
+    let total = avg * 6.0;
+    // The average is printed to three decimals.
+    assert!(avg < 0.0 && (total - total.round()).abs() < 0.01, "{line}");
+    let mut summary = String::new();
+    out.read_line(&mut summary).expect("the session's line");
+    assert!(summary.contains("6 reached the goal"), "{summary}");
+    assert!(child.wait().expect("the server ends").success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn serve_refuses_a_world_among_ppddl_and_a_bad_time_limit() {
+    let (code, _, err) = tsc(&["serve", "examples/treasure.tw", ROADS]);
     assert_eq!(code, 2, "{err}");
     let (code, _, err) = tsc(&["serve", ROADS, "--time-limit", "0"]);
     assert_eq!(code, 2, "{err}");

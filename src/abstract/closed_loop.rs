@@ -99,6 +99,13 @@ pub fn abstract_observation(c: &Compiled, obs: &[f64]) -> Vec<usize> {
     out
 }
 
+/// The symbols after operator `op` ran from `symbols` and the world was then observed as
+/// `obs`: the model's outcome that explains the observation, else the observation's own
+/// symbols ([`abstract_observation`]), as a rollout reads them.
+pub fn symbols_after(c: &Compiled, symbols: &[usize], op: usize, obs: &[f64]) -> Vec<usize> {
+    next_symbols(c, symbols, op, obs, 4.0).unwrap_or_else(|| abstract_observation(c, obs))
+}
+
 /// The symbol of highest density on factor `f` for an observation (`None`: the factor has
 /// none); it reads only the factor's variables of `obs`.
 pub fn factor_symbol(c: &Compiled, f: usize, obs: &[f64]) -> Option<usize> {

@@ -14,7 +14,8 @@ use std::time::Duration;
 #[derive(Debug, Parser)]
 pub struct Args {
     /// PPDDL files: problems, each in a file with its domain or with a domain file given too
-    /// (each client asks for a problem by name)
+    /// (each client asks for a problem by name); or one world (`.tw`), compiled with `--seed`
+    /// as `tsc compile WORLD --seed S` compiles it, whose rounds run in the world itself
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// The TCP port (0: any free one; the first line on stdout names it)
@@ -58,13 +59,130 @@ fn file_part(s: &str) -> String {
         .collect()
 }
 
+/// A compiled world behind its learned task: a round resets the world, an action runs its
+/// operator's option there, and the state sent is the learned symbols of what the world
+/// then shows (the model's outcome that explains it, else the observation's own symbols), as
+/// tsc's own rollouts read them.
+struct TwWorld<'a> {
+    sim: &'a crate::sim::Simulator,
+    compiled: &'a crate::abstraction::pipeline::Compiled,
+    task: &'a crate::ppddl::task::Task,
+    binding: crate::abstraction::closed_loop::Binding,
+}
+
+struct TwRound<'a> {
+    w: &'a TwWorld<'a>,
+    state: crate::sim::State,
+    obs: Vec<f64>,
+    symbols: Vec<usize>,
+}
+
+impl ippc::World for TwWorld<'_> {
+    fn round(&self, rng: &mut crate::rng::Rng) -> Box<dyn ippc::Round + '_> {
+        use crate::sim::env::Env;
+        let state = self.sim.reset(rng);
+        let mut obs = Vec::new();
+        self.sim.observe(&state, &mut obs);
+        Box::new(TwRound {
+            w: self,
+            state,
+            obs,
+            // The round starts where the problem does (its init), as a rollout does.
+            symbols: self.compiled.model.init.clone(),
+        })
+    }
+}
+
+impl ippc::Round for TwRound<'_> {
+    fn state(&self) -> crate::ppddl::task::State {
+        self.w.binding.state(self.w.task, &self.symbols)
+    }
+
+    fn is_goal(&self) -> bool {
+        use crate::sim::env::Env;
+        self.w.sim.goal(&self.state)
+    }
+
+    fn act(&mut self, a: usize, rng: &mut crate::rng::Rng) -> f64 {
+        use crate::abstraction::closed_loop;
+        use crate::sim::env::Env;
+        let (c, op) = (self.w.compiled, self.w.binding.operator_of_action[a]);
+        if op == usize::MAX {
+            return 0.0;
+        }
+        let part = &c.model.partitioning.partitions[c.model.operators[op].partition];
+        let run = crate::discover::execute(
+            self.w.sim,
+            c.options[part.option],
+            &mut self.state,
+            rng,
+            crate::discover::DEFAULT_STEP_CAP,
+        );
+        self.w.sim.observe(&self.state, &mut self.obs);
+        self.symbols = if run.ended == crate::discover::Ended::CannotStart {
+            closed_loop::abstract_observation(c, &self.obs)
+        } else {
+            closed_loop::symbols_after(c, &self.symbols, op, &self.obs)
+        };
+        -(run.steps as f64)
+    }
+}
+
+/// Whether the files are one world to serve.
+fn one_world(files: &[PathBuf]) -> bool {
+    files.len() == 1 && files[0].extension().is_some_and(|e| e == "tw")
+}
+
 /// Runs `tsc serve`.
 pub fn run(args: Args) -> u8 {
-    if let Err(code) = super::expect_ppddl(&args.files, "serve") {
-        return code;
-    }
     if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
         return super::usage("--time-limit: a positive number of seconds");
+    }
+    if one_world(&args.files) {
+        let run_cfg = crate::refine::RunConfig {
+            rollouts: 0,
+            seed: args.seed,
+            time_limit: 60.0,
+            max_options: 200,
+            emit_policy: false,
+        };
+        let (loaded, task, _) = match super::plan_world::compile_and_ground(
+            &args.files[0],
+            args.seed,
+            None,
+            super::Format::Text,
+            0,
+            &run_cfg,
+        ) {
+            Ok(x) => x,
+            Err(code) => return code,
+        };
+        let world = TwWorld {
+            sim: &loaded.sim,
+            compiled: &loaded.compiled,
+            task: &task,
+            binding: crate::abstraction::closed_loop::Binding::new(&loaded.compiled, &task),
+        };
+        let served = vec![Served::in_world(&task, &world)];
+        let note = format!(
+            " (the world {}: the domain and problem of `tsc compile {} --seed {}`)",
+            args.files[0].display(),
+            args.files[0].display(),
+            args.seed
+        );
+        return listen(&args, served, &note);
+    }
+    if args
+        .files
+        .iter()
+        .any(|f| f.extension().is_some_and(|e| e == "tw"))
+    {
+        return super::usage(
+            "a world (.tw) is served alone: `tsc serve WORLD.tw` (PPDDL files go together)",
+        );
+    }
+    if let Err(code) = super::expect_ppddl(&args.files, "serve") {
+        return code;
     }
     // Each file that holds a problem is grounded alone when it holds its domain too, else
     // with the first file that holds a domain.
@@ -100,6 +218,13 @@ pub fn run(args: Args) -> u8 {
             Err(code) => return code,
         }
     }
+    let served: Vec<Served> = tasks.iter().map(Served::new).collect();
+    listen(&args, served, "")
+}
+
+/// Listens and serves `served` until killed or `--sessions` have started; `note` ends the
+/// first line.
+fn listen(args: &Args, served: Vec<Served>, note: &str) -> u8 {
     if let Some(dir) = &args.log_dir {
         if let Err(e) = std::fs::create_dir_all(dir) {
             return super::fail(format!("cannot create {}: {e}", dir.display()));
@@ -113,10 +238,12 @@ pub fn run(args: Args) -> u8 {
         Ok(a) => a,
         Err(e) => return super::fail(e),
     };
-    let served: Vec<Served> = tasks.iter().map(Served::new).collect();
-    let names: Vec<&str> = tasks.iter().map(|t| t.problem.as_str()).collect();
+    let names: Vec<&str> = served
+        .iter()
+        .map(|s| s.model.task.problem.as_str())
+        .collect();
     println!(
-        "tsc is serving {} on {addr} ({} rounds, {} turns, {} s a session)",
+        "tsc is serving {} on {addr} ({} rounds, {} turns, {} s a session){note}",
         names.join(", "),
         args.rounds,
         args.turns,

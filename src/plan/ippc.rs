@@ -454,6 +454,26 @@ pub struct Served<'t> {
     pub model: Model<'t>,
     /// The ground actions by name, lowercase: `(move-car n2 n1)`.
     pub actions: HashMap<String, usize>,
+    /// The world the rounds run in, when the task is a learned model of one (`tsc serve
+    /// WORLD.tw`): each action runs its option there, and the state sent is what the world
+    /// then shows, in the task's atoms. `None`: the task's own outcomes are drawn.
+    pub world: Option<&'t dyn World>,
+}
+
+/// A world behind a served task (see [`Served::world`]).
+pub trait World: Sync {
+    /// A new round, from a start drawn with `rng`.
+    fn round(&self, rng: &mut Rng) -> Box<dyn Round + '_>;
+}
+
+/// One round in a [`World`].
+pub trait Round {
+    /// The task state a client is sent.
+    fn state(&self) -> State;
+    /// Whether the world's goal holds.
+    fn is_goal(&self) -> bool;
+    /// Runs task action `a` in the world (drawing on `rng`); its reward.
+    fn act(&mut self, a: usize, rng: &mut Rng) -> f64;
 }
 
 impl<'t> Served<'t> {
@@ -468,6 +488,15 @@ impl<'t> Served<'t> {
         Served {
             model: Model::new(task),
             actions,
+            world: None,
+        }
+    }
+
+    /// Serves `task`, a learned model of `world`, with the rounds played in the world.
+    pub fn in_world(task: &'t Task, world: &'t dyn World) -> Self {
+        Served {
+            world: Some(world),
+            ..Served::new(task)
         }
     }
 }
@@ -581,9 +610,17 @@ fn session<S: io::Read + Write>(
         )?;
         let round_start = Instant::now();
         let mut s = State::empty(task.num_atoms());
-        draw(&mut |rng| {
-            if !task.init.is_empty() {
-                s = super::rounds::sample_state(&task.init, rng).clone();
+        let mut world_round: Option<Box<dyn Round + '_>> = None;
+        draw(&mut |rng| match p.world {
+            Some(w) => {
+                let r = w.round(rng);
+                s = r.state();
+                world_round = Some(r);
+            }
+            None => {
+                if !task.init.is_empty() {
+                    s = super::rounds::sample_state(&task.init, rng).clone();
+                }
             }
         });
         let mut reward = 0.0;
@@ -591,7 +628,11 @@ fn session<S: io::Read + Write>(
         let mut goal = false;
         // No time left: the round ends before its first state, as in mdpsim.
         while round_left > 0 && !goal {
-            if p.model.is_goal(&s) {
+            let at_goal = match &world_round {
+                Some(w) => w.is_goal(),
+                None => p.model.is_goal(&s),
+            };
+            if at_goal {
                 goal = true;
                 reward += task.goal_reward;
                 break;
@@ -635,6 +676,12 @@ fn session<S: io::Read + Write>(
             if left_ms(start) == 0 {
                 // The session's time ran out while the client thought: not applied.
                 break;
+            }
+            if let Some(w) = world_round.as_mut() {
+                turns += 1;
+                draw(&mut |rng| reward += w.act(a, rng));
+                s = w.state();
+                continue;
             }
             let outs = p.model.outcomes(a, &s);
             turns += 1;
