@@ -96,11 +96,7 @@ impl World {
     /// The primitives' names, in the action numbering of [`Sim`].
     #[getter]
     fn primitives(&self) -> Vec<String> {
-        self.sim
-            .primitives()
-            .iter()
-            .map(|p| p.name.clone())
-            .collect()
+        passes::primitive_names(&self.sim)
     }
 
     /// The observed variables' names (the `observe` block), in order.

@@ -70,6 +70,11 @@ pub fn options_list<'py, E: Env>(
     Ok(out)
 }
 
+/// The primitives' names of a world, in the action numbering.
+pub fn primitive_names<E: Env>(env: &E) -> Vec<String> {
+    env.primitives().iter().map(|p| p.name.clone()).collect()
+}
+
 /// Options given from Python: labels (`(go_left, go_up)`, `go_left_until_go_up`) or dicts
 /// with `primitive` and `until` (as discovery gives them).
 fn read_options<E: Env>(env: &E, given: &Bound<'_, PyAny>) -> PyResult<Vec<Opt>> {
@@ -496,32 +501,19 @@ impl Compiled {
                     .map(|&v| m.variables[v].clone())
                     .collect::<Vec<_>>(),
             )?;
+            // Per variable, in the world's units: (mean, min, max) of the kernel centres.
             let summary = sym.density.summary();
-            let at = |k: usize, x: f64| self.c.scale.to_world(vars[k], x);
-            d.set_item(
-                "mean",
-                summary
+            for (key, pick) in [("mean", 0usize), ("min", 1), ("max", 2)] {
+                let values: Vec<f64> = summary
                     .iter()
                     .enumerate()
-                    .map(|(k, s)| at(k, s.0))
-                    .collect::<Vec<_>>(),
-            )?;
-            d.set_item(
-                "min",
-                summary
-                    .iter()
-                    .enumerate()
-                    .map(|(k, s)| at(k, s.1))
-                    .collect::<Vec<_>>(),
-            )?;
-            d.set_item(
-                "max",
-                summary
-                    .iter()
-                    .enumerate()
-                    .map(|(k, s)| at(k, s.2))
-                    .collect::<Vec<_>>(),
-            )?;
+                    .map(|(k, s)| {
+                        let x = [s.0, s.1, s.2][pick];
+                        self.c.scale.to_world(vars[k], x)
+                    })
+                    .collect();
+                d.set_item(key, values)?;
+            }
             d.set_item("start", m.init.contains(&i))?;
             out.append(d)?;
         }
@@ -695,11 +687,7 @@ impl GymWorld {
     /// The primitives' names, in the action numbering.
     #[getter]
     fn primitives(&self) -> Vec<String> {
-        self.env
-            .primitives()
-            .iter()
-            .map(|p| p.name.clone())
-            .collect()
+        primitive_names(&*self.env)
     }
 
     /// The observation's entries' names.
