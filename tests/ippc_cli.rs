@@ -230,6 +230,62 @@ fn bad_clients_lose_their_session_and_a_good_one_is_served_meanwhile() {
         .contains("<end-session>"));
 }
 
+/// A client that starts a round and then never answers: the session's time (here 2 s) ends
+/// it, the server closes the connection and says so, and a client playing meanwhile is
+/// served in full.
+#[test]
+fn a_silent_client_loses_its_session_when_the_time_is_spent() {
+    let (mut child, addr, mut out) = serve(&[
+        ROADS,
+        "--rounds",
+        "2",
+        "--sessions",
+        "2",
+        "--time-limit",
+        "2",
+    ]);
+    let mut silent = TcpStream::connect(&addr).unwrap();
+    silent
+        .set_read_timeout(Some(Duration::from_secs(30)))
+        .unwrap();
+    send(
+        &mut silent,
+        "<session-request><name>silent</name><problem>roads-1</problem></session-request>",
+    );
+    read_until(&mut silent, "</session-init>");
+    send(&mut silent, "<round-request/>");
+    read_until(&mut silent, "</state>");
+    let t0 = std::time::Instant::now();
+    // Meanwhile a well-behaved client plays both rounds.
+    let (code, remote, err) = tsc(&["plan", ROADS, "--server", &addr]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        remote.contains("2 of 2 rounds reached the goal"),
+        "{remote}"
+    );
+    // The silent one: the server closes its connection once the session's time is spent.
+    let mut rest = Vec::new();
+    let _ = silent.read_to_end(&mut rest);
+    let waited = t0.elapsed();
+    assert!(
+        waited >= Duration::from_millis(1500) && waited < Duration::from_secs(20),
+        "closed after {waited:?}"
+    );
+    let mut lines = String::new();
+    for _ in 0..2 {
+        out.read_line(&mut lines).unwrap();
+    }
+    assert!(child.wait().unwrap().success());
+    assert!(
+        lines.contains("client `silent`") && lines.contains("broken off"),
+        "{lines}"
+    );
+    assert!(
+        lines.contains("client `tsc`") && lines.contains("complete"),
+        "{lines}"
+    );
+}
+
 /// `tsc serve WORLD.tw`: the rounds run in the world. A client given the domain and problem of
 /// `tsc compile WORLD --seed S` plays them; each action runs its option in the simulator, so a
 /// round's reward is minus the primitive steps its options took: whole numbers (the model's
