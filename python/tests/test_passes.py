@@ -103,7 +103,7 @@ def test_a_broken_experience_directory_raises_its_diagnostic(tmp_path):
 # -- a Gymnasium environment written in Python -----------------------------------------------
 
 
-def test_a_python_environment_goes_through_the_whole_pipeline():
+def test_a_python_environment_goes_through_the_whole_pipeline(tmp_path):
     env = KeyDoorEnv()
     world = key_door(env)
     options = tsc.discover(world, seed=0)
@@ -116,6 +116,11 @@ def test_a_python_environment_goes_through_the_whole_pipeline():
     assert exp.to_pandas()["goal"].sum() > 0, "exploration reached the treasure"
     model = tsc.compile(exp)
     assert "(define (domain" in model.domain and model.operators
+    # Written to disk in tsc explore's format, read back, compiled in the environment: the
+    # same domain.
+    exp.save(str(tmp_path / "exp"))
+    back = tsc.Experience.load(str(tmp_path / "exp"))
+    assert tsc.compile(back, world=key_door()).domain == model.domain
     before = env.goals_reached
     result = model.plan(seed=0, rollouts=20)
     # The rollouts ran in this environment: it saw the treasure reached once per success.
