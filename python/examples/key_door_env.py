@@ -99,12 +99,13 @@ def at_treasure(obs) -> bool:
     return bool(obs[0] == KeyDoorEnv.TREASURE and obs[1] == 0)
 
 
-def main() -> int:
+def key_door_world(env=None):
+    """The environment as a world for tsc's passes: its goal, and its primitives' and
+    variables' names."""
     import tsc
 
-    env = KeyDoorEnv()
-    world = tsc.GymWorld(
-        env,
+    return tsc.GymWorld(
+        env or KeyDoorEnv(),
         goal=at_treasure,
         primitives=PRIMITIVES,
         variables=VARIABLES,
@@ -112,6 +113,12 @@ def main() -> int:
         reverse=[("go_left", "go_right"), ("go_up", "go_down")],
         name="key-door",
     )
+
+
+def main() -> int:
+    import tsc
+
+    world = key_door_world()
     options = world.discover(seed=0)
     print(f"discovered {len(options)} options:")
     for o in options:

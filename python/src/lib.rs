@@ -459,11 +459,7 @@ fn plan(
     time_limit: f64,
     max_options: usize,
 ) -> PyResult<PyObject> {
-    if !(time_limit.is_finite() && time_limit > 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "time_limit {time_limit}: a positive number of seconds"
-        )));
-    }
+    check_time_limit(time_limit)?;
     let (world, _) = match tsc::world::load_path(&path) {
         Ok(x) => x,
         Err((map, diags)) => return Err(diagnostics_error(py, &map, &diags)),
@@ -521,6 +517,17 @@ fn plan(
     let text = summary.map_err(PyRuntimeError::new_err)?;
     let json = py.import("json")?;
     Ok(json.call_method1("loads", (text,))?.unbind())
+}
+
+/// A `time_limit` argument: a positive number of seconds.
+pub(crate) fn check_time_limit(time_limit: f64) -> PyResult<()> {
+    if time_limit.is_finite() && time_limit > 0.0 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "time_limit {time_limit}: a positive number of seconds"
+        )))
+    }
 }
 
 /// The version of tsc this package was built from.

@@ -592,11 +592,7 @@ impl Compiled {
         time_limit: f64,
         max_options: usize,
     ) -> PyResult<PyObject> {
-        if !(time_limit.is_finite() && time_limit > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "time_limit {time_limit}: a positive number of seconds"
-            )));
-        }
+        crate::check_time_limit(time_limit)?;
         let task = tsc::refine::ground(&self.c).map_err(|_| {
             PyRuntimeError::new_err(format!(
                 "{}: the compiled domain does not ground (a bug of tsc)",
@@ -614,18 +610,7 @@ impl Compiled {
         let json = py.allow_threads(|| {
             with_env!(&self.source, env => {
                 let run = tsc::refine::run_in_world(env, c, &task, &cfg, &mut |_, _| {}, &mut |_, _| {});
-                serde_json::json!({
-                    "world": self.name,
-                    "plan": run.plan,
-                    "model_goal_probability": run.goal_probability,
-                    "model_goal_probability_exact": run.exact,
-                    "rollouts": run.rollouts,
-                    "world_success_rate": run.success_rate(),
-                    "starved_rollouts": run.starved,
-                    "mean_options": run.mean_options(),
-                    "time_capped": run.time_capped,
-                })
-                .to_string()
+                tsc::cli::plan_world::run_json(&self.name, &run).to_string()
             })
         });
         self.source.check()?;

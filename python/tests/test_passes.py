@@ -21,19 +21,8 @@ EXAMPLES = ROOT / "python" / "examples"
 sys.path.insert(0, str(EXAMPLES))
 
 from key_door_env import PRIMITIVES, VARIABLES, KeyDoorEnv, at_treasure  # noqa: E402
+from key_door_env import key_door_world as key_door  # noqa: E402
 from test_tsc import run  # noqa: E402
-
-
-def key_door(env=None) -> tsc.GymWorld:
-    return tsc.GymWorld(
-        env or KeyDoorEnv(),
-        goal=at_treasure,
-        primitives=PRIMITIVES,
-        variables=VARIABLES,
-        once=["interact"],
-        reverse=[("go_left", "go_right"), ("go_up", "go_down")],
-        name="key-door",
-    )
 
 
 # -- a .tw world: the experience contract ---------------------------------------------------

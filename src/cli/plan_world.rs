@@ -119,6 +119,25 @@ pub fn summary_json<S>(
     compile_s: f64,
 ) -> serde_json::Value {
     let r3 = |x: f64| (x * 1000.0).round() / 1000.0;
+    let mut out = run_json(world, run);
+    if let Some(m) = out.as_object_mut() {
+        m.insert("compile_s".into(), json!(r3(compile_s)));
+        m.insert("plan_s".into(), json!(r3(run.plan_s)));
+        m.insert("rollouts_s".into(), json!(r3(run.run_s)));
+        m.insert("planning_work_units".into(), json!(run.work));
+        m.insert(
+            "time_capped".into(),
+            json!(loaded.time_capped || run.time_capped),
+        );
+        m.insert("refine".into(), super::compile::rounds_json(&loaded.rounds));
+    }
+    out
+}
+
+/// What a run of the policy in the world measured, as [`summary_json`] names it (the
+/// seconds and the compile aside): the plan, the model's goal probability, the world's
+/// success. Shared with the Python package's `Compiled.plan`.
+pub fn run_json<S>(world: &str, run: &crate::refine::WorldRun<S>) -> serde_json::Value {
     json!({
         "world": world,
         "plan": run.plan,
@@ -129,12 +148,7 @@ pub fn summary_json<S>(
         "starved_rollouts": run.starved,
         "mean_options": run.mean_options(),
         "observations_read_afresh": run.rereads,
-        "compile_s": r3(compile_s),
-        "plan_s": r3(run.plan_s),
-        "rollouts_s": r3(run.run_s),
-        "planning_work_units": run.work,
-        "time_capped": loaded.time_capped || run.time_capped,
-        "refine": super::compile::rounds_json(&loaded.rounds),
+        "time_capped": run.time_capped,
     })
 }
 
