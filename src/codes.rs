@@ -429,6 +429,20 @@ pub const CODES: &[Code] = &[
         text: "An option of the list names a primitive the world does not declare.",
     },
     Code {
+        code: "W0840",
+        family: Runs,
+        title: "the learned model does not predict the world",
+        text: "`tsc plan WORLD` ran the plan's options in the world, and the rollouts reached \
+               the goal at a rate the model's goal probability puts out of reach (a chance \
+               below 1 in 1000 on a binomial count, and a gap over 0.1): the domain learned is \
+               wrong for this world. The warning names the actions the world contradicted \
+               most (options that could not start where the model said they could, outcomes \
+               the model does not have); `--trace` records every run, and `tsc compile \
+               --explain` shows what each of their partitions learned. More refinement \
+               (`--refine N`), another `--seed`, or a longer exploration may learn it; a world \
+               that stays wrong is worth a report, with the world and the seed.",
+    },
+    Code {
         code: "E0830",
         family: Runs,
         title: "a trace that cannot be drawn",

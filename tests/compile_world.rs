@@ -709,3 +709,69 @@ fn a_goal_the_observation_tells_apart_is_learned_from_the_experience() {
         "{line}"
     );
 }
+
+/// A model learned in the Treasure Game and run in a copy where the bolt opens nothing (the
+/// gold's door stays shut): the model still says the goal is certain, the world never gets
+/// there, and `tsc plan` says so (W0840, at the goal, with the actions the world
+/// contradicted), in JSON as `disagreement`. The same experience in its own world agrees.
+#[test]
+fn a_model_the_world_refutes_is_reported_with_its_evidence() {
+    let d = temp("refuted");
+    let exp = d.join("exp");
+    let r = tsc(&[
+        "explore",
+        "examples/treasure.tw",
+        "--seed",
+        "0",
+        "-o",
+        exp.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string("examples/treasure.tw").unwrap();
+    let line = "couple bolt.locked -> door2.closed";
+    assert!(text.contains(line));
+    let stuck = d.join("stuck.tw");
+    std::fs::write(&stuck, text.replace(line, "// the bolt opens nothing")).unwrap();
+    let args = |world: &str, format: &str| -> Vec<String> {
+        [
+            "plan",
+            world,
+            "--from-experience",
+            exp.to_str().unwrap(),
+            "--refine",
+            "0",
+            "--rollouts",
+            "10",
+            "--format",
+            format,
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let run = |a: Vec<String>| {
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        tsc(&a)
+    };
+    let r = run(args(stuck.to_str().unwrap(), "text"));
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("warning[W0840]"), "{err}");
+    assert!(err.contains("stuck.tw:55:6"), "{err}");
+    assert!(err.contains("0 of 10 times"), "{err}");
+    assert!(err.contains("the first contradiction in"), "{err}");
+    let r = run(args(stuck.to_str().unwrap(), "json"));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    let dis = &v["disagreement"];
+    assert_eq!(dis["successes"], 0);
+    assert_eq!(dis["judged_rollouts"], 10);
+    assert!(dis["chance"].as_f64().unwrap() < 1e-3);
+    assert!(!dis["most_refuted"].as_array().unwrap().is_empty());
+    let r = run(args("examples/treasure.tw", "json"));
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert!(v["world_success_rate"].as_f64().unwrap() >= 0.9, "{v}");
+    assert!(v["disagreement"].is_null(), "{v}");
+    let r = run(args("examples/treasure.tw", "text"));
+    assert!(!String::from_utf8_lossy(&r.stderr).contains("W0840"));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -512,7 +512,7 @@ fn plan(
             &mut |_, _| {},
             &mut |_, _| {},
         );
-        Ok(tsc::cli::plan_world::summary_json(&name, &loaded, &run, compile_s).to_string())
+        Ok(tsc::cli::plan_world::summary_json(&name, &loaded, &run, &task, compile_s).to_string())
     });
     let text = summary.map_err(PyRuntimeError::new_err)?;
     let json = py.import("json")?;

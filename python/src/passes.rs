@@ -610,7 +610,7 @@ impl Compiled {
         let json = py.allow_threads(|| {
             with_env!(&self.source, env => {
                 let run = tsc::refine::run_in_world(env, c, &task, &cfg, &mut |_, _| {}, &mut |_, _| {});
-                tsc::cli::plan_world::run_json(&self.name, &run).to_string()
+                tsc::cli::plan_world::run_json(&self.name, &run, &task).to_string()
             })
         });
         self.source.check()?;

@@ -116,10 +116,11 @@ pub fn summary_json<S>(
     world: &str,
     loaded: &super::compile::Loaded,
     run: &crate::refine::WorldRun<S>,
+    task: &crate::ppddl::task::Task,
     compile_s: f64,
 ) -> serde_json::Value {
     let r3 = |x: f64| (x * 1000.0).round() / 1000.0;
-    let mut out = run_json(world, run);
+    let mut out = run_json(world, run, task);
     if let Some(m) = out.as_object_mut() {
         m.insert("compile_s".into(), json!(r3(compile_s)));
         m.insert("plan_s".into(), json!(r3(run.plan_s)));
@@ -137,7 +138,20 @@ pub fn summary_json<S>(
 /// What a run of the policy in the world measured, as [`summary_json`] names it (the
 /// seconds and the compile aside): the plan, the model's goal probability, the world's
 /// success. Shared with the Python package's `Compiled.plan`.
-pub fn run_json<S>(world: &str, run: &crate::refine::WorldRun<S>) -> serde_json::Value {
+pub fn run_json<S>(
+    world: &str,
+    run: &crate::refine::WorldRun<S>,
+    task: &crate::ppddl::task::Task,
+) -> serde_json::Value {
+    let disagreement = run.disagreement().map(|d| {
+        json!({
+            "model_goal_probability": d.model,
+            "successes": d.successes,
+            "judged_rollouts": d.judged,
+            "chance": d.chance,
+            "most_refuted": refuted_json(run, task),
+        })
+    });
     json!({
         "world": world,
         "plan": run.plan,
@@ -149,7 +163,108 @@ pub fn run_json<S>(world: &str, run: &crate::refine::WorldRun<S>) -> serde_json:
         "mean_options": run.mean_options(),
         "observations_read_afresh": run.rereads,
         "time_capped": run.time_capped,
+        "disagreement": disagreement,
     })
+}
+
+/// The actions a refuting world contradicted most, at most this many (W0840).
+const REFUTED_SHOWN: usize = 3;
+
+fn action_name(task: &crate::ppddl::task::Task, a: usize) -> &str {
+    task.actions[a]
+        .name
+        .trim_start_matches('(')
+        .trim_end_matches(')')
+}
+
+fn refuted_json<S>(
+    run: &crate::refine::WorldRun<S>,
+    task: &crate::ppddl::task::Task,
+) -> serde_json::Value {
+    run.most_refuted(REFUTED_SHOWN)
+        .iter()
+        .map(|t| {
+            json!({
+                "action": action_name(task, t.action),
+                "runs": t.runs,
+                "could_not_start": t.could_not_start,
+                "surprised": t.surprised,
+                "first_in_rollouts": t.first,
+            })
+        })
+        .collect()
+}
+
+/// W0840: the world refutes the model (see [`crate::refine::WorldRun::disagreement`]), at the
+/// world's goal, with the actions the world contradicted most.
+fn disagreement_warning<S>(
+    world: &std::path::Path,
+    run: &crate::refine::WorldRun<S>,
+    task: &crate::ppddl::task::Task,
+) -> Option<(crate::diag::SourceMap, crate::diag::Diagnostic)> {
+    let d = run.disagreement()?;
+    let mut map = crate::diag::SourceMap::new();
+    let file = map.read(world).ok()?;
+    let span = crate::world::goal_span(&map, file).unwrap_or(0..0);
+    let mut diag = crate::diag::Diagnostic::warning(
+        "W0840",
+        format!(
+            "the learned model does not predict this world: it reaches the goal with probability {:.3}, the world's rollouts did {} of {} times",
+            d.model, d.successes, d.judged
+        ),
+    )
+    .at(
+        file,
+        span,
+        format!(
+            "a count this far out has a chance of {} if the model were right",
+            if d.chance == 0.0 {
+                "0".to_string()
+            } else {
+                format!("{:.1e}", d.chance)
+            }
+        ),
+    );
+    let times = |n: usize| {
+        if n == 1 {
+            "once".to_string()
+        } else {
+            format!("{n} times")
+        }
+    };
+    for t in run.most_refuted(REFUTED_SHOWN) {
+        let mut what = Vec::new();
+        if t.first > 0 {
+            what.push(format!(
+                "the first contradiction in {} of {} rollouts",
+                t.first, d.judged
+            ));
+        }
+        if t.could_not_start > 0 {
+            what.push(format!(
+                "could not start where the model said it could, {}",
+                times(t.could_not_start)
+            ));
+        }
+        if t.surprised > 0 {
+            what.push(format!(
+                "run {}, {} with a result the model does not foresee",
+                times(t.runs),
+                t.surprised
+            ));
+        }
+        diag = diag.with_note(format!(
+            "`{}`: {}",
+            action_name(task, t.action),
+            what.join("; ")
+        ));
+    }
+    Some((
+        map,
+        diag.with_help(
+            "`--trace FILE` records every run, and `tsc compile --explain` what each partition learned; more refinement (`--refine N`), another `--seed` or a longer exploration may learn the world; a world that stays wrong is worth a report with its seed",
+        ),
+    ))
 }
 
 /// The world's whole state by name (`agent.x`, `agent.y` in pixels, then every slot as
@@ -272,7 +387,13 @@ pub fn run(a: &WorldArgs) -> u8 {
     let mean_options = run.mean_options();
     match a.format {
         Format::Json => {
-            let v = summary_json(&a.world.display().to_string(), &loaded, &run, compile_s);
+            let v = summary_json(
+                &a.world.display().to_string(),
+                &loaded,
+                &run,
+                &task,
+                compile_s,
+            );
             println!("{v}");
         }
         Format::Text => {
@@ -308,6 +429,9 @@ pub fn run(a: &WorldArgs) -> u8 {
             }
             if capped {
                 println!("note: the time limit stopped a search before its work was done, so this run depends on the machine's speed; a larger --time-limit makes it the same everywhere");
+            }
+            if let Some((map, d)) = disagreement_warning(a.world, &run, &task) {
+                super::report(&map, &[d], a.format);
             }
         }
     }

@@ -156,6 +156,8 @@ pub struct Ran {
     /// Rollouts of the final run that started after its planning time was spent
     /// ([`crate::refine::WorldRun::starved`]).
     pub starved: usize,
+    /// The world refutes the model (W0840, [`crate::refine::WorldRun::disagreement`]).
+    pub refuted: bool,
 }
 
 impl Ran {
@@ -256,6 +258,7 @@ fn run_job(j: &Job) -> Outcome {
         run_s: run.run_s,
         time_capped: capped || run.time_capped,
         starved: run.starved,
+        refuted: run.disagreement().is_some(),
     })
 }
 
@@ -289,6 +292,8 @@ pub struct Summary {
     pub reliable: usize,
     /// Rows whose planning stopped on the time cap ([`Ran::time_capped`]).
     pub time_capped: usize,
+    /// Rows whose world refutes the model ([`Ran::refuted`]).
+    pub refuted: usize,
 }
 
 /// The summary of `outcomes`.
@@ -302,6 +307,7 @@ pub fn summarise<'a>(outcomes: impl IntoIterator<Item = &'a Outcome>) -> Summary
         mean_gap: None,
         reliable: 0,
         time_capped: 0,
+        refuted: 0,
     };
     let (mut sum, mut gaps) = (0.0, 0.0);
     for o in outcomes {
@@ -318,6 +324,7 @@ pub fn summarise<'a>(outcomes: impl IntoIterator<Item = &'a Outcome>) -> Summary
                     s.reliable += 1;
                 }
                 s.time_capped += usize::from(r.time_capped);
+                s.refuted += usize::from(r.refuted);
             }
         }
     }
@@ -342,16 +349,23 @@ fn summary_json(s: &Summary) -> Value {
         "mean_gap": s.mean_gap,
         "seeds_at_least_0_95": s.reliable,
         "time_capped": s.time_capped,
+        "refuted": s.refuted,
     })
 }
 
 fn summary_line(label: &str, s: &Summary) -> String {
     let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
-    let capped = if s.time_capped > 0 {
+    let mut capped = if s.time_capped > 0 {
         format!(", {} time-capped", s.time_capped)
     } else {
         String::new()
     };
+    if s.refuted > 0 {
+        capped.push_str(&format!(
+            ", {} where the world refutes the model (W0840)",
+            s.refuted
+        ));
+    }
     format!(
         "{label}: {} seeds, min success {}, mean success {}, mean gap {}, {} of {} seeds >= {RELIABLE}, {} failures{capped}",
         s.seeds,
@@ -372,6 +386,9 @@ fn notes(r: &Ran) -> String {
     }
     if r.starved > 0 {
         n.push_str(&format!("  {} starved", r.starved));
+    }
+    if r.refuted {
+        n.push_str("  refuted (W0840)");
     }
     n
 }
@@ -536,6 +553,7 @@ pub fn run(args: Args) -> u8 {
                             "rollouts_s": r3(r.run_s),
                             "time_capped": r.time_capped,
                             "starved_rollouts": r.starved,
+                            "refuted": r.refuted,
                         }),
                     }
                 })

@@ -99,6 +99,80 @@ pub struct WorldRun<S> {
     pub run_s: f64,
     /// Every surprise of every rollout, in order.
     pub surprises: Vec<Surprise<S>>,
+    /// Per task action the rollouts ran: its runs, how many could not start in the world, how
+    /// many surprised the model otherwise (an outcome it does not have, or an unlikely one
+    /// repeated); in action order.
+    pub tally: Vec<ActionTally>,
+}
+
+/// What the rollouts' runs of one task action did (see [`WorldRun::tally`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ActionTally {
+    /// The task action (index into the task's actions).
+    pub action: usize,
+    /// Its runs in all the rollouts.
+    pub runs: usize,
+    /// Runs whose option could not start in the world where the model said it could.
+    pub could_not_start: usize,
+    /// Runs that started and then surprised the model.
+    pub surprised: usize,
+    /// Rollouts in which this action's run was the first the world contradicted (where
+    /// the rollout left the model; what follows is often the policy going round the
+    /// consequences).
+    pub first: usize,
+}
+
+/// The model's goal probability against the world's rollouts, when they disagree beyond
+/// chance and by more than [`DISAGREE_GAP`]: the model is then wrong for this world
+/// (see [`WorldRun::disagreement`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Disagreement {
+    /// The model's goal probability.
+    pub model: f64,
+    /// Rollouts that reached the goal, of `judged`.
+    pub successes: usize,
+    /// Rollouts judged (those that had planning time left).
+    pub judged: usize,
+    /// The chance of a count this far out (on its side) if the model were right.
+    pub chance: f64,
+}
+
+/// The chance below which a rollout count counts as refuting the model's goal probability.
+pub const DISAGREE_CHANCE: f64 = 1e-3;
+
+/// The least gap between the model's goal probability and the world's success rate that is
+/// reported, however many rollouts make a smaller one significant.
+pub const DISAGREE_GAP: f64 = 0.1;
+
+/// The chance of `k` or a count further out on its side, in `n` draws at probability `p`:
+/// P(X ≤ k) when `k` is below the mean n·p, P(X ≥ k) otherwise (summed in logarithms, so
+/// that a thousand rollouts do not underflow a term).
+pub fn binomial_tail(p: f64, k: usize, n: usize) -> f64 {
+    let p = p.clamp(0.0, 1.0);
+    if n == 0 {
+        return 1.0;
+    }
+    let below = (k as f64) < n as f64 * p;
+    let range: Vec<usize> = if below {
+        (0..=k).collect()
+    } else {
+        (k..=n).collect()
+    };
+    let mut ln_fact = vec![0.0f64; n + 1];
+    for i in 1..=n {
+        ln_fact[i] = ln_fact[i - 1] + (i as f64).ln();
+    }
+    let term = |i: usize| -> f64 {
+        // p^i (1 - p)^(n - i), with 0^0 = 1.
+        let a = if i == 0 { 0.0 } else { i as f64 * p.ln() };
+        let b = if i == n {
+            0.0
+        } else {
+            (n - i) as f64 * (1.0 - p).ln()
+        };
+        (ln_fact[n] - ln_fact[i] - ln_fact[n - i] + a + b).exp()
+    };
+    range.into_iter().map(term).sum::<f64>().min(1.0)
 }
 
 impl<S> WorldRun<S> {
@@ -121,6 +195,40 @@ impl<S> WorldRun<S> {
             self.successes as f64 / judged as f64
         }
     }
+    /// Whether the world refutes the model: the judged rollouts' successes lie where the
+    /// model's goal probability puts them with a chance below [`DISAGREE_CHANCE`], and the
+    /// rate differs from it by more than [`DISAGREE_GAP`]. `None` when they agree (or no
+    /// rollout was judged).
+    pub fn disagreement(&self) -> Option<Disagreement> {
+        let judged = self.rollouts - self.starved;
+        if judged == 0 || !self.solved {
+            return None;
+        }
+        let model = self.goal_probability.clamp(0.0, 1.0);
+        let chance = binomial_tail(model, self.successes, judged);
+        let gap = (self.judged_success_rate() - model).abs();
+        (chance < DISAGREE_CHANCE && gap > DISAGREE_GAP).then_some(Disagreement {
+            model,
+            successes: self.successes,
+            judged,
+            chance,
+        })
+    }
+
+    /// The actions of [`WorldRun::tally`] that the world contradicted most: by the rollouts
+    /// in which they were the first contradicted, then by runs that could not start or
+    /// surprised (then in action order), at most `n`.
+    pub fn most_refuted(&self, n: usize) -> Vec<&ActionTally> {
+        let mut t: Vec<&ActionTally> = self
+            .tally
+            .iter()
+            .filter(|t| t.could_not_start + t.surprised > 0)
+            .collect();
+        t.sort_by_key(|t| std::cmp::Reverse((t.first, t.could_not_start + t.surprised)));
+        t.truncate(n);
+        t
+    }
+
     /// Options run per rollout, on average (0 without rollouts).
     pub fn mean_options(&self) -> f64 {
         if self.rollouts == 0 {
@@ -226,7 +334,34 @@ pub fn run_in_world<E: Env>(
         time_capped: false,
         run_s: 0.0,
         surprises: Vec::new(),
+        tally: Vec::new(),
     };
+    let tally: std::cell::RefCell<std::collections::BTreeMap<usize, ActionTally>> =
+        Default::default();
+    // One action's run, or a choice of the policy whose option could not start (`cannot`),
+    // or whose run surprised the model, in the tally; `contradicted`: whether the rollout
+    // has left the model already.
+    let count =
+        |action: usize, ran: bool, cannot: bool, surprise: bool, contradicted: &mut bool| {
+            let mut tally = tally.borrow_mut();
+            let t = tally.entry(action).or_insert(ActionTally {
+                action,
+                runs: 0,
+                could_not_start: 0,
+                surprised: 0,
+                first: 0,
+            });
+            t.runs += usize::from(ran);
+            if cannot {
+                t.could_not_start += 1;
+            } else if surprise {
+                t.surprised += 1;
+            }
+            if (cannot || surprise) && !*contradicted {
+                *contradicted = true;
+                t.first += 1;
+            }
+        };
     let step_cap = crate::discover::DEFAULT_STEP_CAP;
     for r in 0..cfg.rollouts {
         let mut rng = crate::rng::stream(cfg.seed, crate::rng::Stream::Rollout(r));
@@ -240,6 +375,7 @@ pub fn run_in_world<E: Env>(
         // cycle of abstract states back to the one the policy is stuck in.
         let mut all: Vec<(State, usize)> = Vec::new();
         let mut seen = 0usize;
+        let contradicted = std::cell::Cell::new(false);
         let mut act =
             |s: &State, startable: &dyn Fn(usize) -> bool, surprises: &[(State, usize)]| {
                 all.extend(surprises[seen..].iter().cloned());
@@ -262,6 +398,9 @@ pub fn run_in_world<E: Env>(
                     time_left = time_left.saturating_sub(clock().saturating_sub(c));
                     match a {
                         Some(b) if !startable(b) && all.len() < MAX_SURPRISES => {
+                            let mut left = contradicted.get();
+                            count(b, false, true, false, &mut left);
+                            contradicted.set(left);
                             all.push((s.clone(), b));
                         }
                         _ => break a,
@@ -293,6 +432,16 @@ pub fn run_in_world<E: Env>(
             };
         let surprises = &mut run.surprises;
         let mut on_step = |step: &Step<E::State>| {
+            let cannot = step.ended == crate::discover::Ended::CannotStart;
+            let mut left = contradicted.get();
+            count(
+                step.action,
+                true,
+                cannot,
+                step.surprise && !cannot,
+                &mut left,
+            );
+            contradicted.set(left);
             if step.surprise {
                 let op = binding.operator_of_action[step.action];
                 let option =
@@ -321,6 +470,7 @@ pub fn run_in_world<E: Env>(
         run.options += out.options;
         run.rereads += out.reread;
     }
+    run.tally = tally.into_inner().into_values().collect();
     run.run_s = t2.elapsed().as_secs_f64();
     run.replan_s = spent_seconds(config.work_rate, w_replans, t2);
     run.budget_s = spent_seconds(config.work_rate, w1, t1);
@@ -714,11 +864,92 @@ mod tests {
             time_capped: false,
             run_s: 0.0,
             surprises: Vec::new(),
+            tally: Vec::new(),
         };
         assert!((run.judged_success_rate() - 6.0 / 22.0).abs() < 1e-12);
         assert!((run.success_rate() - 6.0 / 59.0).abs() < 1e-12);
         run.starved = 59;
         run.successes = 0;
         assert_eq!(run.judged_success_rate(), 0.0);
+    }
+
+    /// The tails against sums written out: n = 4, p = 0.5 (1, 4, 6, 4, 1 sixteenths); the
+    /// certain model refuted by any miss; a count at the mean is no evidence.
+    #[test]
+    fn binomial_tails_sum_the_far_side() {
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(binomial_tail(0.5, 0, 4), 1.0 / 16.0));
+        assert!(close(binomial_tail(0.5, 1, 4), 5.0 / 16.0));
+        assert!(close(binomial_tail(0.5, 3, 4), 5.0 / 16.0));
+        assert!(close(binomial_tail(0.5, 4, 4), 1.0 / 16.0));
+        assert_eq!(binomial_tail(1.0, 19, 20), 0.0);
+        assert_eq!(binomial_tail(1.0, 20, 20), 1.0);
+        assert_eq!(binomial_tail(0.0, 0, 20), 1.0);
+        assert!(close(binomial_tail(0.9, 0, 1000), 0.1f64.powi(1000)));
+        assert!(binomial_tail(0.3, 300, 1000) > 0.5);
+    }
+
+    fn run_of(p: f64, successes: usize, rollouts: usize) -> WorldRun<()> {
+        WorldRun {
+            plan: Vec::new(),
+            plan_actions: Vec::new(),
+            policy_dot: None,
+            solved: true,
+            goal_probability: p,
+            exact: true,
+            rollouts,
+            successes,
+            starved: 0,
+            options: 0,
+            rereads: 0,
+            plan_s: 0.0,
+            replan_s: 0.0,
+            budget_s: 0.0,
+            work: 0,
+            time_capped: false,
+            run_s: 0.0,
+            surprises: Vec::new(),
+            tally: Vec::new(),
+        }
+    }
+
+    /// A model at 1.0 with 0 of 20 in the world is refuted; at 0.98 with 48 of 50 it is not;
+    /// 0.7 against 0.95 of 1000 is refuted, 0.9 against 0.95 of 1000 is beyond chance but
+    /// within the gap; a model below the world is refuted too (0.2 against 20 of 20).
+    #[test]
+    fn the_world_refutes_a_model_beyond_chance_and_the_gap() {
+        let d = run_of(1.0, 0, 20).disagreement().expect("refuted");
+        assert_eq!((d.successes, d.judged), (0, 20));
+        assert_eq!(d.chance, 0.0);
+        assert!(run_of(0.98, 48, 50).disagreement().is_none());
+        assert!(run_of(0.7, 950, 1000).disagreement().is_some());
+        assert!(binomial_tail(0.9, 950, 1000) < DISAGREE_CHANCE);
+        assert!(run_of(0.9, 950, 1000).disagreement().is_none());
+        assert!(run_of(0.2, 20, 20).disagreement().is_some());
+        let mut unsolved = run_of(1.0, 0, 20);
+        unsolved.solved = false;
+        assert!(unsolved.disagreement().is_none());
+    }
+
+    /// The first contradiction of a rollout ranks above the many that follow it.
+    #[test]
+    fn the_most_refuted_actions_come_first() {
+        let mut run = run_of(1.0, 0, 20);
+        let t = |action, runs, could_not_start, surprised, first| ActionTally {
+            action,
+            runs,
+            could_not_start,
+            surprised,
+            first,
+        };
+        run.tally = vec![
+            t(0, 40, 0, 0, 0),
+            t(1, 20, 18, 0, 0),
+            t(2, 30, 0, 19, 0),
+            t(3, 5, 1, 1, 2),
+        ];
+        let top: Vec<usize> = run.most_refuted(2).iter().map(|t| t.action).collect();
+        assert_eq!(top, vec![3, 2]);
+        assert_eq!(run.most_refuted(10).len(), 3);
     }
 }

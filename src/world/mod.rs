@@ -201,6 +201,17 @@ fn world_item(
         .find_map(|(f, it)| span_of(it).map(|s| (f, s)))
 }
 
+/// Where the world file `file` of `map` states its goal (the expression after `goal`), for a
+/// diagnostic about the goal that comes after the world loaded (`tsc plan`'s W0840); `None`
+/// when the file does not parse or has no goal.
+pub fn goal_span(map: &SourceMap, file: FileId) -> Option<std::ops::Range<usize>> {
+    let ast = parse::parse_all(file, map.text(file)).ok()?;
+    ast.items.iter().find_map(|it| match it {
+        ast::Item::Goal(e) => Some(e.span.clone()),
+        _ => None,
+    })
+}
+
 /// Starts drawn to look for one inside a wall ([`start_in_solid`]).
 const START_DRAWS: u64 = 64;
 
