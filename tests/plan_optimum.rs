@@ -454,3 +454,203 @@ fn drive_and_exploding_blocks_ground_as_the_text_says() {
         assert!((want - got).abs() < 1e-12, "{p:?}");
     }
 }
+
+/// The triangle tireworld of size `n` as `tools/triangle-tireworld.py N` writes it (flat
+/// tyres with probability 0.5, the goal reward), built here so that the test needs no Python;
+/// [`the_generator_writes_what_the_test_builds`] checks the two agree.
+fn triangle_text(n: usize) -> String {
+    let rows = 2 * n + 1;
+    let len = |r: usize| rows + 1 - r;
+    let name = |(r, c): (usize, usize)| format!("l-{r}-{c}");
+    let locations: Vec<(usize, usize)> = (1..=rows)
+        .flat_map(|r| (1..=len(r)).map(move |c| (r, c)))
+        .collect();
+    let mut roads = Vec::new();
+    for r in 1..=rows {
+        if r % 2 == 1 {
+            roads.extend((1..len(r)).map(|c| ((r, c), (r, c + 1))));
+            if r < rows {
+                for c in 1..=len(r + 1) {
+                    roads.push(((r, c), (r + 1, c)));
+                    roads.push(((r + 1, c), (r, c + 1)));
+                }
+            }
+        } else if r < rows {
+            for c in (1..=len(r + 1)).step_by(2) {
+                roads.push(((r, c), (r + 1, c)));
+                roads.push(((r + 1, c), (r, c + 1)));
+            }
+        }
+    }
+    let spares: Vec<(usize, usize)> = locations
+        .iter()
+        .copied()
+        .filter(|&(r, c)| r % 2 == 0 || (r > 1 && (c == 1 || c == len(r))))
+        .collect();
+    let mut t = format!(
+        "; Triangle tireworld of size {n} (tools/triangle-tireworld.py {n}): {rows} rows, the short\n\
+         ; road 2N = {} moves long with no spare, the long road with spares all the way.\n\
+         (define (domain triangle-tire)\n\
+         \x20 (:requirements :typing :strips :probabilistic-effects :rewards)\n\
+         \x20 (:types location)\n\
+         \x20 (:predicates (vehicle-at ?loc - location) (spare-in ?loc - location)\n\
+         \x20              (road ?from - location ?to - location) (not-flattire) (hasspare))\n\
+         \x20 (:action move-car\n\
+         \x20   :parameters (?from - location ?to - location)\n\
+         \x20   :precondition (and (vehicle-at ?from) (road ?from ?to) (not-flattire))\n\
+         \x20   :effect (and (vehicle-at ?to) (not (vehicle-at ?from))\n\
+         \x20                (probabilistic 0.5 (not (not-flattire)))))\n\
+         \x20 (:action loadtire\n\
+         \x20   :parameters (?loc - location)\n\
+         \x20   :precondition (and (vehicle-at ?loc) (spare-in ?loc))\n\
+         \x20   :effect (and (hasspare) (not (spare-in ?loc))))\n\
+         \x20 (:action changetire\n\
+         \x20   :precondition (hasspare)\n\
+         \x20   :effect (and (not (hasspare)) (not-flattire))))\n\
+         \n\
+         (define (problem triangle-tire-{n})\n\
+         \x20 (:domain triangle-tire)\n\
+         \x20 (:objects {} - location)\n\
+         \x20 (:init (vehicle-at l-1-1) (not-flattire)",
+        2 * n,
+        locations.iter().map(|&l| name(l)).collect::<Vec<_>>().join(" ")
+    );
+    for (a, b) in roads {
+        t.push_str(&format!("\n    (road {} {})", name(a), name(b)));
+    }
+    for l in spares {
+        t.push_str(&format!("\n    (spare-in {})", name(l)));
+    }
+    t.push_str(&format!(
+        ")\n  (:goal (vehicle-at l-1-{rows}))\n  (:goal-reward 100)\n  (:metric maximize (reward)))\n"
+    ));
+    t
+}
+
+/// [`triangle_text`], grounded.
+fn triangle(n: usize) -> Task {
+    let mut map = tsc::diag::SourceMap::new();
+    let id = map.add(format!("triangle-tire-{n}.pddl"), triangle_text(n));
+    tsc::ppddl::load_task(&map, &[id]).unwrap_or_else(|_| panic!("triangle {n} loads"))
+}
+
+/// The generator users run writes, byte for byte, what the tests here plan (where there is
+/// a Python to run it: it is the one test of this file that needs one, and says so when it
+/// cannot).
+#[test]
+fn the_generator_writes_what_the_test_builds() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    for n in 1..=4 {
+        let out = std::process::Command::new("python3")
+            .arg(format!("{root}/tools/triangle-tireworld.py"))
+            .arg(n.to_string())
+            .output();
+        let Ok(out) = out else {
+            corpus::skipped("no python3 to run tools/triangle-tireworld.py");
+            return;
+        };
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            String::from_utf8(out.stdout).unwrap(),
+            triangle_text(n),
+            "n = {n}"
+        );
+    }
+}
+
+/// The probability of reaching the goal by the short road alone (row 1, no spare), over the
+/// full MDP: the policy that always takes the move along row 1, and nothing where it has none.
+fn short_road(task: &Task, m: &Mdp) -> f64 {
+    let along: Vec<bool> = task
+        .actions
+        .iter()
+        .map(|a| {
+            let parts: Vec<&str> = a
+                .name
+                .trim_matches(|c| c == '(' || c == ')')
+                .split(' ')
+                .collect();
+            parts.len() == 3
+                && parts[0] == "move-car"
+                && parts[1].starts_with("l-1-")
+                && parts[2].starts_with("l-1-")
+        })
+        .collect();
+    let pe: Vec<Option<usize>> = m
+        .edges
+        .iter()
+        .map(|e| e.iter().position(|(a, _)| along[*a]))
+        .collect();
+    start_value(m, &policy_value(m, &pe))
+}
+
+/// The "probabilistically interesting" family (Little and Thiébaux 2007, IPPC-2008): on the
+/// sizes whose whole MDP is enumerated here, its optimum is 1 (the long road has spares all the
+/// way), the short road alone reaches the goal with 0.5^(2n − 1), and the planner's policy
+/// reaches the optimum of both criteria (ever, and within 200 turns) and reports what it is.
+#[test]
+fn the_planner_is_optimal_on_triangle_tireworlds() {
+    for n in 1..=3 {
+        let task = triangle(n);
+        let m = explore(&task, 2_000_000).expect("a small state space");
+        let short = short_road(&task, &m);
+        let want = 0.5f64.powi(2 * n as i32 - 1);
+        assert!(
+            (short - want).abs() < 1e-12,
+            "n = {n}: short road {short} ≠ {want}"
+        );
+        let c = compare(&task, 200).expect("a small state space");
+        assert!(
+            (c.maxprob - 1.0).abs() < 1e-9,
+            "n = {n}: optimum {}",
+            c.maxprob
+        );
+        assert!(
+            c.ours >= c.maxprob - 1e-6,
+            "n = {n}: policy {} < optimum {} ({} states)",
+            c.ours,
+            c.maxprob,
+            c.states
+        );
+        assert!(c.ours_horizon >= c.horizon - 1e-6, "n = {n}");
+        assert!((c.reported - c.ours).abs() < 1e-6, "n = {n}");
+    }
+}
+
+/// Where the search has not solved a state, the rounds act by determinising and replanning,
+/// whose shortest path in a triangle tireworld is the short road, the trap; one step of the
+/// search's values (here: the heuristic's, no search having run) shows its flat-tyre outcome is
+/// a dead end half the time, and with `avoid_dead_ends` the planner takes the greedy action
+/// instead: down to the first spare. Determinise-and-replan alone, and the default, take the
+/// short road.
+#[test]
+fn an_unsolved_state_does_not_follow_the_determinisation_into_a_trap() {
+    use tsc::plan::{Algorithm, Budget, Planner};
+    let task = triangle(2);
+    let (_, start) = &task.init[0];
+    let name = |a: usize| task.actions[a].name.clone();
+    let replan = PlannerConfig {
+        algorithm: Algorithm::Replan,
+        ..PlannerConfig::default()
+    };
+    let a = Planner::new(&task, &replan)
+        .act(start, &Budget::unlimited())
+        .expect("an action");
+    assert_eq!(name(a), "(move-car l-1-1 l-1-2)");
+    let a = Planner::new(&task, &PlannerConfig::default())
+        .act(start, &Budget::unlimited())
+        .expect("an action");
+    assert_eq!(name(a), "(move-car l-1-1 l-1-2)", "the default replans");
+    let avoid = PlannerConfig {
+        avoid_dead_ends: true,
+        ..PlannerConfig::default()
+    };
+    let a = Planner::new(&task, &avoid)
+        .act(start, &Budget::unlimited())
+        .expect("an action");
+    assert_eq!(name(a), "(move-car l-1-1 l-2-1)");
+}

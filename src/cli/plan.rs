@@ -53,6 +53,12 @@ pub struct Args {
     /// finds a higher one; given, the one penalty is used as it is
     #[arg(long, value_parser = parse_seconds)]
     pub dead_end_penalty: Option<f64>,
+    /// For PPDDL: where the search did not solve a state, do not follow a replanned action
+    /// that leads to a known dead end more likely (by 0.05) than the greedy action does; take
+    /// the greedy one (for problems whose shortest determinised path is a trap, such as the
+    /// triangle tireworld)
+    #[arg(long)]
+    pub avoid_dead_ends: bool,
     /// Write the plan (the most likely run) to this file, one action a line, for `tsc validate`
     /// (for a world: on the domain and problem `tsc compile` writes with the same seed and
     /// --refine). Written only when the run succeeds
@@ -147,6 +153,7 @@ impl Options {
                 // The rounds below estimate the goal probability when it cannot be exact.
                 estimate_rounds: 0,
                 work_rate: a.deterministic.then_some(crate::plan::WORK_PER_SECOND),
+                avoid_dead_ends: a.avoid_dead_ends,
                 ..PlannerConfig::default()
             },
             time_limit,
@@ -491,12 +498,13 @@ fn world_only(a: &Args) -> [(&'static str, bool); 4] {
 }
 
 /// The flags that apply to PPDDL files only, with whether each was given.
-fn ppddl_only(a: &Args) -> [(&'static str, bool); 4] {
+fn ppddl_only(a: &Args) -> [(&'static str, bool); 5] {
     [
         ("--algorithm", a.algorithm.is_some()),
         ("--heuristic", a.heuristic.is_some()),
         ("--rounds", a.rounds.is_some()),
         ("--dead-end-penalty", a.dead_end_penalty.is_some()),
+        ("--avoid-dead-ends", a.avoid_dead_ends),
     ]
 }
 

@@ -87,6 +87,12 @@ pub struct PlannerConfig {
     /// When LRTDP or iLAO* could not solve a state in time, act by determinising and
     /// replanning there instead of following unconverged values.
     pub fallback: bool,
+    /// With `fallback`: leave a replanned action that leads to a known dead end more likely
+    /// than the greedy action does ([`REFUTE_SHARE`]) for the greedy action. Off by default
+    /// (`tsc plan --avoid-dead-ends` sets it): it saves the rounds from the triangle
+    /// tireworld's short road and costs them on exploding blocksworld, whose unconverged
+    /// greedy choices fare worse than the replanned path (README, section Planner).
+    pub avoid_dead_ends: bool,
     /// Under the goal-probability metric, after converging with `dead_end_penalty`, search
     /// again with this (larger) penalty, in typical step costs, and keep the result if it
     /// converges to a higher goal probability (None: do not). A penalty `D` lets the search
@@ -114,6 +120,7 @@ impl Default for PlannerConfig {
             estimate_rounds: 1000,
             estimate_turns: 1000,
             fallback: true,
+            avoid_dead_ends: false,
             probability_first: Some(1e6),
             work_rate: None,
         }
@@ -122,6 +129,10 @@ impl Default for PlannerConfig {
 
 /// The most states the search for the most likely successful run may take.
 const PLAN_SEARCH_LIMIT: usize = 20_000;
+
+/// How much more likely than the greedy action's the replanner's action must be to lead
+/// to a known dead end, in an unsolved state, for the rounds to leave it ([`Planner::act`]).
+pub const REFUTE_SHARE: f64 = 0.05;
 
 /// The CPU time this thread has run (Linux: `/proc/thread-self/schedstat`), when readable.
 /// Time limits count it rather than the wall clock, so that a machine shared with other jobs
@@ -525,7 +536,10 @@ impl<'t> Planner<'t> {
         if !self.space.nodes[id as usize].solved {
             if self.config.fallback && !self.space.nodes[id as usize].terminal() {
                 if let Some(a) = self.replan_act(s, budget) {
-                    return Some(a);
+                    if !self.config.avoid_dead_ends {
+                        return Some(a);
+                    }
+                    return Some(self.unless_refuted(id, a));
                 }
             } else {
                 self.search(&[(1.0, s.clone())], budget);
@@ -540,6 +554,51 @@ impl<'t> Planner<'t> {
             .edges
             .get(best as usize)
             .map(|e| e.action as usize)
+    }
+
+    /// The replanner's action `a` in the unsolved state `id`, unless what the search has
+    /// learned there refutes it: when `a`'s outcomes lead to states known to be dead ends
+    /// (a dead end of the heuristic, one step ahead where the search never went, or a state
+    /// whose value the search has raised to the dead-end penalty) with a probability more than
+    /// [`REFUTE_SHARE`] above the greedy action's, the greedy action is taken: the best policy
+    /// found so far, where the determinisation's shortest path is the trap (the triangle
+    /// tireworld's short road, a flat tyre with no spare half the time). Where no dead end is
+    /// in sight the replanned path stands: on large problems an unconverged search's greedy
+    /// choice is worse than a coherent path to the goal.
+    fn unless_refuted(&mut self, id: u32, a: usize) -> usize {
+        // First `a`'s own outcomes, which is cheap: most replanned actions lead to no dead
+        // end, and the state is not expanded for them (on a large problem an expansion at
+        // every step of the rounds costs more than the rounds have).
+        let state = self.space.nodes[id as usize].state.clone();
+        let outs = self.model.outcomes(a, &state);
+        let mut risk = 0.0;
+        for o in outs.iter() {
+            let t = self.space.node(&self.model, &o.apply(&state));
+            let n = &self.space.nodes[t as usize];
+            if t != id && !n.goal && (n.dead || n.value >= self.space.dead_value) {
+                risk += o.prob;
+            }
+        }
+        if risk <= REFUTE_SHARE {
+            return a;
+        }
+        self.space.expand(&self.model, id);
+        if self.space.nodes[id as usize].terminal() {
+            return a;
+        }
+        let (best, _) = self.space.greedy(id);
+        let n = &self.space.nodes[id as usize];
+        let (Some(g), Some(e)) = (
+            n.edges.get(best as usize),
+            n.edges.iter().find(|e| e.action as usize == a),
+        ) else {
+            return a;
+        };
+        if self.space.dead_mass(id, e) > self.space.dead_mass(id, g) + REFUTE_SHARE {
+            g.action as usize
+        } else {
+            a
+        }
     }
 
     /// The action in `s` from what the planner already knows, without searching or

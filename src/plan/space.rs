@@ -203,6 +203,22 @@ impl Space {
         (best, bq)
     }
 
+    /// The probability that edge `e` of node `id` leads to a state known to be a dead end:
+    /// a terminal non-goal state, or one whose value is the dead-end penalty (an unexpanded
+    /// state the heuristic cannot bring to the goal, or one the search's backups raised to
+    /// the penalty).
+    pub fn dead_mass(&self, id: u32, e: &Edge) -> f64 {
+        let dead = |t: u32| {
+            let n = &self.nodes[t as usize];
+            !n.goal && (n.dead || n.value >= self.dead_value)
+        };
+        e.succ
+            .iter()
+            .filter(|&&(t, _)| t != id && dead(t))
+            .map(|&(_, p)| p)
+            .sum()
+    }
+
     /// Bellman backup of an expanded, non-terminal node; returns the residual.
     pub fn backup(&mut self, id: u32) -> f64 {
         self.backup_changed(id).0

@@ -845,27 +845,8 @@ mod tests {
     /// goal without it, 6/22.
     #[test]
     fn rollouts_starved_of_planning_time_are_not_judged() {
-        let mut run: WorldRun<()> = WorldRun {
-            plan: Vec::new(),
-            plan_actions: Vec::new(),
-            policy_dot: None,
-            solved: true,
-            goal_probability: 1.0,
-            exact: true,
-            rollouts: 59,
-            successes: 6,
-            starved: 37,
-            options: 0,
-            rereads: 0,
-            plan_s: 0.0,
-            replan_s: 0.0,
-            budget_s: 0.0,
-            work: 0,
-            time_capped: false,
-            run_s: 0.0,
-            surprises: Vec::new(),
-            tally: Vec::new(),
-        };
+        let mut run = run_of(1.0, 6, 59);
+        run.starved = 37;
         assert!((run.judged_success_rate() - 6.0 / 22.0).abs() < 1e-12);
         assert!((run.success_rate() - 6.0 / 59.0).abs() < 1e-12);
         run.starved = 59;
