@@ -756,7 +756,11 @@ fn a_model_the_world_refutes_is_reported_with_its_evidence() {
     assert_eq!(r.status.code(), Some(1));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("warning[W0840]"), "{err}");
-    assert!(err.contains("stuck.tw:55:6"), "{err}");
+    let goal_line = 1 + text
+        .lines()
+        .position(|l| l.starts_with("goal "))
+        .expect("a goal line");
+    assert!(err.contains(&format!("stuck.tw:{goal_line}:6")), "{err}");
     assert!(err.contains("0 of 10 times"), "{err}");
     assert!(err.contains("the first contradiction in"), "{err}");
     let r = run(args(stuck.to_str().unwrap(), "json"));
