@@ -18,6 +18,7 @@ use crate::plan::{spent_seconds, work, Budget, Planner, PlannerConfig, WORK_PER_
 use crate::ppddl::task::{State, Task};
 use crate::rng::Rng;
 use crate::sim::Env;
+use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 /// How a compiled world is planned and run.
@@ -342,7 +343,7 @@ pub fn run_in_world<E: Env>(
     // or whose run surprised the model, in the tally; `contradicted`: whether the rollout
     // has left the model already.
     let count =
-        |action: usize, ran: bool, cannot: bool, surprise: bool, contradicted: &mut bool| {
+        |action: usize, ran: bool, cannot: bool, surprise: bool, contradicted: &Cell<bool>| {
             let mut tally = tally.borrow_mut();
             let t = tally.entry(action).or_insert(ActionTally {
                 action,
@@ -357,8 +358,8 @@ pub fn run_in_world<E: Env>(
             } else if surprise {
                 t.surprised += 1;
             }
-            if (cannot || surprise) && !*contradicted {
-                *contradicted = true;
+            if (cannot || surprise) && !contradicted.get() {
+                contradicted.set(true);
                 t.first += 1;
             }
         };
@@ -375,7 +376,7 @@ pub fn run_in_world<E: Env>(
         // cycle of abstract states back to the one the policy is stuck in.
         let mut all: Vec<(State, usize)> = Vec::new();
         let mut seen = 0usize;
-        let contradicted = std::cell::Cell::new(false);
+        let contradicted = Cell::new(false);
         let mut act =
             |s: &State, startable: &dyn Fn(usize) -> bool, surprises: &[(State, usize)]| {
                 all.extend(surprises[seen..].iter().cloned());
@@ -398,9 +399,7 @@ pub fn run_in_world<E: Env>(
                     time_left = time_left.saturating_sub(clock().saturating_sub(c));
                     match a {
                         Some(b) if !startable(b) && all.len() < MAX_SURPRISES => {
-                            let mut left = contradicted.get();
-                            count(b, false, true, false, &mut left);
-                            contradicted.set(left);
+                            count(b, false, true, false, &contradicted);
                             all.push((s.clone(), b));
                         }
                         _ => break a,
@@ -433,15 +432,13 @@ pub fn run_in_world<E: Env>(
         let surprises = &mut run.surprises;
         let mut on_step = |step: &Step<E::State>| {
             let cannot = step.ended == crate::discover::Ended::CannotStart;
-            let mut left = contradicted.get();
             count(
                 step.action,
                 true,
                 cannot,
                 step.surprise && !cannot,
-                &mut left,
+                &contradicted,
             );
-            contradicted.set(left);
             if step.surprise {
                 let op = binding.operator_of_action[step.action];
                 let option =
