@@ -487,44 +487,53 @@ fn triangle_text(n: usize) -> String {
         .copied()
         .filter(|&(r, c)| r % 2 == 0 || (r > 1 && (c == 1 || c == len(r))))
         .collect();
-    let mut t = format!(
-        "; Triangle tireworld of size {n} (tools/triangle-tireworld.py {n}): {rows} rows, the short\n\
-         ; road 2N = {} moves long with no spare, the long road with spares all the way.\n\
-         (define (domain triangle-tire)\n\
-         \x20 (:requirements :typing :strips :probabilistic-effects :rewards)\n\
-         \x20 (:types location)\n\
-         \x20 (:predicates (vehicle-at ?loc - location) (spare-in ?loc - location)\n\
-         \x20              (road ?from - location ?to - location) (not-flattire) (hasspare))\n\
-         \x20 (:action move-car\n\
-         \x20   :parameters (?from - location ?to - location)\n\
-         \x20   :precondition (and (vehicle-at ?from) (road ?from ?to) (not-flattire))\n\
-         \x20   :effect (and (vehicle-at ?to) (not (vehicle-at ?from))\n\
-         \x20                (probabilistic 0.5 (not (not-flattire)))))\n\
-         \x20 (:action loadtire\n\
-         \x20   :parameters (?loc - location)\n\
-         \x20   :precondition (and (vehicle-at ?loc) (spare-in ?loc))\n\
-         \x20   :effect (and (hasspare) (not (spare-in ?loc))))\n\
-         \x20 (:action changetire\n\
-         \x20   :precondition (hasspare)\n\
-         \x20   :effect (and (not (hasspare)) (not-flattire))))\n\
-         \n\
-         (define (problem triangle-tire-{n})\n\
-         \x20 (:domain triangle-tire)\n\
-         \x20 (:objects {} - location)\n\
-         \x20 (:init (vehicle-at l-1-1) (not-flattire)",
-        2 * n,
-        locations.iter().map(|&l| name(l)).collect::<Vec<_>>().join(" ")
+    let header = [
+        format!("; Triangle tireworld of size {n} (tools/triangle-tireworld.py {n}): {rows} rows, the short"),
+        format!("; road 2N = {} moves long with no spare, the long road with spares all the way.", 2 * n),
+        "(define (domain triangle-tire)".into(),
+        "  (:requirements :typing :strips :probabilistic-effects :rewards)".into(),
+        "  (:types location)".into(),
+        "  (:predicates (vehicle-at ?loc - location) (spare-in ?loc - location)".into(),
+        "               (road ?from - location ?to - location) (not-flattire) (hasspare))".into(),
+        "  (:action move-car".into(),
+        "    :parameters (?from - location ?to - location)".into(),
+        "    :precondition (and (vehicle-at ?from) (road ?from ?to) (not-flattire))".into(),
+        "    :effect (and (vehicle-at ?to) (not (vehicle-at ?from))".into(),
+        "                 (probabilistic 0.5 (not (not-flattire)))))".into(),
+        "  (:action loadtire".into(),
+        "    :parameters (?loc - location)".into(),
+        "    :precondition (and (vehicle-at ?loc) (spare-in ?loc))".into(),
+        "    :effect (and (hasspare) (not (spare-in ?loc))))".into(),
+        "  (:action changetire".into(),
+        "    :precondition (hasspare)".into(),
+        "    :effect (and (not (hasspare)) (not-flattire))))".into(),
+        String::new(),
+        format!("(define (problem triangle-tire-{n})"),
+        "  (:domain triangle-tire)".into(),
+        format!(
+            "  (:objects {} - location)",
+            locations.iter().map(|&l| name(l)).collect::<Vec<_>>().join(" ")
+        ),
+        "  (:init (vehicle-at l-1-1) (not-flattire)".into(),
+    ];
+    let mut lines = header.to_vec();
+    lines.extend(
+        roads
+            .iter()
+            .map(|&(a, b)| format!("    (road {} {})", name(a), name(b))),
     );
-    for (a, b) in roads {
-        t.push_str(&format!("\n    (road {} {})", name(a), name(b)));
+    lines.extend(
+        spares
+            .iter()
+            .map(|&l| format!("    (spare-in {})", name(l))),
+    );
+    if let Some(last) = lines.last_mut() {
+        last.push(')');
     }
-    for l in spares {
-        t.push_str(&format!("\n    (spare-in {})", name(l)));
-    }
-    t.push_str(&format!(
-        ")\n  (:goal (vehicle-at l-1-{rows}))\n  (:goal-reward 100)\n  (:metric maximize (reward)))\n"
-    ));
-    t
+    lines.push(format!("  (:goal (vehicle-at l-1-{rows}))"));
+    lines.push("  (:goal-reward 100)".into());
+    lines.push("  (:metric maximize (reward)))".into());
+    lines.join("\n") + "\n"
 }
 
 /// [`triangle_text`], grounded.
@@ -569,11 +578,7 @@ fn short_road(task: &Task, m: &Mdp) -> f64 {
         .actions
         .iter()
         .map(|a| {
-            let parts: Vec<&str> = a
-                .name
-                .trim_matches(|c| c == '(' || c == ')')
-                .split(' ')
-                .collect();
+            let parts: Vec<&str> = a.bare_name().split(' ').collect();
             parts.len() == 3
                 && parts[0] == "move-car"
                 && parts[1].starts_with("l-1-")

@@ -62,7 +62,7 @@ fn trace_line(
         "rollout": rollout,
         "option": step.index,
         "before": names(step.before),
-        "action": task.actions[step.action].name.trim_start_matches('(').trim_end_matches(')'),
+        "action": task.actions[step.action].bare_name(),
         "ended": step.ended.as_str(),
         "primitive_steps": step.primitive_steps,
         "after": names(step.after),
@@ -170,13 +170,6 @@ pub fn run_json<S>(
 /// The actions a refuting world contradicted most, at most this many (W0840).
 const REFUTED_SHOWN: usize = 3;
 
-fn action_name(task: &crate::ppddl::task::Task, a: usize) -> &str {
-    task.actions[a]
-        .name
-        .trim_start_matches('(')
-        .trim_end_matches(')')
-}
-
 fn refuted_json<S>(
     run: &crate::refine::WorldRun<S>,
     task: &crate::ppddl::task::Task,
@@ -185,7 +178,7 @@ fn refuted_json<S>(
         .iter()
         .map(|t| {
             json!({
-                "action": action_name(task, t.action),
+                "action": task.actions[t.action].bare_name(),
                 "runs": t.runs,
                 "could_not_start": t.could_not_start,
                 "surprised": t.surprised,
@@ -255,7 +248,7 @@ fn disagreement_warning<S>(
         }
         diag = diag.with_note(format!(
             "`{}`: {}",
-            action_name(task, t.action),
+            task.actions[t.action].bare_name(),
             what.join("; ")
         ));
     }

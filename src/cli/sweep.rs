@@ -355,19 +355,19 @@ fn summary_json(s: &Summary) -> Value {
 
 fn summary_line(label: &str, s: &Summary) -> String {
     let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
-    let mut capped = if s.time_capped > 0 {
+    let mut notes = if s.time_capped > 0 {
         format!(", {} time-capped", s.time_capped)
     } else {
         String::new()
     };
     if s.refuted > 0 {
-        capped.push_str(&format!(
+        notes.push_str(&format!(
             ", {} where the world refutes the model (W0840)",
             s.refuted
         ));
     }
     format!(
-        "{label}: {} seeds, min success {}, mean success {}, mean gap {}, {} of {} seeds >= {RELIABLE}, {} failures{capped}",
+        "{label}: {} seeds, min success {}, mean success {}, mean gap {}, {} of {} seeds >= {RELIABLE}, {} failures{notes}",
         s.seeds,
         f(s.min_success),
         f(s.mean_success),

@@ -536,10 +536,11 @@ impl<'t> Planner<'t> {
         if !self.space.nodes[id as usize].solved {
             if self.config.fallback && !self.space.nodes[id as usize].terminal() {
                 if let Some(a) = self.replan_act(s, budget) {
-                    if !self.config.avoid_dead_ends {
-                        return Some(a);
-                    }
-                    return Some(self.unless_refuted(id, a));
+                    return Some(if self.config.avoid_dead_ends {
+                        self.unless_refuted(id, a)
+                    } else {
+                        a
+                    });
                 }
             } else {
                 self.search(&[(1.0, s.clone())], budget);
@@ -574,8 +575,7 @@ impl<'t> Planner<'t> {
         let mut risk = 0.0;
         for o in outs.iter() {
             let t = self.space.node(&self.model, &o.apply(&state));
-            let n = &self.space.nodes[t as usize];
-            if t != id && !n.goal && (n.dead || n.value >= self.space.dead_value) {
+            if t != id && self.space.known_dead(t) {
                 risk += o.prob;
             }
         }

@@ -208,15 +208,18 @@ impl Space {
     /// state the heuristic cannot bring to the goal, or one the search's backups raised to
     /// the penalty).
     pub fn dead_mass(&self, id: u32, e: &Edge) -> f64 {
-        let dead = |t: u32| {
-            let n = &self.nodes[t as usize];
-            !n.goal && (n.dead || n.value >= self.dead_value)
-        };
         e.succ
             .iter()
-            .filter(|&&(t, _)| t != id && dead(t))
+            .filter(|&&(t, _)| t != id && self.known_dead(t))
             .map(|&(_, p)| p)
             .sum()
+    }
+
+    /// Whether node `t` is known to be a dead end: a non-goal whose value is the dead-end
+    /// penalty (a dead end of the heuristic or of the model is given it, and backups cap at it).
+    pub fn known_dead(&self, t: u32) -> bool {
+        let n = &self.nodes[t as usize];
+        !n.goal && n.value >= self.dead_value
     }
 
     /// Bellman backup of an expanded, non-terminal node; returns the residual.

@@ -151,6 +151,11 @@ pub struct Action {
 }
 
 impl Action {
+    /// The name without its parentheses: `pick-up b1 b2` (as plans and traces print it).
+    pub fn bare_name(&self) -> &str {
+        self.name.trim_start_matches('(').trim_end_matches(')')
+    }
+
     /// Whether the precondition holds in `s`.
     pub fn applicable(&self, s: &State) -> bool {
         self.precondition.eval(s)

@@ -153,11 +153,10 @@ pub fn binomial_tail(p: f64, k: usize, n: usize) -> f64 {
     if n == 0 {
         return 1.0;
     }
-    let below = (k as f64) < n as f64 * p;
-    let range: Vec<usize> = if below {
-        (0..=k).collect()
+    let (lo, hi) = if (k as f64) < n as f64 * p {
+        (0, k)
     } else {
-        (k..=n).collect()
+        (k, n)
     };
     let mut ln_fact = vec![0.0f64; n + 1];
     for i in 1..=n {
@@ -173,7 +172,7 @@ pub fn binomial_tail(p: f64, k: usize, n: usize) -> f64 {
         };
         (ln_fact[n] - ln_fact[i] - ln_fact[n - i] + a + b).exp()
     };
-    range.into_iter().map(term).sum::<f64>().min(1.0)
+    (lo..=hi).map(term).sum::<f64>().min(1.0)
 }
 
 impl<S> WorldRun<S> {
@@ -189,19 +188,25 @@ impl<S> WorldRun<S> {
     /// The success rate over the rollouts that were not [`WorldRun::starved`]: what a
     /// refinement round judges its model by (0 when every one was).
     pub fn judged_success_rate(&self) -> f64 {
-        let judged = self.rollouts - self.starved;
+        let judged = self.judged();
         if judged == 0 {
             0.0
         } else {
             self.successes as f64 / judged as f64
         }
     }
+    /// The rollouts that were not [`WorldRun::starved`] (a refinement round and
+    /// [`WorldRun::disagreement`] judge the model by these).
+    pub fn judged(&self) -> usize {
+        self.rollouts - self.starved
+    }
+
     /// Whether the world refutes the model: the judged rollouts' successes lie where the
     /// model's goal probability puts them with a chance below [`DISAGREE_CHANCE`], and the
     /// rate differs from it by more than [`DISAGREE_GAP`]. `None` when they agree (or no
     /// rollout was judged).
     pub fn disagreement(&self) -> Option<Disagreement> {
-        let judged = self.rollouts - self.starved;
+        let judged = self.judged();
         if judged == 0 || !self.solved {
             return None;
         }
@@ -303,13 +308,7 @@ pub fn run_in_world<E: Env>(
     let plan: Vec<String> = result
         .plan
         .iter()
-        .map(|&i| {
-            task.actions[i]
-                .name
-                .trim_start_matches('(')
-                .trim_end_matches(')')
-                .to_string()
-        })
+        .map(|&i| task.actions[i].bare_name().to_string())
         .collect();
     let policy_dot = cfg.emit_policy.then(|| {
         crate::plan::policy::to_dot(&planner.model, &result.policy, &task.init, DOT_STATES)
