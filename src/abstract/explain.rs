@@ -15,6 +15,24 @@ fn names(m: &Model, vars: &[usize]) -> String {
         .join(", ")
 }
 
+/// A precondition's bounds, as `; bounds x ≤ 0.8275, …` (nothing without any), in the
+/// model's units.
+fn bounds(m: &Model, bounds: &[(usize, f64, f64)]) -> String {
+    if bounds.is_empty() {
+        return String::new();
+    }
+    let one = |&(v, lo, hi): &(usize, f64, f64)| {
+        let name = m.variables[v].as_str();
+        match (lo.is_finite(), hi.is_finite()) {
+            (true, true) => format!("{lo:.4} ≤ {name} ≤ {hi:.4}"),
+            (true, false) => format!("{name} ≥ {lo:.4}"),
+            _ => format!("{name} ≤ {hi:.4}"),
+        }
+    };
+    let all: Vec<String> = bounds.iter().map(one).collect();
+    format!("; bounds {}", all.join(", "))
+}
+
 /// The explanation, one item a line.
 /// What [`super::scale`] chose: the divisor of each variable, the model's units.
 pub fn scale_line(m: &Model, scale: &super::scale::Scale) -> String {
@@ -37,7 +55,7 @@ pub fn explain(m: &Model, p: &Params) -> String {
     let pp = &p.partition;
     let _ = writeln!(
         s,
-        "partitions: DBSCAN over each option's effects (next state on the changed variables), per mask group a radius of {} × the median distance of its points to their {}th nearest, at least {} and at most {} of the narrowest changed variable's range; {} points a cluster; noise repeated exactly {} times or more is a cluster; effects whose start sets overlap (share {}, and on every variable alone), or where the larger started {} times inside the smaller's region (of {} runs or more), are one probabilistic partition; it is split at the start threshold where its outcomes differ most, while the G statistic passes the chi-square test at {}, the sides' outcome distributions lie {} apart in total variation and each side holds {} runs",
+        "partitions: DBSCAN over each option's effects (next state on the changed variables), per mask group a radius of {} × the median distance of its points to their {}th nearest, at least {} and at most {} of the narrowest changed variable's range; {} points a cluster; noise repeated exactly {} times or more is a cluster; effects whose start sets overlap (share {}, and on every variable alone), or where the larger started {} times inside the smaller's region (of {} runs or more), are one probabilistic partition; it is split at the start threshold where its outcomes differ most, while the G statistic passes the chi-square test at {}, the sides' outcome distributions lie {} apart in total variation and each side holds {} runs; a cluster is cut where, along a changed variable, the options that can start at its end states change (no set of them on both sides, {} runs a side)",
         pp.eps_knn_factor,
         pp.min_samples,
         pp.eps,
@@ -49,13 +67,14 @@ pub fn explain(m: &Model, p: &Params) -> String {
         pp.split_min_side,
         pp.split_alpha,
         pp.split_distance,
+        pp.split_min_side,
         pp.split_min_side
     );
     let cp = &p.classifier;
     let grid: Vec<String> = cp.grid.iter().map(|(c, g)| format!("({c}, {g})")).collect();
     let _ = writeln!(
         s,
-        "preconditions: an SVM per partition, the positives weighing half and each group of negatives (where the option cannot start, each other partition, each other effect among the noise but for runs amid the partition's own starts) an equal share of the other half, (C, m) by {}-fold balanced-accuracy cross-validation over {}, with γ = m / s² (s² the mean squared distance between two sample points over the variables in use); a variable is kept when dropping it costs more than {} of the score or puts a negative among the {} nearest neighbours of more than {} of the positives; it comes back when it gains more than {} and separates more positives, or more than {}; a variable that splits a region where positives and negatives coincide (at least {} points, {} of its range apart), or sets its coinciding pairs apart all one way round, joins; a state is accepted where the SVM's decision is positive",
+        "preconditions: an SVM per partition, the positives weighing half and each group of negatives (where the option cannot start, each other partition, each other effect among the noise but for runs amid the partition's own starts) an equal share of the other half, (C, m) by {}-fold balanced-accuracy cross-validation over {}, with γ = m / s² (s² the mean squared distance between two sample points over the variables in use); a variable is kept when dropping it costs more than {} of the score or puts a negative among the {} nearest neighbours of more than {} of the positives; it comes back when it gains more than {} and separates more positives, or more than {}; a variable that splits a region where positives and negatives coincide (at least {} points, {} of its range apart), or sets its coinciding pairs apart all one way round, or packs the region's positives in a stretch holding so few of its negatives that an unrelated variable does so with a chance below {} shared over the candidates, joins; a state is accepted where the SVM's decision is positive and it lies within the bounds: on a kept variable, half-way to the nearest state where the option cannot start beyond all the positives, coinciding with one elsewhere and within their range, when the SVM accepts that state",
         cp.folds,
         grid.join(" "),
         cp.drop_threshold,
@@ -64,7 +83,8 @@ pub fn explain(m: &Model, p: &Params) -> String {
         cp.add_threshold,
         cp.drop_threshold,
         cp.min_conflict_points,
-        cp.separate
+        cp.separate,
+        cp.span_level
     );
     let dp = &p.density;
     let _ = writeln!(
@@ -82,7 +102,7 @@ pub fn explain(m: &Model, p: &Params) -> String {
     );
     let _ = writeln!(
         s,
-        "operators: a combination of symbols some start state lies in; applicability = share of {} of the symbols' own states the precondition accepts{}; kept above {}, a failure outcome below {}{}",
+        "operators: a combination of symbols some start state lies in; applicability = share of {} of the symbols' own states the precondition accepts{}; kept above {} (above 0 with a symbol of the episodes' start), a failure outcome below {}{}",
         p.operator.samples,
         if p.operator.evidence {
             " (where the SVM rejects a state, it is accepted when its nearest experienced start, within one kernel width 1/√γ on the precondition's variables, is the partition's own and at most half as far as every negative, each variable in units of its symbol's spread)"
@@ -131,8 +151,11 @@ pub fn explain(m: &Model, p: &Params) -> String {
         let how = match &pre.model {
             super::precondition::Classifier::Constant(q) => format!("constant {q:.2}"),
             super::precondition::Classifier::Svm { .. } => format!(
-                "C {} γ {}, CV balanced accuracy {:.3}",
-                pre.c, pre.gamma, pre.cv_score
+                "C {} γ {}, CV balanced accuracy {:.3}{}",
+                pre.c,
+                pre.gamma,
+                pre.cv_score,
+                bounds(m, &pre.bounds)
             ),
         };
         let _ = writeln!(

@@ -11,7 +11,9 @@
 //! pickup seen 11 times) gives 0.8 deep inside its region, so every such operator got a
 //! failure outcome of 0.2 that the world does not have, and the model's goal probability fell
 //! far below the world's success rate (0.84 against 0.99 on the Treasure Game). A combination above [`OperatorParams::threshold`] (0.1)
-//! is an operator; below [`OperatorParams::certain`] (0.95) it gets a failure outcome with
+//! is an operator, and one with a symbol of the episodes' start above 0 (the agent is placed
+//! there, not led: a start spread over a floor holds the foot of a ladder where only the
+//! climb can begin); below [`OperatorParams::certain`] (0.95) it gets a failure outcome with
 //! the remaining probability. Outcomes add the outcome's symbols and delete the other symbols
 //! of the factors they change; the reward is the outcome's mean reward.
 //!
@@ -398,7 +400,7 @@ pub fn operators_of<'a>(
                 draw(symbols, s, &mut state, rng, &mut buf);
             }
             let ok = pre.accepts(&state)
-                || (svm && {
+                || (svm && pre.within(&state) && {
                     let key: Vec<u64> = pre.variables.iter().map(|&v| state[v].to_bits()).collect();
                     *verdict.entry(key).or_insert_with(|| {
                         evidence
@@ -413,7 +415,21 @@ pub fn operators_of<'a>(
         } else {
             total / params.samples as f64
         };
-        if prob > params.threshold {
+        // A start symbol's states are where an episode places the agent, not where an
+        // option leads: a combination with one keeps every share the precondition accepts,
+        // so that a start where little else can begin (the foot of a ladder, on a floor the
+        // start spreads over) still has the options that can.
+        let floor = if combo.iter().any(|&s| {
+            symbols.symbols[s]
+                .origins
+                .iter()
+                .all(|o| matches!(o, super::symbol::Origin::Start))
+        }) {
+            0.0
+        } else {
+            params.threshold
+        };
+        if prob > floor {
             ops.push(build(
                 p,
                 part,
@@ -643,6 +659,7 @@ mod tests {
             cv_score: 1.0,
             c: 1.0,
             gamma,
+            bounds: Vec::new(),
         }
     }
 
@@ -759,6 +776,85 @@ mod tests {
         assert!(op.outcomes[1].add.is_empty() && op.outcomes[1].delete.is_empty());
     }
 
+    /// A start spread over a floor (one symbol, 20 states from 0.0 to 0.95) and an option
+    /// that starts only at the foot of a ladder (|x − 0.5| < 0.03): 1 in 20 of the symbol's
+    /// states, below the threshold. As the episodes' start, the combination is still an
+    /// operator (an episode may begin there, and nothing else may start); as an effect's
+    /// symbol, it is not.
+    #[test]
+    fn a_start_keeps_the_options_that_start_from_a_small_share_of_it() {
+        let factors = vec![Factor {
+            variables: vec![0],
+            changed_by: vec![(0, 0)],
+        }];
+        let floor = Density {
+            variables: vec![0],
+            points: (0..20).map(|k| 0.05 * f64::from(k)).collect(),
+            bandwidth: 0.01,
+        };
+        let symbols = |origin: Origin| Symbols {
+            symbols: vec![
+                Symbol {
+                    factor: 0,
+                    density: floor.clone(),
+                    origins: vec![origin],
+                },
+                Symbol {
+                    factor: 0,
+                    density: point(0, 0.0),
+                    origins: vec![Origin::Effect {
+                        partition: 0,
+                        outcome: 0,
+                    }],
+                },
+            ],
+            effects: vec![vec![vec![1]]],
+            start: vec![0],
+            by_factor: vec![vec![0, 1]],
+        };
+        let tr = |x: f64| transition(vec![x], vec![0.0], -1.0);
+        let exp = experience(&["x"], "(up, {})", vec![tr(0.5), tr(0.501), tr(0.499)]);
+        let part = Partition {
+            option: 0,
+            index: 0,
+            outcomes: vec![Outcome {
+                mask: vec![0],
+                transitions: vec![0, 1, 2],
+                probability: 1.0,
+            }],
+        };
+        let pre = rbf(vec![0], vec![0.5], 2000.0, 0.5, -30.0);
+        let params = OperatorParams::default();
+        let start = run(
+            &part,
+            &pre,
+            &exp,
+            &factors,
+            &symbols(Origin::Start),
+            &params,
+            &Vec::new,
+        );
+        let from_start: Vec<&Operator> =
+            start.iter().filter(|o| o.precondition == vec![0]).collect();
+        assert_eq!(from_start.len(), 1);
+        let share = from_start[0].applicability;
+        assert!(share > 0.0 && share < params.threshold, "{share}");
+        let effect = Origin::Effect {
+            partition: 0,
+            outcome: 0,
+        };
+        let landed = run(
+            &part,
+            &pre,
+            &exp,
+            &factors,
+            &symbols(effect),
+            &params,
+            &Vec::new,
+        );
+        assert!(landed.iter().all(|o| o.precondition != vec![0]));
+    }
+
     /// Two factors, x and y, each with symbols at 0.2 and 0.8; the partition was seen to start
     /// at (0.2, 0.2) and (0.8, 0.8) only, and its classifier says yes everywhere. The two
     /// combinations no start state shows, (0.2, 0.8) and (0.8, 0.2), are no operators: each
@@ -791,6 +887,7 @@ mod tests {
             cv_score: 1.0,
             c: 0.0,
             gamma: 0.0,
+            bounds: Vec::new(),
         };
         let ops = run(
             &part,

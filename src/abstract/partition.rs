@@ -37,6 +37,9 @@
 //! in many dimensions, whose nearest-neighbour radius is wide because of variables that do
 //! not matter, from swallowing a set that lies elsewhere on one variable: the vault's
 //! treasure, taken on floor 9, was an outcome of the lever pulled on floor 7.
+//! A cluster whose end states fall, along a changed variable, into stretches where different
+//! options can start next is cut there ([`split_where_next_differs`]): two subgoals a step
+//! apart (a ladder's edge and a lever's reach, 3 px apart), which DBSCAN joins.
 //! Transitions that change nothing are clustered by start state; such a cluster merged into a
 //! partition is its no-change outcome, and one left alone is an inert partition
 //! ([`Partitioning::inert`]): no operator, but its start states are negatives.
@@ -451,11 +454,13 @@ pub fn partition(exp: &Experience, params: &PartitionParams, rng: &mut Rng) -> P
                 .map(|&v| params.unlike_noise * range[v])
                 .fold(f64::INFINITY, f64::min);
             let eps = effect_eps(&refs, mask.len(), cap, params);
-            for transitions in cluster_members(&members, &refs, mask.len(), eps, params, no) {
-                clusters.push(Cluster {
-                    mask: mask.clone(),
-                    transitions,
-                });
+            for cluster in cluster_members(&members, &refs, mask.len(), eps, params, no) {
+                for transitions in split_where_next_differs(exp, &mask, cluster, params) {
+                    clusters.push(Cluster {
+                        mask: mask.clone(),
+                        transitions,
+                    });
+                }
             }
         }
         // Merge clusters whose start states overlap (union–find).
@@ -712,6 +717,93 @@ fn erfc(x: f64) -> f64 {
     } else {
         2.0 - r
     }
+}
+
+/// Splits an effect cluster where its end states fall into stretches of one changed
+/// variable on which different options can start next: two subgoals that DBSCAN joined
+/// because they lie a step apart. `go_left` stops at a ladder's edge on one floor and at the
+/// edge of a lever's reach on the floor below, 636–639 px and 632–635 px: one cluster of
+/// 632–639 px, whose symbol said "the lever is within reach" of states 3 px beyond it, where
+/// the agent lands from the ladder and cannot pull (random world 2004). A cut is a threshold
+/// between two neighbouring values of a masked variable with no set of startable options
+/// (`next_can_start`) on both sides and [`PartitionParams::split_min_side`] transitions on
+/// each; of several, the most even; each side is split again. End states whose startable
+/// options do not line up with the changed variable (a floor's row decides them, and each
+/// row's end states lie over the same stretch) are not cut.
+fn split_where_next_differs(
+    exp: &Experience,
+    mask: &[usize],
+    cluster: Vec<usize>,
+    params: &PartitionParams,
+) -> Vec<Vec<usize>> {
+    let min_side = params.split_min_side.max(1);
+    let mut done = Vec::new();
+    let mut todo = vec![cluster];
+    while let Some(set) = todo.pop() {
+        let n = set.len();
+        let mut best: Option<(usize, usize, usize)> = None; // (imbalance, variable, cut)
+        if n >= 2 * min_side {
+            for (k, &v) in mask.iter().enumerate() {
+                let mut order = set.clone();
+                order.sort_by(|&a, &b| {
+                    exp.transitions[a].next_state[v].total_cmp(&exp.transitions[b].next_state[v])
+                });
+                // Each end state's set of startable options, as a dense id.
+                let mut ids: std::collections::HashMap<u64, usize> = Default::default();
+                let sig: Vec<usize> = order
+                    .iter()
+                    .map(|&t| {
+                        let next = ids.len();
+                        *ids.entry(exp.transitions[t].next_can_start).or_insert(next)
+                    })
+                    .collect();
+                let mut right = vec![0usize; ids.len()];
+                for &g in &sig {
+                    right[g] += 1;
+                }
+                let mut left = vec![0usize; ids.len()];
+                // Sets with members on both sides.
+                let mut shared = 0usize;
+                for i in 0..n - 1 {
+                    let g = sig[i];
+                    left[g] += 1;
+                    right[g] -= 1;
+                    if left[g] == 1 && right[g] > 0 {
+                        shared += 1;
+                    }
+                    if right[g] == 0 && left[g] > 1 {
+                        shared -= 1;
+                    }
+                    let here = exp.transitions[order[i]].next_state[v];
+                    let next = exp.transitions[order[i + 1]].next_state[v];
+                    let side = (i + 1).min(n - i - 1);
+                    if shared == 0 && here < next && side >= min_side {
+                        let imbalance = n - 2 * side;
+                        if best.is_none_or(|(b, _, _)| imbalance < b) {
+                            best = Some((imbalance, k, i + 1));
+                        }
+                    }
+                }
+            }
+        }
+        match best {
+            Some((_, k, cut)) => {
+                let v = mask[k];
+                let mut order = set;
+                order.sort_by(|&a, &b| {
+                    exp.transitions[a].next_state[v].total_cmp(&exp.transitions[b].next_state[v])
+                });
+                let mut hi = order.split_off(cut);
+                order.sort_unstable();
+                hi.sort_unstable();
+                todo.push(hi);
+                todo.push(order);
+            }
+            None => done.push(set),
+        }
+    }
+    done.sort_by_key(|s| s[0]);
+    done
 }
 
 /// DBSCAN on `rows` (one per member): the members of each cluster; noise goes to `noise`.
@@ -1426,6 +1518,68 @@ pub(crate) mod tests {
         assert!(!part.explains(&exp, 3, &radius));
         let groups = part.unexplained_noise(&exp, &[2, 3, 4, 5], &radius);
         assert_eq!(groups, vec![vec![3, 4], vec![5]]);
+    }
+
+    /// Random world 2004, reduced: `go_left` stops at a ladder's edge on the top row
+    /// (636–639 px, where `go_down` can start next) and at a lever's reach on the row below
+    /// (632–635 px, where `interact` can): one DBSCAN cluster on x, two subgoals. With the
+    /// options startable next recorded, the cluster is cut at 635.5 px; where they do not
+    /// line up with x (both rows' ends over the same stretch), it stays whole.
+    #[test]
+    fn an_effect_cluster_is_cut_where_what_can_start_next_changes() {
+        let px = |x: f64| x / 768.0;
+        let run = |row: f64, end: f64, can: u64| {
+            let mut t = transition(vec![px(660.0), row], vec![px(end), row], -1.0);
+            t.next_can_start = can;
+            t
+        };
+        let mut apart = Vec::new();
+        let mut mixed = Vec::new();
+        for k in 0..40 {
+            let step = f64::from(k % 4);
+            apart.push(run(0.0, 636.0 + step, 0b01));
+            apart.push(run(0.2, 632.0 + step, 0b10));
+            mixed.push(run(0.0, 632.0 + 2.0 * step, 0b01));
+            mixed.push(run(0.2, 632.0 + 2.0 * step + 1.0, 0b10));
+        }
+        let params = PartitionParams::default();
+        let sides = |exp: &Experience| -> Vec<(f64, f64)> {
+            let p = partition(exp, &params, &mut rng::seeded(2));
+            p.partitions
+                .iter()
+                .map(|q| {
+                    let ends: Vec<f64> = q
+                        .transitions()
+                        .iter()
+                        .map(|&t| exp.transitions[t].next_state[0] * 768.0)
+                        .collect();
+                    let lo = ends.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = ends.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    (lo.round(), hi.round())
+                })
+                .collect()
+        };
+        let exp = experience(&["x", "y"], "(go_left, {})", apart.clone());
+        let mut got = sides(&exp);
+        got.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_eq!(got, vec![(632.0, 635.0), (636.0, 639.0)]);
+        // The same runs with nothing recorded about what can start next: one partition.
+        let blind: Vec<Transition> = apart
+            .into_iter()
+            .map(|mut t| {
+                t.next_can_start = 0;
+                t
+            })
+            .collect();
+        assert_eq!(
+            sides(&experience(&["x", "y"], "(go_left, {})", blind)).len(),
+            1
+        );
+        // The rows' ends interleaved on x: nothing to cut at.
+        assert_eq!(
+            sides(&experience(&["x", "y"], "(go_left, {})", mixed)).len(),
+            1
+        );
     }
 
     /// A gold put in the bag: four runs, each ending bit for bit in the same place, among

@@ -40,6 +40,9 @@
 //!   the solver asks for them ([`svm::LazyKernel`]); the selection's fits stop at a KKT
 //!   violation of 1e-2 (the final fit at libsvm's 1e-3).
 //! - Negatives in groups that weigh the same, and a consistency check ([`consistent`]).
+//! - **Bounds** ([`Precondition::bounds`], [`edge_bounds`]) where the data draw a boundary a
+//!   step wide and the kernel, wide enough for the rest of the map, cannot: a lever's reach
+//!   ends 3 px from the foot of a ladder.
 
 use super::partition::{join, root};
 use super::svm::{self, KernelRows, Platt, Svm, SvmParams};
@@ -85,6 +88,10 @@ pub struct ClassifierParams {
     pub separate: f64,
     /// Points a region of conflicts needs (at least two of each label) to count.
     pub min_conflict_points: usize,
+    /// The chance below which a region's positives lying together on a variable, with few of
+    /// its negatives among them, is not taken for luck ([`span_chance`]); shared among the
+    /// candidate variables.
+    pub span_level: f64,
 }
 
 impl Default for ClassifierParams {
@@ -106,6 +113,7 @@ impl Default for ClassifierParams {
             coincide: 0.02,
             separate: 0.25,
             min_conflict_points: 6,
+            span_level: 1e-3,
         }
     }
 }
@@ -141,6 +149,9 @@ pub struct Precondition {
     pub c: f64,
     /// RBF width γ of the chosen model (0 for a constant).
     pub gamma: f64,
+    /// Bounds the state must also lie within: `(variable, low, high)`, a boundary the
+    /// data draw sharper than the kernel can ([`consistent`]).
+    pub bounds: Vec<(usize, f64, f64)>,
 }
 
 /// How a precondition maps a state to a probability.
@@ -160,6 +171,9 @@ pub enum Classifier {
 impl Precondition {
     /// P(can start | state): the SVM's decision through its Platt sigmoid.
     pub fn probability(&self, state: &[f64]) -> f64 {
+        if !self.within(state) {
+            return 0.0;
+        }
         match &self.model {
             Classifier::Constant(p) => *p,
             Classifier::Svm { svm, platt } => platt.probability(self.decision(svm, state)),
@@ -172,10 +186,20 @@ impl Precondition {
     /// counts, does: for a partition of 16 runs among 28,000 negatives it stays below 0.5
     /// even where every decision is positive (the twin vaults' treasure pickups, seed 3).
     pub fn accepts(&self, state: &[f64]) -> bool {
+        if !self.within(state) {
+            return false;
+        }
         match &self.model {
             Classifier::Constant(p) => *p >= 0.5,
             Classifier::Svm { svm, .. } => self.decision(svm, state) >= 0.0,
         }
+    }
+
+    /// Whether `state` lies within [`Precondition::bounds`].
+    pub fn within(&self, state: &[f64]) -> bool {
+        self.bounds
+            .iter()
+            .all(|&(v, lo, hi)| lo <= state[v] && state[v] <= hi)
     }
 
     fn decision(&self, svm: &Svm, state: &[f64]) -> f64 {
@@ -815,6 +839,7 @@ pub fn learn_grouped(
         cv_score: 1.0,
         c: 0.0,
         gamma: 0.0,
+        bounds: Vec::new(),
     };
     if pos.is_empty() {
         return constant(0.0);
@@ -956,13 +981,99 @@ pub fn learn_grouped(
     let (cv_score, dec, svm) = fin.cv_and_fit(&kept, c, m);
     let platt = Platt::fit(&dec, &fin.labels);
     let gamma = fin.gamma(&kept, m);
-    Precondition {
+    let mut pre = Precondition {
         variables: kept,
         model: Classifier::Svm { svm, platt },
         cv_score,
         c,
         gamma,
+        bounds: Vec::new(),
+    };
+    pre.bounds = edge_bounds(&pre, &groups, neg[0], params);
+    pre
+}
+
+/// Bounds where the data draw a boundary sharper than the kernel: on each kept variable,
+/// the nearest state where the option cannot start (`cannot`, the first group of
+/// negatives) beyond all the positives (above the highest, below the lowest) among those
+/// that coincide with a positive on every other kept variable
+/// ([`ClassifierParams::coincide`]) and lie within the positives' range there, so that `v`
+/// alone sets them apart (the agent's start two pixels up, where it stands in a ladder and
+/// cannot walk, lies beyond the walks' starts on its column and on its height: neither is
+/// the cause alone); when the machine accepts that state, the bound lies half-way between
+/// it and the outermost positive. Only there: beyond a boundary with
+/// another partition of the option, the option still runs (to the other effect), and a
+/// bound there would give the operator a failure outcome the world does not have. A lever pulled at the edge of its
+/// reach, 632–635 px, and the states 636 px and on, where it cannot be (random world 2004):
+/// a kernel wide enough for the rest of the map (γ sets it some 150 px wide there)
+/// accepts them, and the plan that pulls from the foot of a ladder 3 px beyond the reach
+/// fails in every run. A bound never refuses a positive; a negative the machine refuses
+/// already gives none.
+fn edge_bounds(
+    pre: &Precondition,
+    groups: &[&[&[f64]]],
+    cannot: &[&[f64]],
+    params: &ClassifierParams,
+) -> Vec<(usize, f64, f64)> {
+    let pos = groups[0];
+    let Some(first) = pos.first() else {
+        return Vec::new();
+    };
+    let dim = first.len();
+    let (mut lo, mut hi) = (vec![f64::INFINITY; dim], vec![f64::NEG_INFINITY; dim]);
+    for x in groups.iter().flat_map(|g| g.iter()) {
+        for v in 0..dim {
+            lo[v] = lo[v].min(x[v]);
+            hi[v] = hi[v].max(x[v]);
+        }
     }
+    let tol: Vec<f64> = (0..dim)
+        .map(|v| (hi[v] - lo[v]).max(0.0) * params.coincide)
+        .collect();
+    let mut bounds = Vec::new();
+    // The positives' range on each variable.
+    let (mut plo, mut phi) = (vec![f64::INFINITY; dim], vec![f64::NEG_INFINITY; dim]);
+    for x in pos {
+        for v in 0..dim {
+            plo[v] = plo[v].min(x[v]);
+            phi[v] = phi[v].max(x[v]);
+        }
+    }
+    for &v in &pre.variables {
+        let others: Vec<usize> = pre.variables.iter().copied().filter(|&u| u != v).collect();
+        let near =
+            (!others.is_empty()).then(|| Coincide::new(pos, &others, &tol, scan_key(pos, &others)));
+        let coincides = |x: &[f64]| {
+            others.iter().all(|&u| plo[u] <= x[u] && x[u] <= phi[u])
+                && near.as_ref().is_none_or(|n| n.any(x))
+        };
+        let (plo, phi) = (plo[v], phi[v]);
+        // The negatives beyond the positives on each side, nearest first.
+        let mut below: Vec<&[f64]> = Vec::new();
+        let mut above: Vec<&[f64]> = Vec::new();
+        for &x in cannot {
+            if x[v] < plo {
+                below.push(x);
+            } else if x[v] > phi {
+                above.push(x);
+            }
+        }
+        below.sort_by(|a, b| b[v].total_cmp(&a[v]));
+        above.sort_by(|a, b| a[v].total_cmp(&b[v]));
+        let edge = |side: &[&[f64]], end: f64| -> f64 {
+            match side.iter().find(|x| coincides(x)) {
+                Some(x) if pre.accepts(x) => (x[v] + end) / 2.0,
+                _ => f64::NAN,
+            }
+        };
+        let (l, h) = (edge(&below, plo), edge(&above, phi));
+        if !l.is_nan() || !h.is_nan() {
+            let l = if l.is_nan() { f64::NEG_INFINITY } else { l };
+            let h = if h.is_nan() { f64::INFINITY } else { h };
+            bounds.push((v, l, h));
+        }
+    }
+    bounds
 }
 
 /// Adds to `kept` the variables that the data show to matter where the cross-validation
@@ -985,6 +1096,13 @@ pub fn learn_grouped(
 /// regions and candidate variables a spurious one can come in (a boundary that wanders in two
 /// continuous kept variables makes many small regions). It costs operators rather than
 /// correctness: the classifier is fitted on it and learns to ignore it where it does not matter.
+///
+/// A region's labels can also meet at a boundary rather than a gap: a lever pulled at the
+/// edge of its reach, 632–635 px, and the states 636 px and on where it cannot be (random
+/// world 2004). A variable counts for such a region when its positives lie packed in a
+/// stretch of it that holds few of the region's negatives, which an unrelated variable does
+/// with a chance ([`span_chance`]) below [`ClassifierParams::span_level`] shared over the
+/// candidate variables.
 fn consistent(
     groups: &[&[&[f64]]],
     mut kept: Vec<usize>,
@@ -1092,6 +1210,10 @@ fn consistent(
             pairs.entry(root(&mut parent, i)).or_default().push((i, j));
         }
         let mut best: Option<(usize, usize)> = None;
+        let free = (0..dim)
+            .filter(|v| !kept.contains(v) && range[*v] > 0.0)
+            .count();
+        let level = params.span_level / free.max(1) as f64;
         for v in (0..dim).filter(|v| !kept.contains(v) && range[*v] > 0.0) {
             let gap = range[v] * params.separate;
             let mut split = 0;
@@ -1114,6 +1236,10 @@ fn consistent(
                 let lo = |xs: &[f64]| xs.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = |xs: &[f64]| xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 if hi(&p) + gap < lo(&n) || hi(&n) + gap < lo(&p) {
+                    split += members.len();
+                    continue;
+                }
+                if span_chance(&p, &n) < level {
                     split += members.len();
                     continue;
                 }
@@ -1164,6 +1290,33 @@ fn consistent(
             None => return kept,
         }
     }
+}
+
+/// The chance that `inside.len()` points placed at random among `others` (all of them
+/// exchangeable, as for a variable unrelated to which is which) span a stretch holding at
+/// most as many of `others` as the real `inside` do (a tie with an end of the span counts
+/// as inside, which can only raise the chance). Of the C(N, p) ways to place p points among
+/// N ranks, (N − l + 1)·C(l − 2, p − 2) span exactly l ranks; the span holds k others when
+/// l = p + k.
+fn span_chance(inside: &[f64], others: &[f64]) -> f64 {
+    let (p, q) = (inside.len(), others.len());
+    if p < 2 || q == 0 {
+        return 1.0;
+    }
+    let lo = inside.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = inside.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let k = others.iter().filter(|&&x| lo <= x && x <= hi).count();
+    let n = p + q;
+    let mut ln_fact = vec![0.0f64; n + 1];
+    for i in 1..=n {
+        ln_fact[i] = ln_fact[i - 1] + (i as f64).ln();
+    }
+    let ln_choose = |a: usize, b: usize| ln_fact[a] - ln_fact[b] - ln_fact[a - b];
+    let total = ln_choose(n, p);
+    let chance: f64 = (p..=p + k)
+        .map(|l| (((n - l + 1) as f64).ln() + ln_choose(l - 2, p - 2) - total).exp())
+        .sum();
+    chance.min(1.0)
 }
 
 /// The kept variable to sort the points on for the window scans of [`consistent`]: the one
@@ -1424,6 +1577,64 @@ mod tests {
         // Without the four, nothing conflicts.
         let kept = consistent(&groups[..2], vec![0, 1], &params, &mut rng::seeded(2));
         assert_eq!(kept, vec![0, 1]);
+    }
+
+    /// Random world 2004's pull of a lever, reduced: eight pulls at the edge of its reach
+    /// (x = 632–635 px of 768, row y = 0.2), the states where it cannot be pulled everywhere
+    /// else, among them those just beyond the reach on the same row (636–707 px) and, many
+    /// more, the other rows. With the pulls' place alone (y) kept, the region of the row's
+    /// states holds the positives packed at one end of x: x comes back, bounded half-way
+    /// between the last pull and the first state beyond it, where no kernel wide enough for
+    /// the rest of the map draws the line.
+    #[test]
+    fn positives_packed_at_a_boundary_bring_their_variable_back_with_a_bound() {
+        let px = |x: f64| x / 768.0;
+        let mut r = rng::seeded(3);
+        let pos: Vec<Vec<f64>> = (0..8)
+            .map(|k| vec![px(632.0 + f64::from(k % 4)), 0.2 + 0.001 * f64::from(k % 3)])
+            .collect();
+        let mut cannot: Vec<Vec<f64>> = (0..200)
+            .map(|k| {
+                vec![
+                    px(636.0 + f64::from(k % 72)),
+                    0.2 + 0.001 * f64::from(k % 3),
+                ]
+            })
+            .collect();
+        for _ in 0..20_000 {
+            let y = [0.0, 0.4, 0.6, 0.8][rng::below(&mut r, 4) as usize];
+            cannot.push(vec![rng::unit(&mut r), y]);
+        }
+        let p: Vec<&[f64]> = pos.iter().map(|v| v.as_slice()).collect();
+        let c: Vec<&[f64]> = cannot.iter().map(|v| v.as_slice()).collect();
+        let groups: Vec<&[&[f64]]> = vec![&p, &c];
+        let params = ClassifierParams::default();
+        let kept = consistent(&groups, vec![1], &params, &mut rng::seeded(1));
+        assert_eq!(kept, vec![0, 1]);
+        // Without the rule, the region says nothing: its labels touch, no gap between them.
+        let blind = ClassifierParams {
+            span_level: 0.0,
+            ..ClassifierParams::default()
+        };
+        let kept = consistent(&groups, vec![1], &blind, &mut rng::seeded(1));
+        assert_eq!(kept, vec![1]);
+        // The whole learner: the pulls' states accepted, the states a pixel on refused.
+        let pre = learn(&p, &c, &params, &mut rng::seeded(4));
+        assert_eq!(pre.variables, vec![0, 1]);
+        let (v, lo, hi) = pre.bounds[0];
+        assert_eq!(pre.bounds.len(), 1);
+        assert!(v == 0 && lo == f64::NEG_INFINITY && (hi - px(635.5)).abs() < 1e-12);
+        let kernel_only = Precondition {
+            bounds: Vec::new(),
+            ..pre.clone()
+        };
+        assert!(kernel_only.accepts(&[px(636.0), 0.2]));
+        for x in [632.0, 633.0, 634.0, 635.0] {
+            assert!(pre.accepts(&[px(x), 0.2]), "{x}");
+        }
+        for x in [636.0, 637.0, 639.0, 660.0] {
+            assert!(!pre.accepts(&[px(x), 0.2]), "{x}");
+        }
     }
 
     /// Positives left of 0.5, negatives right of it, with noisy positions: many pairs coincide

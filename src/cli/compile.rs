@@ -306,6 +306,11 @@ fn partitions_json(c: &Compiled) -> Value {
                         "cv_balanced_accuracy": pre.cv_score,
                         "c": pre.c,
                         "gamma": pre.gamma,
+                        "bounds": pre.bounds.iter().map(|&(v, lo, hi)| json!({
+                            "variable": var(&v),
+                            "low": lo.is_finite().then_some(lo),
+                            "high": hi.is_finite().then_some(hi),
+                        })).collect::<Vec<_>>(),
                     },
                 })
             })
