@@ -1048,25 +1048,26 @@ fn edge_bounds(
                 && near.as_ref().is_none_or(|n| n.any(x))
         };
         let (plo, phi) = (plo[v], phi[v]);
-        // The negatives beyond the positives on each side, nearest first.
-        let mut below: Vec<&[f64]> = Vec::new();
-        let mut above: Vec<&[f64]> = Vec::new();
+        // The nearest coinciding states beyond the positives on each side (of equal
+        // values, the first).
+        let (mut below, mut above): (Option<&[f64]>, Option<&[f64]>) = (None, None);
         for &x in cannot {
-            if x[v] < plo {
-                below.push(x);
-            } else if x[v] > phi {
-                above.push(x);
+            let xv = x[v];
+            if xv < plo {
+                if below.is_none_or(|b| xv > b[v]) && coincides(x) {
+                    below = Some(x);
+                }
+            } else if xv > phi && above.is_none_or(|a| xv < a[v]) && coincides(x) {
+                above = Some(x);
             }
         }
-        below.sort_by(|a, b| b[v].total_cmp(&a[v]));
-        above.sort_by(|a, b| a[v].total_cmp(&b[v]));
-        let edge = |side: &[&[f64]], end: f64| -> f64 {
-            match side.iter().find(|x| coincides(x)) {
+        let edge = |side: Option<&[f64]>, end: f64| -> f64 {
+            match side {
                 Some(x) if pre.accepts(x) => (x[v] + end) / 2.0,
                 _ => f64::NAN,
             }
         };
-        let (l, h) = (edge(&below, plo), edge(&above, phi));
+        let (l, h) = (edge(below, plo), edge(above, phi));
         if !l.is_nan() || !h.is_nan() {
             let l = if l.is_nan() { f64::NEG_INFINITY } else { l };
             let h = if h.is_nan() { f64::INFINITY } else { h };
@@ -1157,6 +1158,11 @@ fn consistent(
     };
     let pos: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] == 0).collect();
     let neg: Vec<usize> = (0..pts.len()).filter(|&i| grp[i] != 0).collect();
+    // ln(i!) for the span test's counts (a region holds at most every point).
+    let mut ln_fact = vec![0.0f64; pts.len() + 1];
+    for i in 1..ln_fact.len() {
+        ln_fact[i] = ln_fact[i - 1] + (i as f64).ln();
+    }
     loop {
         // Positives sorted on one kept variable; each negative scans its window.
         let key = {
@@ -1239,7 +1245,7 @@ fn consistent(
                     split += members.len();
                     continue;
                 }
-                if span_chance(&p, &n) < level {
+                if span_chance(&p, &n, &ln_fact) < level {
                     split += members.len();
                     continue;
                 }
@@ -1298,19 +1304,16 @@ fn consistent(
 /// as inside, which can only raise the chance). Of the C(N, p) ways to place p points among
 /// N ranks, (N − l + 1)·C(l − 2, p − 2) span exactly l ranks; the span holds k others when
 /// l = p + k.
-fn span_chance(inside: &[f64], others: &[f64]) -> f64 {
+/// `ln_fact[i]` is ln(i!), for i up to the points' count at least.
+fn span_chance(inside: &[f64], others: &[f64], ln_fact: &[f64]) -> f64 {
     let (p, q) = (inside.len(), others.len());
-    if p < 2 || q == 0 {
+    if p < 2 || q == 0 || ln_fact.len() <= p + q {
         return 1.0;
     }
     let lo = inside.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = inside.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let k = others.iter().filter(|&&x| lo <= x && x <= hi).count();
     let n = p + q;
-    let mut ln_fact = vec![0.0f64; n + 1];
-    for i in 1..=n {
-        ln_fact[i] = ln_fact[i - 1] + (i as f64).ln();
-    }
     let ln_choose = |a: usize, b: usize| ln_fact[a] - ln_fact[b] - ln_fact[a - b];
     let total = ln_choose(n, p);
     let chance: f64 = (p..=p + k)
