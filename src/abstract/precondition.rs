@@ -150,7 +150,7 @@ pub struct Precondition {
     /// RBF width γ of the chosen model (0 for a constant).
     pub gamma: f64,
     /// Bounds the state must also lie within: `(variable, low, high)`, a boundary the
-    /// data draw sharper than the kernel can ([`consistent`]).
+    /// data draw sharper than the kernel can ([`edge_bounds`]).
     pub bounds: Vec<(usize, f64, f64)>,
 }
 
@@ -989,26 +989,27 @@ pub fn learn_grouped(
         gamma,
         bounds: Vec::new(),
     };
-    pre.bounds = edge_bounds(&pre, &groups, neg[0], params);
+    pre.bounds = edge_bounds(&pre, &groups, neg.first().copied().unwrap_or(&[]), params);
     pre
 }
 
-/// Bounds where the data draw a boundary sharper than the kernel: on each kept variable,
-/// the nearest state where the option cannot start (`cannot`, the first group of
-/// negatives) beyond all the positives (above the highest, below the lowest) among those
+/// Bounds where the data draw a boundary sharper than the kernel: on each kept variable
+/// `v`, the nearest state where the option cannot start (`cannot`, the first group of
+/// negatives) beyond all the positives (above the highest, below the lowest), among those
 /// that coincide with a positive on every other kept variable
 /// ([`ClassifierParams::coincide`]) and lie within the positives' range there, so that `v`
-/// alone sets them apart (the agent's start two pixels up, where it stands in a ladder and
-/// cannot walk, lies beyond the walks' starts on its column and on its height: neither is
-/// the cause alone); when the machine accepts that state, the bound lies half-way between
-/// it and the outermost positive. Only there: beyond a boundary with
-/// another partition of the option, the option still runs (to the other effect), and a
-/// bound there would give the operator a failure outcome the world does not have. A lever pulled at the edge of its
-/// reach, 632–635 px, and the states 636 px and on, where it cannot be (random world 2004):
-/// a kernel wide enough for the rest of the map (γ sets it some 150 px wide there)
-/// accepts them, and the plan that pulls from the foot of a ladder 3 px beyond the reach
-/// fails in every run. A bound never refuses a positive; a negative the machine refuses
-/// already gives none.
+/// alone sets them apart; when the machine accepts that state, the bound lies half-way
+/// between it and the outermost positive. A lever pulled at the edge of its reach,
+/// 632–635 px, and the states from 636 px on, where it cannot be (random world 2004): a
+/// kernel wide enough for the rest of the map (some 150 px there) accepts them, and the
+/// plan that pulls from the foot of a ladder 3 px beyond the reach fails in every run.
+///
+/// The agent's start two pixels up, standing in a ladder where it cannot walk, lies beyond
+/// the walks' starts on its column and on its height at once: neither is the cause alone,
+/// and it gives no bound. Nor do the other partitions' starts: beyond a boundary with one,
+/// the option still runs (to the other effect), and a bound there would give the operator
+/// a failure outcome the world does not have. A bound never refuses a positive; a negative
+/// the machine refuses already gives none.
 fn edge_bounds(
     pre: &Precondition,
     groups: &[&[&[f64]]],
