@@ -808,3 +808,57 @@ fn a_planner_forbidding_an_action_plans_as_one_built_for_the_rewritten_task() {
     }
     assert!(forbidden_seen > 0, "the walk never met the forbidden state");
 }
+
+/// From `s0`: a gamble (0.1 to the goal, else to `s1`, from where `back` returns to `s0`;
+/// each move costs 1) or a sure walk costing 15. Retrying the gamble costs 1.9 / 0.1 = 19 on
+/// average; the all-outcomes determinisation sees it at 1 / 0.1 = 10.
+fn gamble_or_walk() -> Task {
+    let names = ["s0", "s1", "goal"];
+    let actions = vec![
+        act(
+            "gamble",
+            Cond::Atom(0),
+            Effect::Prob(vec![
+                (
+                    0.1,
+                    eff(vec![Effect::Del(0), Effect::Add(2), Effect::Reward(-1.0)]),
+                ),
+                (
+                    0.9,
+                    eff(vec![Effect::Del(0), Effect::Add(1), Effect::Reward(-1.0)]),
+                ),
+            ]),
+        ),
+        act(
+            "back",
+            Cond::Atom(1),
+            eff(vec![Effect::Del(1), Effect::Add(0), Effect::Reward(-1.0)]),
+        ),
+        act(
+            "walk",
+            Cond::Atom(0),
+            eff(vec![Effect::Del(0), Effect::Add(2), Effect::Reward(-15.0)]),
+        ),
+    ];
+    let mut t = task(&names, actions, &[0], Cond::Atom(2));
+    t.metric = Metric::MaximizeReward;
+    t
+}
+
+#[test]
+fn an_unsolved_state_is_searched_before_the_replanner_gambles_there() {
+    let t = gamble_or_walk();
+    let s0 = t.init[0].1.clone();
+    let budget = || plan::Budget::counted(Some(std::time::Duration::from_secs(5)), 1e9);
+    // The replanner alone, in a state no search has labelled: the determinisation's gamble.
+    let mut replanning = plan::Planner::new(&t, &PlannerConfig::default());
+    assert_eq!(replanning.act(&s0, &budget()), Some(0));
+    // Searched there first: the walk, as the converged search (and `solve`) chooses.
+    let c = PlannerConfig {
+        search_unsolved: true,
+        ..PlannerConfig::default()
+    };
+    let mut searching = plan::Planner::new(&t, &c);
+    assert_eq!(searching.act(&s0, &budget()), Some(2));
+    assert_eq!(plan::solve(&t, &c).plan, vec![2]);
+}

@@ -87,6 +87,14 @@ pub struct PlannerConfig {
     /// When LRTDP or iLAO* could not solve a state in time, act by determinising and
     /// replanning there instead of following unconverged values.
     pub fallback: bool,
+    /// With `fallback`: in a state the search has not labelled solved, search from it within
+    /// half the budget first, and replan only when that search does not label it solved. Off by
+    /// default; the world's rollouts set it ([`crate::refine::run_in_world`]): their models
+    /// are small (a learned domain's reachable states number in the thousands), and the
+    /// replanner's greedy paths there chase unlikely outcomes (the stock map, seed 19: at a
+    /// lever, a path through the 6 % outcome of a pull that the 83 % one undid, retried until
+    /// the rollout's 200 options ran out, in 5 of 50 rollouts).
+    pub search_unsolved: bool,
     /// With `fallback`: leave a replanned action that leads to a known dead end more likely
     /// than the greedy action does ([`REFUTE_SHARE`]) for the greedy action. Off by default
     /// (`tsc plan --avoid-dead-ends` sets it): it saves the rounds from the triangle
@@ -120,6 +128,7 @@ impl Default for PlannerConfig {
             estimate_rounds: 1000,
             estimate_turns: 1000,
             fallback: true,
+            search_unsolved: false,
             avoid_dead_ends: false,
             probability_first: Some(1e6),
             work_rate: None,
@@ -526,15 +535,25 @@ impl<'t> Planner<'t> {
     }
 
     /// The action in `s`: the greedy one where the search labelled `s` solved; elsewhere
-    /// that of determinise-and-replan (with `fallback`), or the greedy one after searching
-    /// from `s` within `budget`. None at a goal or a dead end.
+    /// that of determinise-and-replan (with `fallback`; with `search_unsolved` too, only where
+    /// a search from `s` within `budget` does not label it solved), or the greedy one after
+    /// searching from `s` within `budget`. None at a goal or a dead end.
     pub fn act(&mut self, s: &State, budget: &Budget) -> Option<usize> {
         if self.config.algorithm == Algorithm::Replan {
             return self.replan_act(s, budget);
         }
         let id = self.space.node(&self.model, s);
         if !self.space.nodes[id as usize].solved {
-            if self.config.fallback && !self.space.nodes[id as usize].terminal() {
+            // Half the budget for the search, so that the replanner has the rest.
+            let solved_here = self.config.fallback
+                && self.config.search_unsolved
+                && self.search(
+                    &[(1.0, s.clone())],
+                    &budget.remaining().map_or(*budget, |r| budget.slice(r / 2)),
+                );
+            if solved_here {
+                // The greedy action below, on values the search converged.
+            } else if self.config.fallback && !self.space.nodes[id as usize].terminal() {
                 if let Some(a) = self.replan_act(s, budget) {
                     return Some(if self.config.avoid_dead_ends {
                         self.unless_refuted(id, a)

@@ -283,6 +283,7 @@ pub fn run_in_world<E: Env>(
         seed: cfg.seed,
         time_limit: Some(Duration::from_secs_f64(cfg.time_limit.max(0.0))),
         work_rate: Some(WORK_PER_SECOND),
+        search_unsolved: true,
         ..PlannerConfig::default()
     };
     // The whole run's budget: the first search's own is the same, and what it leaves pays
