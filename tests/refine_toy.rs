@@ -39,11 +39,13 @@ fn each_place_gets_the_surprising_option_again_then_a_walk() {
         Surprise {
             state: at_lever.clone(),
             option: 2,
+            first: true,
         },
         // The same place twice counts once.
         Surprise {
             state: at_lever.clone(),
             option: 2,
+            first: false,
         },
     ];
     let cfg = RefineConfig {
@@ -92,6 +94,7 @@ fn an_option_that_cannot_start_there_leaves_only_the_initiation_sample() {
     let surprises = vec![Surprise {
         state: away.clone(),
         option: 2,
+        first: true,
     }];
     let cfg = RefineConfig {
         repeats: 2,
@@ -115,6 +118,7 @@ fn places_are_capped_and_spread_over_the_list() {
                 angle: 0.9,
             },
             option: 1,
+            first: false,
         })
         .collect();
     let cfg = RefineConfig {
@@ -127,4 +131,46 @@ fn places_are_capped_and_spread_over_the_list() {
     let xs: Vec<f64> = ts.iter().map(|t| t.state[0]).collect();
     assert_eq!(xs.len(), 3);
     assert!(xs[0] < xs[1] && xs[1] < xs[2], "{xs:?}");
+}
+
+#[test]
+fn the_places_where_rollouts_first_left_the_model_come_first() {
+    let env = Corridor::new(1.0);
+    // Two rollouts, each leaving the model at x = 3 and x = 8 and then surprised four times
+    // more where it wandered.
+    let surprises: Vec<Surprise<CState>> = (0..10)
+        .map(|x| Surprise {
+            state: CState {
+                x,
+                y: 0,
+                door_open: false,
+                angle: 0.9,
+            },
+            option: 1,
+            first: x % 5 == 3,
+        })
+        .collect();
+    let cfg = RefineConfig {
+        places: 3,
+        repeats: 1,
+        walk: 0,
+        ..RefineConfig::default()
+    };
+    let (ts, _) = collect_at(&env, &options(), &surprises, &cfg, 0, &mut rng::seeded(1));
+    let xs: Vec<f64> = ts.iter().map(|t| t.state[0]).collect();
+    let x = |i: i32| {
+        let mut obs = Vec::new();
+        env.observe(
+            &CState {
+                x: i,
+                y: 0,
+                door_open: false,
+                angle: 0.9,
+            },
+            &mut obs,
+        );
+        obs[0]
+    };
+    // Both first places, then one of the eight others (spread: the first of them).
+    assert_eq!(xs, vec![x(3), x(8), x(0)]);
 }

@@ -55,6 +55,9 @@ pub struct Surprise<S> {
     pub state: S,
     /// The option (index into the compiled options).
     pub option: usize,
+    /// The first surprise of its rollout: where the rollout left the model (what follows
+    /// is often the agent lost in places the plan never meant to visit).
+    pub first: bool,
 }
 
 /// What planning and running a compiled world gave.
@@ -430,6 +433,7 @@ pub fn run_in_world<E: Env>(
                 best.map(|(_, i)| i)
             };
         let surprises = &mut run.surprises;
+        let mut first = true;
         let mut on_step = |step: &Step<E::State>| {
             let cannot = step.ended == crate::discover::Ended::CannotStart;
             count(
@@ -446,7 +450,9 @@ pub fn run_in_world<E: Env>(
                 surprises.push(Surprise {
                     state: step.state_before.clone(),
                     option,
+                    first,
                 });
+                first = false;
             }
             observe(r, step);
         };
@@ -551,11 +557,21 @@ pub struct Round {
     pub compile_s: f64,
 }
 
-/// New experience aimed at `surprises`: from each distinct place (at most `cfg.places`,
-/// evenly spread over the list), the surprising option `cfg.repeats` times, each run followed
-/// by a walk of `cfg.walk` options chosen uniformly among those that can start. Episodes are
-/// numbered from `first_episode`; each place's state is also an initiation sample (where the
-/// model thought an option could start and it could not, that is the evidence).
+/// `k` of `list`'s items spread evenly over it, in order (all of them when it has no more).
+fn spread<T: Copy>(list: Vec<T>, k: usize) -> Vec<T> {
+    let n = list.len();
+    if n <= k {
+        return list;
+    }
+    (0..k).map(|i| list[i * n / k]).collect()
+}
+
+/// New experience aimed at `surprises`: from each distinct place (at most `cfg.places`: the
+/// rollouts' first surprises first, each kind evenly spread over its list), the surprising
+/// option `cfg.repeats` times, each run followed by a walk of `cfg.walk` options chosen
+/// uniformly among those that can start. Episodes are numbered from `first_episode`; each
+/// place's state is also an initiation sample (where the model thought an option could start
+/// and it could not, that is the evidence).
 pub fn collect_at<E: Env>(
     env: &E,
     options: &[Opt],
@@ -564,22 +580,34 @@ pub fn collect_at<E: Env>(
     first_episode: u32,
     rng: &mut Rng,
 ) -> (Vec<Transition>, Vec<InitiationSample>) {
-    // Distinct places, in order of first surprise.
-    let mut places: Vec<&Surprise<E::State>> = Vec::new();
-    for s in surprises {
-        if !places
+    // Distinct places, in order of first surprise: the places where a rollout first left
+    // the model, then the others, each kind spread evenly over its list when there are more
+    // than `cfg.places`. Random world 2004, seed 3: every rollout left the model at one
+    // option run mid-fall, then walked to and fro where it landed, 9 surprises for each
+    // first one; spread over all of them, the 40 places held 4 first ones, whose runs did
+    // not outweigh the experience that misled the precondition.
+    let distinct = |first: bool| {
+        let mut out: Vec<&Surprise<E::State>> = Vec::new();
+        for s in surprises.iter().filter(|s| s.first == first) {
+            if !out
+                .iter()
+                .any(|p| p.option == s.option && p.state == s.state)
+            {
+                out.push(s);
+            }
+        }
+        out
+    };
+    let mut places = distinct(true);
+    let mut later = distinct(false);
+    later.retain(|s| {
+        !places
             .iter()
             .any(|p| p.option == s.option && p.state == s.state)
-        {
-            places.push(s);
-        }
-    }
-    if places.len() > cfg.places && cfg.places > 0 {
-        let n = places.len();
-        places = (0..cfg.places)
-            .map(|i| places[i * n / cfg.places])
-            .collect();
-    }
+    });
+    places = spread(places, cfg.places);
+    let left = cfg.places - places.len();
+    places.extend(spread(later, left));
     let mut transitions = Vec::new();
     let mut initiation = Vec::new();
     let mut obs = Vec::new();
