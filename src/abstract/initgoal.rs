@@ -144,11 +144,26 @@ pub fn goal(
                 .map(|s| s.as_slice()),
         )
         .collect();
+    // Each goal state's symbol on each factor, found once per distinct value of the factor's
+    // variables: goal states repeat their values (a lever's angle stays put between pulls, a
+    // position is a whole pixel), and random world 2004's 20,000 goal states took 11 s
+    // explained one by one, each against every symbol's kernels.
+    let mut seen: Vec<std::collections::HashMap<Vec<u64>, usize>> =
+        vec![Default::default(); factors.len()];
     let mut cands: Vec<Vec<usize>> = goal_states
         .iter()
         .map(|s| {
             (0..factors.len())
-                .map(|f| explain(symbols, factors, f, s))
+                .map(|f| {
+                    let key: Vec<u64> = factors[f]
+                        .variables
+                        .iter()
+                        .map(|&v| s[v].to_bits())
+                        .collect();
+                    *seen[f]
+                        .entry(key)
+                        .or_insert_with(|| explain(symbols, factors, f, s))
+                })
                 .collect()
         })
         .collect();
