@@ -862,3 +862,34 @@ fn an_unsolved_state_is_searched_before_the_replanner_gambles_there() {
     assert_eq!(searching.act(&s0, &budget()), Some(2));
     assert_eq!(plan::solve(&t, &c).plan, vec![2]);
 }
+
+#[test]
+fn a_search_from_an_unsolved_state_that_cannot_converge_is_not_tried_again() {
+    // The million-state task above, blind: no search labels a state solved in the budget.
+    let t = flip_bits(20);
+    let c = PlannerConfig {
+        heuristic: HeuristicKind::Zero,
+        search_unsolved: true,
+        ..PlannerConfig::default()
+    };
+    let mut planner = plan::Planner::new(&t, &c);
+    let whole = plan::Budget::counted(Some(std::time::Duration::from_secs(30)), 1e9);
+    let budget = || whole.slice(std::time::Duration::from_millis(20));
+    let s0 = t.init[0].1.clone();
+    let w0 = plan::work::done();
+    let a = planner.act(&s0, &budget());
+    let w1 = plan::work::done();
+    // The first unsolved state: half of its 2e7 units searched, then the replanner's path.
+    assert!(a.is_some());
+    assert!(w1 - w0 >= 9_000_000, "{}", w1 - w0);
+    // The next one (a bit set, as the path expects): the replanner at once, no second search,
+    // in this planner or one derived from it.
+    let mut s1 = s0.clone();
+    s1.set(a.unwrap_or(0) as u32, true);
+    let mut derived = planner.forbidding(&[]);
+    let w2 = plan::work::done();
+    assert!(derived.act(&s1, &budget()).is_some());
+    assert!(planner.act(&s1, &budget()).is_some());
+    let w3 = plan::work::done();
+    assert!(w3 - w2 < 9_000_000, "{}", w3 - w2);
+}

@@ -88,7 +88,8 @@ pub struct PlannerConfig {
     /// replanning there instead of following unconverged values.
     pub fallback: bool,
     /// With `fallback`: in a state the search has not labelled solved, search from it within
-    /// half the budget first, and replan only when that search does not label it solved. Off by
+    /// half the budget first, and replan only when that search does not label it solved; after
+    /// the first such search that does not, replan at once (the model is too large). Off by
     /// default; the world's rollouts set it ([`crate::refine::run_in_world`]): their models
     /// are small (a learned domain's reachable states number in the thousands), and the
     /// replanner's greedy paths there chase unlikely outcomes (the stock map, seed 19: at a
@@ -425,6 +426,13 @@ pub struct Planner<'t> {
     replanner: Option<replan::Replanner>,
     /// Heuristic values shared with other planners ([`Planner::share_heuristic`]).
     cache: Option<heuristic::Cache>,
+    /// Whether [`PlannerConfig::search_unsolved`] still searches: cleared, for this planner
+    /// and every one derived from it ([`Planner::forbidding`]), the first time such a search
+    /// stops without labelling its state solved. Where the model is too large for a search
+    /// to converge within a replan's budget, each unsolved state would spend the budget's
+    /// half again for nothing: random world 2026 (7,766 operators), seed 1, ran out of
+    /// planning time after 14 of 20 rollouts.
+    search_unsolved: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl<'t> Planner<'t> {
@@ -446,6 +454,9 @@ impl<'t> Planner<'t> {
             config: config.clone(),
             replanner: None,
             cache: None,
+            search_unsolved: std::sync::Arc::new(std::sync::atomic::AtomicBool::new(
+                config.search_unsolved,
+            )),
         }
     }
 
@@ -478,6 +489,7 @@ impl<'t> Planner<'t> {
             config: self.config.clone(),
             replanner,
             cache: self.cache.clone(),
+            search_unsolved: self.search_unsolved.clone(),
         }
     }
 
@@ -545,12 +557,20 @@ impl<'t> Planner<'t> {
         let id = self.space.node(&self.model, s);
         if !self.space.nodes[id as usize].solved {
             // Half the budget for the search, so that the replanner has the rest.
+            let relaxed = std::sync::atomic::Ordering::Relaxed;
             let solved_here = self.config.fallback
-                && self.config.search_unsolved
-                && self.search(
-                    &[(1.0, s.clone())],
-                    &budget.remaining().map_or(*budget, |r| budget.slice(r / 2)),
-                );
+                && self.search_unsolved.load(relaxed)
+                && !self.space.nodes[id as usize].terminal()
+                && {
+                    let solved = self.search(
+                        &[(1.0, s.clone())],
+                        &budget.remaining().map_or(*budget, |r| budget.slice(r / 2)),
+                    );
+                    if !solved {
+                        self.search_unsolved.store(false, relaxed);
+                    }
+                    solved
+                };
             if solved_here {
                 // The greedy action below, on values the search converged.
             } else if self.config.fallback && !self.space.nodes[id as usize].terminal() {
