@@ -106,19 +106,24 @@ fn an_option_that_cannot_start_there_leaves_only_the_initiation_sample() {
     assert!(init.iter().all(|i| i.can_start & 0b100 == 0));
 }
 
-#[test]
-fn places_are_capped_and_spread_over_the_list() {
-    let env = Corridor::new(1.0);
+/// The floor's cell `x`, shut door, lever up.
+fn at(x: i32) -> CState {
+    CState {
+        x,
+        y: 0,
+        door_open: false,
+        angle: 0.9,
+    }
+}
+
+/// Surprises of `go_right` at x = 0..10, `first(x)` saying which were their rollout's first;
+/// the observed x of each place `collect_at` ran from, with 3 places of 1 run and no walk.
+fn collected_from(env: &Corridor, first: impl Fn(i32) -> bool) -> Vec<f64> {
     let surprises: Vec<Surprise<CState>> = (0..10)
         .map(|x| Surprise {
-            state: CState {
-                x,
-                y: 0,
-                door_open: false,
-                angle: 0.9,
-            },
+            state: at(x),
             option: 1,
-            first: false,
+            first: first(x),
         })
         .collect();
     let cfg = RefineConfig {
@@ -127,8 +132,14 @@ fn places_are_capped_and_spread_over_the_list() {
         walk: 0,
         ..RefineConfig::default()
     };
-    let (ts, _) = collect_at(&env, &options(), &surprises, &cfg, 0, &mut rng::seeded(1));
-    let xs: Vec<f64> = ts.iter().map(|t| t.state[0]).collect();
+    let (ts, _) = collect_at(env, &options(), &surprises, &cfg, 0, &mut rng::seeded(1));
+    ts.iter().map(|t| t.state[0]).collect()
+}
+
+#[test]
+fn places_are_capped_and_spread_over_the_list() {
+    let env = Corridor::new(1.0);
+    let xs = collected_from(&env, |_| false);
     assert_eq!(xs.len(), 3);
     assert!(xs[0] < xs[1] && xs[1] < xs[2], "{xs:?}");
 }
@@ -138,37 +149,10 @@ fn the_places_where_rollouts_first_left_the_model_come_first() {
     let env = Corridor::new(1.0);
     // Two rollouts, each leaving the model at x = 3 and x = 8 and then surprised four times
     // more where it wandered.
-    let surprises: Vec<Surprise<CState>> = (0..10)
-        .map(|x| Surprise {
-            state: CState {
-                x,
-                y: 0,
-                door_open: false,
-                angle: 0.9,
-            },
-            option: 1,
-            first: x % 5 == 3,
-        })
-        .collect();
-    let cfg = RefineConfig {
-        places: 3,
-        repeats: 1,
-        walk: 0,
-        ..RefineConfig::default()
-    };
-    let (ts, _) = collect_at(&env, &options(), &surprises, &cfg, 0, &mut rng::seeded(1));
-    let xs: Vec<f64> = ts.iter().map(|t| t.state[0]).collect();
+    let xs = collected_from(&env, |x| x % 5 == 3);
     let x = |i: i32| {
         let mut obs = Vec::new();
-        env.observe(
-            &CState {
-                x: i,
-                y: 0,
-                door_open: false,
-                angle: 0.9,
-            },
-            &mut obs,
-        );
+        env.observe(&at(i), &mut obs);
         obs[0]
     };
     // Both first places, then one of the eight others (spread: the first of them).
