@@ -1040,35 +1040,46 @@ fn edge_bounds(
             phi[v] = phi[v].max(x[v]);
         }
     }
-    for &v in &pre.variables {
-        let others: Vec<usize> = pre.variables.iter().copied().filter(|&u| u != v).collect();
-        let near =
-            (!others.is_empty()).then(|| Coincide::new(pos, &others, &tol, scan_key(pos, &others)));
-        let coincides = |x: &[f64]| {
-            others.iter().all(|&u| plo[u] <= x[u] && x[u] <= phi[u])
-                && near.as_ref().is_none_or(|n| n.any(x))
-        };
-        let (plo, phi) = (plo[v], phi[v]);
-        // The nearest coinciding states beyond the positives on each side (of equal
-        // values, the first).
-        let (mut below, mut above): (Option<&[f64]>, Option<&[f64]>) = (None, None);
-        for &x in cannot {
+    // Per kept variable: the others, and the positives to coincide with on them.
+    let others: Vec<Vec<usize>> = pre
+        .variables
+        .iter()
+        .map(|&v| pre.variables.iter().copied().filter(|&u| u != v).collect())
+        .collect();
+    let near: Vec<Option<Coincide>> = others
+        .iter()
+        .map(|o| (!o.is_empty()).then(|| Coincide::new(pos, o, &tol, scan_key(pos, o))))
+        .collect();
+    let coincides = |s: usize, x: &[f64]| {
+        others[s].iter().all(|&u| plo[u] <= x[u] && x[u] <= phi[u])
+            && near[s].as_ref().is_none_or(|n| n.any(x))
+    };
+    // The nearest coinciding states beyond the positives on each side of each kept variable
+    // (of equal values, the first), in one pass over `cannot` for all of them: the states
+    // are many, and each variable's search reads them in the same order as a pass of its own.
+    let kept = pre.variables.len();
+    let mut below: Vec<Option<&[f64]>> = vec![None; kept];
+    let mut above: Vec<Option<&[f64]>> = vec![None; kept];
+    for &x in cannot {
+        for (s, &v) in pre.variables.iter().enumerate() {
             let xv = x[v];
-            if xv < plo {
-                if below.is_none_or(|b| xv > b[v]) && coincides(x) {
-                    below = Some(x);
+            if xv < plo[v] {
+                if below[s].is_none_or(|b| xv > b[v]) && coincides(s, x) {
+                    below[s] = Some(x);
                 }
-            } else if xv > phi && above.is_none_or(|a| xv < a[v]) && coincides(x) {
-                above = Some(x);
+            } else if xv > phi[v] && above[s].is_none_or(|a| xv < a[v]) && coincides(s, x) {
+                above[s] = Some(x);
             }
         }
+    }
+    for (s, &v) in pre.variables.iter().enumerate() {
         let edge = |side: Option<&[f64]>, end: f64| -> f64 {
             match side {
                 Some(x) if pre.accepts(x) => (x[v] + end) / 2.0,
                 _ => f64::NAN,
             }
         };
-        let (l, h) = (edge(below, plo), edge(above, phi));
+        let (l, h) = (edge(below[s], plo[v]), edge(above[s], phi[v]));
         if !l.is_nan() || !h.is_nan() {
             let l = if l.is_nan() { f64::NEG_INFINITY } else { l };
             let h = if h.is_nan() { f64::INFINITY } else { h };
