@@ -643,7 +643,7 @@ impl Neighbours {
     /// The score over all the variables.
     fn separated(&self) -> f64 {
         let n = self.n;
-        self.score(|a, j| self.full[a * n + j])
+        self.score(|a, i| self.clean(i, &self.full[a * n..(a + 1) * n]))
     }
 
     /// The distances over all the variables, per evaluated positive, per point, taken out
@@ -659,9 +659,14 @@ impl Neighbours {
     fn separated_without(&self, dist: &[f64], v: usize) -> f64 {
         let (n, w) = (self.n, self.width);
         let col = &self.at[v][..n];
-        self.score(|a, j| {
+        // A positive's distances in a row that stays in cache, then read as often as needed.
+        let mut row = vec![0.0; n];
+        self.score(|a, i| {
             let t = &self.tab[a * w..(a + 1) * w];
-            dist[a * n + j] - t[col[j] as usize]
+            for ((r, &x), &u) in row.iter_mut().zip(&dist[a * n..(a + 1) * n]).zip(col) {
+                *r = x - t[u as usize];
+            }
+            self.clean(i, &row)
         })
     }
 
@@ -687,65 +692,71 @@ impl Neighbours {
             .filter(|(_, &u)| u)
             .map(|(c, _)| &c[..n])
             .collect();
-        self.score(|a, j| {
+        let mut row = vec![0.0; n];
+        self.score(|a, i| {
             let t = &self.tab[a * w..(a + 1) * w];
-            let mut d = 0.0;
+            // Each point's sum from 0 in the variables' order, as one sum per point would.
+            row.fill(0.0);
             for col in &cols {
-                d += t[col[j] as usize];
+                for (r, &u) in row.iter_mut().zip(*col) {
+                    *r += t[u as usize];
+                }
             }
-            d
+            self.clean(i, &row)
         })
     }
 
-    /// The score, `dist(a, j)` the distance from the a-th evaluated positive to point j.
-    fn score(&self, dist: impl Fn(usize, usize) -> f64) -> f64 {
+    /// The score: the share of the evaluated positives for which `clean(a, i)` holds (the
+    /// a-th of them, point i).
+    fn score(&self, mut clean: impl FnMut(usize, usize) -> bool) -> f64 {
         if self.from.is_empty() {
             return 1.0;
         }
-        let n = self.n;
-        let nn = self.negatives;
         let mut total = 0.0;
         for (a, &i) in self.from.iter().enumerate() {
-            if n < 2 || self.k == 0 {
+            if self.n < 2 || self.k == 0 {
                 continue;
             }
-            let k = self.k.min(n - 1);
-            // The nearest negative, in four independent minima (one chain would wait on
-            // every comparison); the order of a minimum does not change it.
-            let mut low = [f64::INFINITY; 4];
-            let mut j = 0;
-            while j + 4 <= nn {
-                for (q, l) in low.iter_mut().enumerate() {
-                    let x = dist(a, j + q);
-                    *l = if x < *l { x } else { *l };
-                }
-                j += 4;
-            }
-            while j < nn {
-                let x = dist(a, j);
-                low[0] = if x < low[0] { x } else { low[0] };
-                j += 1;
-            }
-            let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
-            // The neighbours (every point within the k-th distance of another point) are
-            // clean when the nearest negative lies beyond them (sums that differ by rounding
-            // only, a subtracted variable, still tie): when fl(kth + 1e-9) < negative.
-            // x ↦ fl(x + 1e-9) is monotone, so that holds exactly when k of the other points
-            // have fl(d + 1e-9) < negative, all of them positives (a negative's d is at
-            // least the nearest's): a count, with no k nearest to sort, that can stop at k.
-            let mut count = 0usize;
-            for j in nn..n {
-                if j != i && dist(a, j) + 1e-9 < negative {
-                    count += 1;
-                    if count >= k {
-                        break;
-                    }
-                }
-            }
-            let clean = count >= k;
-            total += clean as u8 as f64;
+            total += clean(a, i) as u8 as f64;
         }
         total / self.from.len() as f64
+    }
+
+    /// Whether the neighbours of point `i` (a positive) are all positives, `d` its distances
+    /// to every point.
+    fn clean(&self, i: usize, d: &[f64]) -> bool {
+        let nn = self.negatives;
+        let k = self.k.min(self.n - 1);
+        let (negatives, positives) = d.split_at(nn.min(d.len()));
+        // The nearest negative, in four independent minima (one chain would wait on
+        // every comparison); the order of a minimum does not change it.
+        let mut low = [f64::INFINITY; 4];
+        let mut quads = negatives.chunks_exact(4);
+        for q in &mut quads {
+            for (l, &x) in low.iter_mut().zip(q) {
+                *l = if x < *l { x } else { *l };
+            }
+        }
+        for &x in quads.remainder() {
+            low[0] = if x < low[0] { x } else { low[0] };
+        }
+        let negative = low.iter().copied().fold(f64::INFINITY, f64::min);
+        // The neighbours (every point within the k-th distance of another point) are
+        // clean when the nearest negative lies beyond them (sums that differ by rounding
+        // only, a subtracted variable, still tie): when fl(kth + 1e-9) < negative.
+        // x ↦ fl(x + 1e-9) is monotone, so that holds exactly when k of the other points
+        // have fl(d + 1e-9) < negative, all of them positives (a negative's d is at
+        // least the nearest's): a count, with no k nearest to sort, that can stop at k.
+        let mut count = 0usize;
+        for (j, &x) in (nn..).zip(positives) {
+            if j != i && x + 1e-9 < negative {
+                count += 1;
+                if count >= k {
+                    break;
+                }
+            }
+        }
+        count >= k
     }
 }
 
