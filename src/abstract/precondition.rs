@@ -1372,6 +1372,9 @@ struct Coincide<'a> {
     kept: &'a [usize],
     tol: Vec<f64>,
     key_tol: f64,
+    /// Per kept variable, the least and the greatest of the positives' values.
+    lo: Vec<f64>,
+    hi: Vec<f64>,
 }
 
 impl<'a> Coincide<'a> {
@@ -1383,6 +1386,19 @@ impl<'a> Coincide<'a> {
             .iter()
             .flat_map(|p| kept.iter().map(move |&v| p[v]))
             .collect();
+        let lo = kept
+            .iter()
+            .map(|&v| points.iter().map(|p| p[v]).fold(f64::INFINITY, f64::min))
+            .collect();
+        let hi = kept
+            .iter()
+            .map(|&v| {
+                points
+                    .iter()
+                    .map(|p| p[v])
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect();
         Coincide {
             values,
             keys,
@@ -1390,10 +1406,22 @@ impl<'a> Coincide<'a> {
             kept,
             tol: kept.iter().map(|&v| tol[v]).collect(),
             key_tol: tol[key],
+            lo,
+            hi,
         }
     }
 
     fn any(&self, x: &[f64]) -> bool {
+        // Most points lie beyond the positives' box on some kept variable: none of them then
+        // coincides, with no search. Exact: a rounded difference is monotone in each
+        // operand, so a positive's |a − x| is at least fl(lo − x) below the box and fl(x − hi)
+        // above it.
+        for (((&v, &t), &l), &h) in self.kept.iter().zip(&self.tol).zip(&self.lo).zip(&self.hi) {
+            let xv = x[v];
+            if l - xv > t || xv - h > t {
+                return false;
+            }
+        }
         let at = x[self.key];
         let from = self.keys.partition_point(|&y| y < at - self.key_tol);
         let nk = self.kept.len();
